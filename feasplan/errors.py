@@ -1,0 +1,57 @@
+"""The one exception tree of feasplan.
+
+Expected outcomes of planning (a request that is infeasible in the paper's sense, a
+configuration that is not singular) are *statuses* on result objects, not exceptions.
+Exceptions are for misuse and bad input; every message names the field, the value and
+what is allowed.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+__all__ = [
+    "FeasplanError",
+    "InvalidInput",
+    "InvalidRobotSpec",
+    "InvalidFormula",
+    "InvalidProblem",
+    "NotSingular",
+    "PlanningError",
+    "did_you_mean",
+]
+
+
+class FeasplanError(Exception):
+    """Root of every error feasplan raises on purpose."""
+
+
+class InvalidInput(FeasplanError, ValueError):
+    """An argument has the wrong shape, type or value."""
+
+
+class InvalidRobotSpec(InvalidInput):
+    """A robot specification names an unknown model or parameter, or a bad value."""
+
+
+class InvalidFormula(InvalidInput):
+    """A trajectory formula uses something outside the whitelist grammar."""
+
+
+class InvalidProblem(InvalidInput):
+    """A problem file or mapping breaks the problem schema."""
+
+
+class NotSingular(InvalidInput):
+    """A configuration given as singular is regular (σ_min above the rank tolerance)."""
+
+
+class PlanningError(FeasplanError, RuntimeError):
+    """A planning stage failed for a reason that is not the user's input."""
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """Return ``" (did you mean 'x'?)"`` for the closest choice, or ``""``."""
+    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""

@@ -1,0 +1,203 @@
+"""The Robot type: a task map ``x = f(q)`` held as a casadi expression.
+
+Every derivative is casadi's automatic differentiation of that one expression:
+
+- ``f(q)``: task coordinates, shape ``(m,)``;
+- ``J(q) = ∂f/∂q``: shape ``(m, n)``;
+- ``∂J/∂q``: shape ``(m, n, n)`` with ``dJ[r, c, k] = ∂J[r, c]/∂q_k``.
+
+feasplan treats non-redundant arms, ``m = n``; the Robot type itself only needs
+``m ≥ 1``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .._arrays import as_vector
+from ..errors import InvalidInput
+
+__all__ = ["JointLimits", "Robot"]
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Joint limits of a robot, one entry per joint.
+
+    Attributes:
+        position_lower: lowest joint position, shape ``(n,)`` [rad] or [m]; ``-inf`` if none.
+        position_upper: highest joint position, shape ``(n,)``; ``+inf`` if none.
+        velocity: symmetric joint speed limit ``|q̇_i| ≤ velocity_i``, shape ``(n,)`` [rad/s].
+        acceleration: symmetric limit ``|q̈_i| ≤ acceleration_i``, shape ``(n,)`` [rad/s²].
+        jerk: symmetric jerk limit, shape ``(n,)`` [rad/s³], or ``None``.
+    """
+
+    position_lower: np.ndarray
+    position_upper: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray | None = None
+
+    @classmethod
+    def uniform(cls, n: int, velocity: float, acceleration: float,
+                position: tuple[float, float] = (-np.inf, np.inf)) -> JointLimits:
+        """The same limits on every joint."""
+        return cls(np.full(n, position[0]), np.full(n, position[1]),
+                   np.full(n, float(velocity)), np.full(n, float(acceleration)))
+
+    def replace(self, **changes: object) -> JointLimits:
+        """A copy with some fields replaced (values are checked)."""
+        n = self.velocity.shape[0]
+        data = {"position_lower": self.position_lower, "position_upper": self.position_upper,
+                "velocity": self.velocity, "acceleration": self.acceleration, "jerk": self.jerk}
+        for key, value in changes.items():
+            if key not in data:
+                raise InvalidInput(f"unknown joint limit {key!r}; allowed: {sorted(data)}")
+            if value is None:
+                data[key] = None if key == "jerk" else data[key]
+            elif key.startswith("position"):
+                data[key] = np.asarray(value, dtype=float).reshape(n)
+            else:
+                data[key] = as_vector(value, n, f"limits.{key}", positive=True)
+        return JointLimits(**data)  # type: ignore[arg-type]
+
+    def within_position(self, q: np.ndarray, slack: float = 0.0) -> bool:
+        """True if every joint of ``q`` (shape ``(..., n)``) lies within the position limits."""
+        q = np.asarray(q)
+        return bool(np.all(q >= self.position_lower - slack) and np.all(q <= self.position_upper + slack))
+
+
+@dataclass(eq=False)
+class Robot:
+    """A serial robot as a casadi task map.
+
+    Args:
+        name: catalog name or a descriptive label.
+        q: the casadi ``SX`` joint symbol, shape ``(n, 1)``.
+        x: the casadi ``SX`` task map ``f(q)``, shape ``(m, 1)``.
+        joint_names: ``n`` names.
+        task_names: ``m`` names of the task coordinates (with units in brackets).
+        limits: default joint limits.
+        params: the parameters the robot was built from (for reports).
+        named_configurations: named joint configurations, e.g. ``{"stretched": [0, 0]}``.
+        recentre: for robots whose task chart has a centre (orientation charts of 6-DOF
+            arms), a function ``q_ref -> Robot`` that rebuilds the robot with the chart
+            centred at the pose of ``q_ref``; ``None`` when the chart has no centre.
+    """
+
+    name: str
+    q: ca.SX
+    x: ca.SX
+    joint_names: tuple[str, ...]
+    task_names: tuple[str, ...]
+    limits: JointLimits
+    params: Mapping[str, object] = field(default_factory=dict)
+    named_configurations: Mapping[str, np.ndarray] = field(default_factory=dict)
+    recentre: Callable[[np.ndarray], Robot] | None = None
+
+    def __post_init__(self) -> None:
+        n, m = self.q.shape[0], self.x.shape[0]
+        if len(self.joint_names) != n or len(self.task_names) != m:
+            raise InvalidInput(f"robot {self.name}: {n} joints / {m} task coordinates, but "
+                               f"{len(self.joint_names)} joint names / {len(self.task_names)} task names")
+        jac = ca.jacobian(self.x, self.q)
+        djac = ca.jacobian(ca.vec(jac), self.q)  # (m*n, n), vec is column-major
+        self._f = ca.Function("f", [self.q], [self.x])
+        self._fj = ca.Function("fJ", [self.q], [self.x, jac])
+        self._j = ca.Function("J", [self.q], [jac])
+        self._all = ca.Function("kin", [self.q], [self.x, jac, djac])
+        self._jac_sym = jac
+        self.named_configurations = {k: np.asarray(v, dtype=float)
+                                     for k, v in self.named_configurations.items()}
+
+    # -- sizes -------------------------------------------------------------------------
+    @property
+    def n_joints(self) -> int:
+        """Number of joints ``n``."""
+        return int(self.q.shape[0])
+
+    @property
+    def n_task(self) -> int:
+        """Number of task coordinates ``m``."""
+        return int(self.x.shape[0])
+
+    @property
+    def jacobian_expression(self) -> ca.SX:
+        """The symbolic Jacobian ``J(q)``, shape ``(m, n)`` (for building casadi problems)."""
+        return self._jac_sym
+
+    def casadi_functions(self) -> tuple[ca.Function, ca.Function]:
+        """``(f, J)`` as casadi Functions of ``q`` (usable on ``MX`` inside an NLP)."""
+        return self._f, self._j
+
+    # -- evaluation --------------------------------------------------------------------
+    def check_q(self, q: object, name: str = "q") -> np.ndarray:
+        """Return ``q`` as a finite ``(n,)`` float array, or raise InvalidInput."""
+        return as_vector(q, self.n_joints, name)
+
+    def fk(self, q: object) -> np.ndarray:
+        """Task coordinates ``f(q)``, shape ``(m,)``."""
+        return self._f(self.check_q(q)).full().ravel()
+
+    def jacobian(self, q: object) -> np.ndarray:
+        """Jacobian ``J(q) = ∂f/∂q``, shape ``(m, n)``."""
+        return self._j(self.check_q(q)).full()
+
+    def fk_jacobian(self, q: object) -> tuple[np.ndarray, np.ndarray]:
+        """``(f(q), J(q))`` in one casadi call."""
+        x, jac = self._fj(self.check_q(q))
+        return x.full().ravel(), jac.full()
+
+    def jacobian_derivative(self, q: object) -> np.ndarray:
+        """``∂J/∂q``, shape ``(m, n, n)``: ``dJ[r, c, k] = ∂J[r, c]/∂q_k``."""
+        return self.kinematics(q)[2]
+
+    def kinematics(self, q: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(f(q), J(q), ∂J/∂q)`` with shapes ``(m,)``, ``(m, n)``, ``(m, n, n)``."""
+        x, jac, djac = self._all(self.check_q(q))
+        m, n = self.n_task, self.n_joints
+        return x.full().ravel(), jac.full(), djac.full().reshape((m, n, n), order="F")
+
+    def fk_many(self, qs: object) -> np.ndarray:
+        """``f`` at many configurations: ``qs`` shape ``(M, n)`` → ``(M, m)``."""
+        qs = np.asarray(qs, dtype=float)
+        if qs.ndim != 2 or qs.shape[1] != self.n_joints:
+            raise InvalidInput(f"configurations must have shape (M, {self.n_joints}), got {qs.shape}")
+        if qs.shape[0] == 0:
+            return np.zeros((0, self.n_task))
+        return np.asarray(self._f.map(qs.shape[0])(qs.T)).T
+
+    def configuration(self, value: object, name: str = "q") -> np.ndarray:
+        """A joint vector from numbers or from the name of a named configuration."""
+        if isinstance(value, str):
+            if value in self.named_configurations:
+                return self.named_configurations[value].copy()
+            from ..errors import did_you_mean
+            allowed = ", ".join(sorted(self.named_configurations)) or "none"
+            raise InvalidInput(f"{name}: {self.name} has no named configuration {value!r}"
+                               f"{did_you_mean(value, self.named_configurations)}; named: {allowed}")
+        return self.check_q(value, name)
+
+    def centred_at(self, q_ref: object) -> Robot:
+        """This robot with its task chart centred at the pose of ``q_ref`` (or itself)."""
+        if self.recentre is None:
+            return self
+        return self.recentre(self.check_q(q_ref, "q_ref"))
+
+    def __repr__(self) -> str:
+        params = ",".join(f"{k}={v}" for k, v in self.params.items())
+        return f"Robot({self.name}{':' + params if params else ''}, n={self.n_joints})"
+
+
+def symbols(n: int) -> ca.SX:
+    """A casadi joint symbol of shape ``(n, 1)``."""
+    return ca.SX.sym("q", n)
+
+
+def stack(exprs: Sequence[ca.SX]) -> ca.SX:
+    """Vertically stack scalar casadi expressions."""
+    return ca.vertcat(*exprs)
