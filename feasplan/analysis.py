@@ -368,13 +368,15 @@ class Singularity:
         return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def analyze(robot: Robot, q: object) -> Singularity:
+def analyze(robot: Robot, q: object, assume_rank: int | None = None) -> Singularity:
     """Analyse configuration ``q`` of ``robot`` (Section 3).
 
     Args:
         robot: the robot (its task chart is used as is; for orientation charts pass
             ``robot.centred_at(q)``).
         q: joint configuration, shape ``(n,)``, or the name of a named configuration.
+        assume_rank: use this rank instead of the numerical one (the controllers use
+            ``n − 1`` at configurations that are singular to within numerical noise).
 
     Returns:
         The :class:`Singularity` with rank, directions, eq. 7 coefficients and case.
@@ -387,7 +389,7 @@ def analyze(robot: Robot, q: object) -> Singularity:
                            "analysis needs a square Jacobian (non-redundant arm)")
     U, s, V = canonical_svd(jac)
     tol = RANK_RTOL * max(float(s[0]), np.finfo(float).tiny)
-    rank = int(np.sum(s > tol))
+    rank = int(np.sum(s > tol)) if assume_rank is None else int(assume_rank)
     k = n - rank
     a_tol = COEFF_RTOL * max(float(np.linalg.norm(djac)), np.finfo(float).tiny)
     # pinv truncated at the numerical rank

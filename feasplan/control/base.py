@@ -1,0 +1,108 @@
+r"""The controller interface and the SVD pieces the laws share.
+
+A controller maps ``(t, q, reference sample)`` to a joint velocity ``w = q̇`` [rad/s].
+Laws are evaluated in the reference's path parameter ``s`` and scaled by ``ṡ``
+(``w = ṡ·w_s``), so a plan that starts from rest in joint space (``ṡ(0) = 0``) keeps a
+regular limit (MATH.md §6).
+
+*Numerically singular* means ``σ_n ≤ RANK_RTOL·σ₁`` (:data:`feasplan.analysis.RANK_RTOL`):
+there the ratio ``u_nᵀξ̇/σ_n`` is 0/0 to working precision and the laws use their limit
+form — the root of eq. 7 on the branch being followed (:func:`limit_velocity`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from ..analysis import RANK_RTOL, analyze
+from ..robots.robot import Robot
+from ..trajectory import ReferenceSample
+
+__all__ = ["Controller", "svd", "limit_velocity"]
+
+
+def svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``J = U diag(s) Vᵀ``; returns ``U`` (m, m), ``s`` (n,), ``V`` (n, n)."""
+    u, s, vt = np.linalg.svd(jac)
+    return u, s, vt.T
+
+
+def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray,
+                   branch: int, previous: np.ndarray | None) -> np.ndarray:
+    r"""The joint velocity (per unit of path parameter) at a numerically singular ``q``.
+
+    Theorem 4.1's limit: ``w_s = J0⁺ P' + z v_n`` with ``z`` a root of eq. 7,
+    ``a z² + (P'ᵀB) z + P'ᵀCP' = u_nᵀ P''``, where ``P'`` (projected on ``Im J0``) and
+    ``P''`` are the path derivatives. The root is chosen for continuity with
+    ``previous`` (the last joint velocity direction, if any), else by ``branch``
+    (``+1``: the larger root in canonical signs, see :mod:`feasplan.analysis`).
+
+    Args:
+        robot: the robot.
+        q: configuration, shape ``(n,)``.
+        x_s: ``P'(s)``, shape ``(m,)``.
+        ydd: ``P''(s)`` (already including any feedback terms), shape ``(m,)``.
+        branch: ``+1`` or ``−1``.
+        previous: the last velocity direction ``w_s`` used, shape ``(n,)``, or ``None``.
+
+    Returns:
+        ``w_s``, shape ``(n,)``.
+    """
+    s0 = analyze(robot, q, assume_rank=robot.n_joints - 1)
+    u = s0.u_n
+    xd = x_s - (u @ x_s) * u
+    a, b, c = s0.eq7(xd)
+    y = float(u @ ydd)
+    base = s0.pinv @ xd
+    if abs(a) > s0.a_tolerance:
+        disc = max(b * b - 4 * a * (c - y), 0.0)
+        sq = np.sqrt(disc)
+        z1, z2 = (-b + sq) / (2 * a), (-b - sq) / (2 * a)
+        roots = {1: max(z1, z2), -1: min(z1, z2)}
+    elif abs(b) > 0:
+        roots = {1: (y - c) / b, -1: (y - c) / b}
+    else:
+        roots = {1: 0.0, -1: 0.0}
+    cands = {k: base + z * s0.v_n for k, z in roots.items()}
+    if previous is not None and np.linalg.norm(previous) > 0:
+        return min(cands.values(), key=lambda w: float(np.linalg.norm(w - previous)))
+    return cands[1 if branch >= 0 else -1]
+
+
+class Controller(ABC):
+    """A Cartesian control law ``w = q̇`` from time, configuration and reference.
+
+    Attributes:
+        name: short identifier (``open_loop``, ``closed_loop``, …).
+    """
+
+    name: str = "controller"
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self._previous: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget the history (call before a new simulation)."""
+        self._previous = None
+
+    @abstractmethod
+    def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
+        """Joint velocity ``w``, shape ``(n,)`` [rad/s]."""
+
+    def _remember(self, w_s: np.ndarray, sd: float) -> None:
+        """Keep the direction of motion in time (for root continuity at a singularity)."""
+        if sd != 0 and np.all(np.isfinite(w_s)) and np.linalg.norm(w_s) > 0:
+            self._previous = w_s * np.sign(sd)
+
+    def _limit(self, q: np.ndarray, x_s: np.ndarray, x_ss: np.ndarray, sd: float,
+               branch: int) -> np.ndarray:
+        prev = None if self._previous is None or sd == 0 else self._previous * np.sign(sd)
+        return limit_velocity(self.robot, q, x_s, x_ss, branch, prev)
+
+    @staticmethod
+    def numerically_singular(s: np.ndarray) -> bool:
+        """``σ_n ≤ RANK_RTOL·σ₁``."""
+        return bool(s[-1] <= RANK_RTOL * s[0])

@@ -1,0 +1,78 @@
+r"""The closed-loop SVD law of Section 5.
+
+.. math::  w = J^{-1}\big(\dot ξ + K(t)(ξ - x)\big),\qquad
+           K(t) = U(0)\,\mathrm{diag}(k_1, …, k_{n-1}, k_n(t))\,U(0)^T,
+
+with constant ``k_i`` and ``k_n(t) = c·min(t, T)``: the gain along the degenerate
+direction ``u_n(0)`` vanishes at the singularity. Where ``σ_n`` is numerically zero the
+law uses its limit (MATH.md §4): the root of eq. 7 with ``ẋ`` the corrected velocity
+``ξ̇ + K e`` and ``ÿ_n = u_nᵀ ξ̈ + c·u_n(0)ᵀ e`` (the derivative of ``k_n(t) u_n(0)ᵀe``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .._arrays import as_vector
+from ..analysis import analyze
+from ..errors import InvalidInput
+from ..robots.robot import Robot
+from ..trajectory import ReferenceSample
+from .base import Controller, svd
+
+__all__ = ["ClosedLoop", "gain_matrix"]
+
+
+def gain_matrix(U0: np.ndarray, k: np.ndarray, c: float, T: float, t: float) -> np.ndarray:
+    """``K(t) = U0 diag(k_1…k_{n−1}, c·min(t, T)) U0ᵀ``, shape ``(m, m)`` [1/s]."""
+    diag = np.array(list(k[:-1]) + [c * min(max(t, 0.0), T)])
+    return (U0 * diag) @ U0.T
+
+
+class ClosedLoop(Controller):
+    """Section 5: tracking with error feedback whose degenerate gain starts at zero.
+
+    Args:
+        robot: the robot.
+        q_singular: the singular configuration whose ``U(0)`` shapes ``K``, shape ``(n,)``.
+        k: gains ``k_1 … k_n`` [1/s]; ``k_n`` is replaced by ``k_n(t)`` (a sequence of
+            ``n`` numbers; the last entry is ignored) or a single number for all.
+        c: slope of ``k_n(t) = c·min(t, T)`` [1/s²].
+        T: time after which ``k_n`` stays at ``c·T`` [s].
+        branch: the root of eq. 7 to leave on.
+    """
+
+    name = "closed_loop"
+
+    def __init__(self, robot: Robot, q_singular: np.ndarray, k: float | Sequence[float] = 10.0,
+                 c: float = 50.0, T: float = 0.2, branch: int = 1) -> None:
+        super().__init__(robot)
+        n = robot.n_joints
+        k_arr = np.full(n, float(k)) if np.isscalar(k) else as_vector(k, n, "gains.k")
+        if np.any(k_arr[:-1] <= 0) or not np.isfinite(c) or c < 0 or not np.isfinite(T) or T <= 0:
+            raise InvalidInput(f"closed-loop gains must be positive: k = {k_arr.tolist()}, c = {c}, T = {T}")
+        self.k, self.c, self.T = k_arr, float(c), float(T)
+        self.branch = 1 if branch >= 0 else -1
+        self.U0 = analyze(robot, q_singular).U
+        self.u_n0 = self.U0[:, -1]
+
+    def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
+        x, jac = self.robot.fk_jacobian(q)
+        e = ref.x - x
+        K = gain_matrix(self.U0, self.k, self.c, self.T, t)
+        v = ref.xd + K @ e
+        U, s, V = svd(jac)
+        if not self.numerically_singular(s):
+            w = V @ ((U.T @ v) / s)
+            self._remember(w, 1.0)
+            return w
+        # limit form in time: P' = ξ̇ + K e, u_nᵀ(ξ̈ + c e) with k_n'(t) = c for t < T
+        gain_rate = self.c if t < self.T else 0.0
+        ydd = ref.xdd + gain_rate * (self.u_n0 @ e) * self.u_n0
+        if np.linalg.norm(v) == 0 and np.linalg.norm(ydd) == 0:
+            return np.zeros(self.robot.n_joints)
+        w = self._limit(q, v, ydd, 1.0, self.branch)
+        self._remember(w, 1.0)
+        return w

@@ -1,0 +1,47 @@
+r"""The open-loop SVD law of Theorem 4.1 (Section 4).
+
+Away from the singularity, ``w = J(q)⁻¹ ξ̇`` computed in the SVD basis:
+``w = V ω`` with ``ω_i = u_i(q)ᵀ ξ̇ / σ_i``. Where ``σ_n`` is numerically zero the last
+ratio is 0/0; the law then uses its limit
+``ω_n(0) = (α(0) + ū_n(0)ᵀ ξ̇(0)) / β(0)``, evaluated as the root of eq. 7 on the chosen
+branch (:func:`feasplan.control.base.limit_velocity`): the two agree (MATH.md §3) and the
+root form needs no time derivatives of the SVD.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..robots.robot import Robot
+from ..trajectory import ReferenceSample
+from .base import Controller, svd
+
+__all__ = ["OpenLoop"]
+
+
+class OpenLoop(Controller):
+    """Theorem 4.1: exact tracking of a feasible trajectory, continuous at the singularity.
+
+    Args:
+        robot: the robot.
+        branch: ``+1`` or ``−1``, the root of eq. 7 to leave on (canonical signs).
+    """
+
+    name = "open_loop"
+
+    def __init__(self, robot: Robot, branch: int = 1) -> None:
+        super().__init__(robot)
+        self.branch = 1 if branch >= 0 else -1
+
+    def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
+        """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
+        jac = self.robot.jacobian(q)
+        U, s, V = svd(jac)
+        if self.numerically_singular(s):
+            return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
+        return V @ ((U.T @ ref.x_s) / s)
+
+    def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
+        w_s = self.path_velocity(q, ref)
+        self._remember(w_s, ref.sd)
+        return ref.sd * w_s

@@ -1,0 +1,201 @@
+r"""Simulate a controller: integrate ``q̇ = w(t, q)`` and measure how well it tracks.
+
+The integration uses scipy's ``DOP853`` (8th-order Runge–Kutta) at the tolerances
+:data:`INTEGRATION_RTOL` and :data:`INTEGRATION_ATOL` — tight enough that the paper's
+Section 6 motion is reproduced to ~1e-12, so that what the figures show is the law and
+not the integrator.
+
+Figures (on :class:`SimulationResult`): max and final task error ``‖ξ(t) − f(q(t))‖``,
+max joint speed per joint and against limits, the jump of the joint velocity at
+``t = 0⁺``, and min ``|σ_n|`` along the motion.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ._arrays import as_vector
+from .analysis import canonical_svd
+from .control.base import Controller
+from .robots.robot import Robot
+from .trajectory import Trajectory
+
+__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate", "signed_sigma_n"]
+
+INTEGRATION_RTOL = 1e-12
+"""Relative tolerance of the ODE solver."""
+
+INTEGRATION_ATOL = 1e-12
+"""Absolute tolerance of the ODE solver [rad]."""
+
+START_PROBE = 1e-7
+"""The jump at ``t = 0⁺`` is measured between ``w(0)`` and ``w(START_PROBE·T)``."""
+
+
+def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
+    """``σ_n`` with a sign that is continuous through zero: ``det J / ∏_{i<n} σ_i · sign_ref``.
+
+    ``sign_ref = det U0 · det V0`` of the canonical SVD at the singular reference makes
+    it equal to ``u_n(0)ᵀ J v_n(0)`` to first order, so its sign tells the branch.
+    """
+    s = np.linalg.svd(jac, compute_uv=False)
+    prod = float(np.prod(s[:-1])) if s.size > 1 else 1.0
+    if prod == 0:
+        return 0.0
+    return float(np.linalg.det(jac)) / prod * sign_ref
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time series and figures of one simulated motion.
+
+    Attributes:
+        controller: the controller's name.
+        t: sample times, shape ``(N,)`` [s].
+        q: joint positions, shape ``(N, n)``.
+        qd: joint velocities ``w(t, q(t))``, shape ``(N, n)``.
+        x: task coordinates ``f(q)``, shape ``(N, m)``.
+        xi: reference ``ξ(t)``, shape ``(N, m)``.
+        xid: reference velocity ``ξ̇(t)``, shape ``(N, m)``.
+        sigma_n: smallest singular value (signed when a singular reference was given),
+            shape ``(N,)``.
+        velocity_limits: joint speed limits, shape ``(n,)``, or ``None``.
+        velocity_jump_at_start: ``‖w(0) − w(0⁺)‖`` [rad/s].
+        success: the integration reached the end.
+        message: what went wrong, if anything.
+        elapsed: wall time of the simulation [s].
+    """
+
+    controller: str
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    x: np.ndarray
+    xi: np.ndarray
+    xid: np.ndarray
+    sigma_n: np.ndarray
+    velocity_limits: np.ndarray | None
+    velocity_jump_at_start: float
+    success: bool
+    message: str = ""
+    elapsed: float = 0.0
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def task_error(self) -> np.ndarray:
+        """``‖ξ(t) − f(q(t))‖``, shape ``(N,)``."""
+        return np.linalg.norm(self.xi - self.x, axis=1)
+
+    @property
+    def max_task_error(self) -> float:
+        """Max over the samples of the task error."""
+        return float(np.max(self.task_error)) if self.t.size else float("nan")
+
+    @property
+    def final_task_error(self) -> float:
+        """Task error at the last sample."""
+        return float(self.task_error[-1]) if self.t.size else float("nan")
+
+    @property
+    def max_joint_speed(self) -> np.ndarray:
+        """Max ``|q̇_i|`` per joint, shape ``(n,)`` [rad/s]."""
+        return np.max(np.abs(self.qd), axis=0)
+
+    @property
+    def max_velocity_ratio(self) -> float:
+        """Max over time and joints of ``|q̇_i|/limit_i`` (``nan`` without limits)."""
+        if self.velocity_limits is None:
+            return float("nan")
+        return float(np.max(self.max_joint_speed / self.velocity_limits))
+
+    @property
+    def min_abs_sigma_n(self) -> float:
+        """Min ``|σ_n|`` along the motion."""
+        return float(np.min(np.abs(self.sigma_n)))
+
+    def figures(self) -> dict[str, object]:
+        """The headline numbers, JSON-ready."""
+        return {
+            "controller": self.controller,
+            "success": self.success,
+            "message": self.message,
+            "max_task_error": self.max_task_error,
+            "final_task_error": self.final_task_error,
+            "max_joint_speed": self.max_joint_speed.tolist(),
+            "max_joint_velocity_ratio": self.max_velocity_ratio,
+            "velocity_jump_at_start": self.velocity_jump_at_start,
+            "min_abs_sigma_n": self.min_abs_sigma_n,
+        }
+
+
+def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: object, *,
+             initial_error: object | None = None, n_samples: int = 401,
+             velocity_limits: object | None = None, q_singular: object | None = None,
+             t_eval: np.ndarray | None = None, rtol: float = INTEGRATION_RTOL,
+             atol: float = INTEGRATION_ATOL) -> SimulationResult:
+    """Integrate ``q̇ = controller(t, q, ξ(t))`` from ``q0 (+ initial_error)`` over the trajectory.
+
+    Args:
+        robot: the robot.
+        trajectory: the reference ``ξ(t)`` on ``[0, T]``.
+        controller: the control law.
+        q0: start configuration, shape ``(n,)``.
+        initial_error: joint offset added to ``q0`` (e.g. ``[0, 1e-3]``), shape ``(n,)``.
+        n_samples: number of evenly spaced samples in the result (ignored with ``t_eval``).
+        velocity_limits: joint speed limits for the figures, shape ``(n,)`` [rad/s].
+        q_singular: the singular reference; makes ``sigma_n`` signed.
+        t_eval: explicit sample times (sorted, in ``[0, T]``).
+        rtol, atol: ODE tolerances.
+
+    Returns:
+        A :class:`SimulationResult`; a failed integration has ``success = False`` and the
+        samples reached so far.
+    """
+    n = robot.n_joints
+    q_start = robot.check_q(q0, "q0")
+    if initial_error is not None:
+        q_start = q_start + as_vector(initial_error, n, "initial_error")
+    limits = None if velocity_limits is None else as_vector(velocity_limits, n, "velocity_limits", positive=True)
+    T = trajectory.duration
+    ts = np.linspace(0.0, T, max(int(n_samples), 2)) if t_eval is None else np.asarray(t_eval, float)
+    sign_ref = 1.0
+    if q_singular is not None:
+        U0, _, V0 = canonical_svd(robot.jacobian(q_singular))
+        sign_ref = float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
+
+    def rhs(t: float, q: np.ndarray) -> np.ndarray:
+        return controller(t, q, trajectory.sample(t))
+
+    started = time.perf_counter()
+    controller.reset()
+    message, success = "", True
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+            sol = solve_ivp(rhs, (0.0, T), q_start, method="DOP853", rtol=rtol, atol=atol,
+                            dense_output=True, max_step=T / 50)
+        success = bool(sol.success)
+        message = "" if success else str(sol.message)
+        t_end = float(sol.t[-1])
+    except (FloatingPointError, np.linalg.LinAlgError, ValueError) as err:
+        sol, success, message, t_end = None, False, f"integration failed: {err}", 0.0
+    ts = ts[ts <= t_end + 1e-15] if sol is not None else ts[:1]
+    qs = sol.sol(ts).T if sol is not None else q_start[None, :]
+    # joint velocities along the solution, evaluated in time order like the integration
+    controller.reset()
+    qds = np.array([controller(t, q, trajectory.sample(t)) for t, q in zip(ts, qs)]).reshape(len(ts), n)
+    xs = robot.fk_many(qs)
+    xi, xid, _ = trajectory.sample_many(ts)
+    sig = np.array([signed_sigma_n(robot.jacobian(q), sign_ref) for q in qs])
+    jump = float("nan")
+    if sol is not None:
+        controller.reset()
+        w0 = controller(0.0, qs[0], trajectory.sample(0.0))
+        tp = START_PROBE * T
+        wp = controller(tp, sol.sol(tp), trajectory.sample(tp))
+        jump = float(np.linalg.norm(wp - w0))
+    return SimulationResult(controller.name, ts, qs, qds, xs, xi, xid, sig, limits, jump, success,
+                            message, time.perf_counter() - started)

@@ -1,0 +1,302 @@
+r"""Task-space trajectories ``ξ(t)`` with exact derivatives.
+
+Every trajectory is a *path* composed with a *time law*: ``ξ(t) = P(s(t))`` with a path
+``P(s)`` given with its derivatives ``P'``, ``P''`` in its own parameter ``s`` and a time
+law ``s(t)`` with ``ṡ``, ``s̈``. Then
+
+.. math::  \dot ξ = P'(s)\,\dot s, \qquad \ddot ξ = P''(s)\,\dot s^2 + P'(s)\,\ddot s.
+
+A trajectory written as formulas in ``t`` is the special case ``s = t``. Keeping the two
+apart matters at a singularity (MATH.md §6): the controllers evaluate the law in the path
+parameter, ``w(t) = ṡ(t)·w_s(q, s(t))``, which stays regular when the robot starts from rest
+in joint space (``ṡ(0) = 0``).
+
+Units: ``t`` [s]; task coordinates in the robot's task units.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .errors import InvalidInput
+
+__all__ = [
+    "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "TimeLaw",
+    "IdentityTime", "ReversedTime", "TabulatedTime", "Trajectory", "formula_trajectory",
+]
+
+
+@dataclass(frozen=True)
+class ReferenceSample:
+    """The reference at one time.
+
+    Attributes:
+        t: time [s].
+        s: path parameter.
+        x: ``ξ``, shape ``(m,)``.
+        x_s: ``P'(s)``, shape ``(m,)``.
+        x_ss: ``P''(s)``, shape ``(m,)``.
+        sd: ``ṡ`` [1/s].
+        sdd: ``s̈`` [1/s²].
+    """
+
+    t: float
+    s: float
+    x: np.ndarray
+    x_s: np.ndarray
+    x_ss: np.ndarray
+    sd: float
+    sdd: float
+
+    @property
+    def xd(self) -> np.ndarray:
+        """``ξ̇ = P'ṡ``, shape ``(m,)``."""
+        return self.x_s * self.sd
+
+    @property
+    def xdd(self) -> np.ndarray:
+        """``ξ̈ = P''ṡ² + P's̈``, shape ``(m,)``."""
+        return self.x_ss * self.sd**2 + self.x_s * self.sdd
+
+
+class Path(ABC):
+    """A task-space path ``P(s)`` on ``[s_start, s_end]`` with derivatives in ``s``."""
+
+    s_start: float = 0.0
+    s_end: float = 1.0
+
+    @property
+    @abstractmethod
+    def dim(self) -> int:
+        """Number of task coordinates ``m``."""
+
+    @abstractmethod
+    def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(P, P', P'')`` at ``s``, each shape ``(m,)``."""
+
+    def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(P, P', P'')`` at many ``s``, each shape ``(N, m)``."""
+        rows = [self.evaluate(float(si)) for si in np.ravel(s)]
+        return tuple(np.array([r[k] for r in rows]).reshape(len(rows), self.dim) for k in range(3))
+
+
+class CasadiPath(Path):
+    """A path given as a casadi expression of a scalar symbol; derivatives by AD.
+
+    Args:
+        expr: casadi ``SX`` of shape ``(m, 1)``.
+        symbol: the scalar parameter symbol.
+        s_start, s_end: the parameter interval.
+        order: how many derivatives to build (at least 3: ``P'''`` is used for the
+            limit forms at a singular end).
+    """
+
+    def __init__(self, expr: ca.SX, symbol: ca.SX, s_start: float = 0.0, s_end: float = 1.0,
+                 order: int = 3) -> None:
+        derivs = [expr]
+        for _ in range(order):
+            derivs.append(ca.jacobian(derivs[-1], symbol))
+        self._fun = ca.Function("path", [symbol], derivs)
+        self._dim = int(expr.shape[0])
+        self._order = order
+        self.s_start, self.s_end = float(s_start), float(s_end)
+
+    @property
+    def dim(self) -> int:
+        return self._dim
+
+    def derivatives(self, s: float) -> list[np.ndarray]:
+        """``[P, P', …, P^(order)]`` at ``s``, each shape ``(m,)``."""
+        return [np.asarray(v).ravel() for v in self._fun(float(s))]
+
+    def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        d = self.derivatives(s)
+        return d[0], d[1], d[2]
+
+    def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s = np.ravel(np.asarray(s, dtype=float))
+        out = self._fun.map(s.size)(s.reshape(1, -1))
+        return tuple(np.asarray(out[k]).T.reshape(s.size, self._dim) for k in range(3))
+
+
+class FormulaPath(CasadiPath):
+    """A path from user formulas in one variable (whitelist-parsed, never ``eval``).
+
+    Args:
+        formulas: one formula string per task coordinate, e.g. ``["2 - t^2", "0"]``.
+        variable: the variable name used in the formulas.
+        s_start, s_end: the interval.
+    """
+
+    def __init__(self, formulas: Sequence[str], variable: str = "t", s_start: float = 0.0,
+                 s_end: float = 1.0) -> None:
+        from .formula import parse_formula
+
+        if isinstance(formulas, str) or not isinstance(formulas, Sequence) or not formulas:
+            raise InvalidInput(f"trajectory formulas must be a list of strings, got {formulas!r}")
+        sym = ca.SX.sym(variable)
+        exprs = []
+        for i, text in enumerate(formulas):
+            if isinstance(text, (int, float)) and not isinstance(text, bool):
+                text = repr(float(text))
+            if not isinstance(text, str):
+                raise InvalidInput(f"trajectory formula {i + 1} must be a string, got {text!r}")
+            exprs.append(parse_formula(text, variable=variable, symbol=sym))
+        self.formulas = tuple(str(f) for f in formulas)
+        super().__init__(ca.vertcat(*exprs), sym, s_start, s_end)
+
+
+class SplinePath(Path):
+    """A path through samples: a scipy B-spline ``P(s)`` of degree ``k`` (default 5).
+
+    Args:
+        s: increasing parameter samples, shape ``(N,)``.
+        x: samples, shape ``(N, m)``.
+        k: spline degree (≥ 3 so that ``P''`` is continuous).
+    """
+
+    def __init__(self, s: np.ndarray, x: np.ndarray, k: int = 5) -> None:
+        from scipy.interpolate import make_interp_spline
+
+        s = np.asarray(s, dtype=float)
+        x = np.asarray(x, dtype=float)
+        if s.ndim != 1 or x.ndim != 2 or x.shape[0] != s.size or np.any(np.diff(s) <= 0):
+            raise InvalidInput(f"spline samples need increasing s (N,) and x (N, m); got {s.shape}, {x.shape}")
+        k = min(k, s.size - 1)
+        self._spl = make_interp_spline(s, x, k=k)
+        self._d1 = self._spl.derivative(1)
+        self._d2 = self._spl.derivative(2) if k >= 2 else None
+        self.s_start, self.s_end = float(s[0]), float(s[-1])
+        self._dim = x.shape[1]
+
+    @property
+    def dim(self) -> int:
+        return self._dim
+
+    def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s = min(max(float(s), self.s_start), self.s_end)
+        d2 = self._d2(s) if self._d2 is not None else np.zeros(self._dim)
+        return np.asarray(self._spl(s)), np.asarray(self._d1(s)), np.asarray(d2)
+
+
+class TimeLaw(ABC):
+    """``s(t)`` on ``[0, duration]`` with ``ṡ``, ``s̈``; clamped outside."""
+
+    duration: float
+
+    @abstractmethod
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        """``(s, ṡ, s̈)`` at time ``t`` [s]."""
+
+
+@dataclass(frozen=True)
+class IdentityTime(TimeLaw):
+    """``s = t`` on ``[0, duration]``."""
+
+    duration: float
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        return min(max(float(t), 0.0), self.duration), 1.0, 0.0
+
+
+@dataclass(frozen=True)
+class ReversedTime(TimeLaw):
+    """``s = s_end − t``: runs a path backwards (an approach is an exit reversed)."""
+
+    duration: float
+    s_end: float
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        t = min(max(float(t), 0.0), self.duration)
+        return self.s_end - t, -1.0, 0.0
+
+
+class TabulatedTime(TimeLaw):
+    """A piecewise-constant-acceleration time law from grid values.
+
+    Between consecutive grid times ``t_i`` the parameter follows
+    ``s = s_i + ṡ_i τ + ½ s̈_i τ²`` — the form toppra's ``ParametrizeConstAccel``
+    returns, exact for its output.
+
+    Args:
+        t: grid times, increasing, shape ``(N,)`` [s].
+        s: parameter at the grid times, shape ``(N,)``.
+        sd: ``ṡ`` at the grid times, shape ``(N,)``.
+    """
+
+    def __init__(self, t: np.ndarray, s: np.ndarray, sd: np.ndarray) -> None:
+        self.t = np.asarray(t, dtype=float)
+        self.s = np.asarray(s, dtype=float)
+        self.sd = np.asarray(sd, dtype=float)
+        dt = np.diff(self.t)
+        self.sdd = np.where(dt > 0, np.diff(self.sd) / np.where(dt > 0, dt, 1.0), 0.0)
+        self.duration = float(self.t[-1] - self.t[0])
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        t = min(max(float(t), self.t[0]), self.t[-1])
+        i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.t.size - 2))
+        tau = t - self.t[i]
+        a = self.sdd[i]
+        return (self.s[i] + self.sd[i] * tau + 0.5 * a * tau * tau, self.sd[i] + a * tau, a)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """``ξ(t) = P(s(t))`` on ``[0, duration]``.
+
+    Attributes:
+        path: the task-space path ``P(s)``.
+        time_law: ``s(t)``.
+    """
+
+    path: Path
+    time_law: TimeLaw
+
+    @property
+    def duration(self) -> float:
+        """Length of the time interval [s]."""
+        return float(self.time_law.duration)
+
+    @property
+    def dim(self) -> int:
+        """Number of task coordinates."""
+        return self.path.dim
+
+    def sample(self, t: float) -> ReferenceSample:
+        """The reference at time ``t`` (clamped to ``[0, duration]``)."""
+        s, sd, sdd = self.time_law.evaluate(t)
+        x, x_s, x_ss = self.path.evaluate(s)
+        return ReferenceSample(float(t), s, x, x_s, x_ss, sd, sdd)
+
+    def __call__(self, t: float) -> np.ndarray:
+        """``ξ(t)``, shape ``(m,)``."""
+        return self.sample(t).x
+
+    def sample_many(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(ξ, ξ̇, ξ̈)`` at times ``ts``, each shape ``(N, m)``."""
+        law = np.array([self.time_law.evaluate(t) for t in np.ravel(ts)]).reshape(-1, 3)
+        x, x_s, x_ss = self.path.evaluate_many(law[:, 0])
+        sd, sdd = law[:, 1:2], law[:, 2:3]
+        return x, x_s * sd, x_ss * sd**2 + x_s * sdd
+
+    def reversed(self) -> Trajectory:
+        """The same motion run backwards in time, ``ξ_rev(t) = ξ(T − t)``.
+
+        Only for trajectories whose time law is the identity (formula trajectories).
+        """
+        if not isinstance(self.time_law, IdentityTime):
+            raise InvalidInput("only formula trajectories (s = t) can be reversed")
+        return Trajectory(self.path, ReversedTime(self.duration, self.duration))
+
+
+def formula_trajectory(formulas: Sequence[str], duration: float, variable: str = "t") -> Trajectory:
+    """``ξ(t)`` from formulas in ``t`` on ``[0, duration]`` (e.g. ``["2 - t^2", "0"]``)."""
+    duration = float(duration)
+    if not np.isfinite(duration) or duration <= 0:
+        raise InvalidInput(f"trajectory duration must be a positive number of seconds, got {duration}")
+    return Trajectory(FormulaPath(formulas, variable, 0.0, duration), IdentityTime(duration))
