@@ -1,0 +1,103 @@
+"""The SVD controllers and the baselines, simulated (the paper's Sections 4–6)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from robots import planar2r
+
+from feasplan import analyze
+from feasplan.control import ClosedLoop, DampedLeastSquares, OpenLoop, PseudoInverse, limit_velocity
+from feasplan.simulate import simulate
+from feasplan.trajectory import formula_trajectory
+
+SECTION6 = ["2 - t^2", "0"]
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return planar2r()
+
+
+@pytest.mark.parametrize("branch", [1, -1])
+def test_section6_exact(robot, branch):
+    """ξ = (2 − t², 0) from (0, 0): error ≤ 1e−9, w(0) = ±(−1, 2), q = ±(−2, 4)·asin(t/2)."""
+    res = simulate(robot, formula_trajectory(SECTION6, 1.0), OpenLoop(robot, branch), [0, 0])
+    assert res.success
+    assert res.max_task_error <= 1e-9
+    np.testing.assert_allclose(res.qd[0], branch * np.array([-1.0, 2.0]), atol=1e-12)
+    exact = branch * np.c_[-2 * np.arcsin(res.t / 2), 4 * np.arcsin(res.t / 2)]
+    np.testing.assert_allclose(res.q, exact, atol=1e-8)
+    assert res.velocity_jump_at_start < 1e-6  # continuous at the singularity
+
+
+def test_section6_with_initial_error(robot):
+    """q(0) = (0, 1e−3): open loop keeps ~1e−3, closed loop removes it, DLS deviates."""
+    tr = formula_trajectory(SECTION6, 1.0)
+    kw = dict(initial_error=[0, 1e-3], q_singular=[0, 0])
+    ol = simulate(robot, tr, OpenLoop(robot), [0, 0], **kw)
+    assert 5e-4 < ol.final_task_error < 2e-3
+    cl = simulate(robot, tr, ClosedLoop(robot, [0, 0], k=[10, 10], c=50, T=0.2), [0, 0], **kw)
+    assert cl.final_task_error < 1e-6
+    dls = simulate(robot, tr, DampedLeastSquares(robot, damping=1e-2), [0, 0], **kw)
+    assert dls.max_task_error > 1.5e-3  # more than the initial error: it deviates
+
+
+def test_baselines_stall_at_the_singularity(robot):
+    """From exactly (0, 0), J⁺ξ̇ and DLS have no component along u_n: the robot stays."""
+    tr = formula_trajectory(SECTION6, 1.0)
+    for ctrl in (PseudoInverse(robot), PseudoInverse(robot, k=10.0), DampedLeastSquares(robot, 1e-2),
+                 DampedLeastSquares(robot, 1e-1, k=10.0)):
+        res = simulate(robot, tr, ctrl, [0, 0])
+        assert np.abs(res.x[:, 0] - 2.0).max() < 1e-9, ctrl.name  # never moved along u_n = e1
+        assert res.final_task_error == pytest.approx(1.0, abs=1e-6)
+
+
+def curved(robot):
+    """A non-straight exit with ẋ(0) = (0, 0.5) ∈ Im J and ÿ_n(0) = −2 (feasible)."""
+    return formula_trajectory(["2 - t^2 + 0.1*t^3", "0.5*t + 0.2*t^2"], 0.8)
+
+
+@pytest.mark.parametrize("branch", [1, -1])
+def test_curved_exit_with_velocity(robot, branch):
+    """Leaving with ẋ(0) ≠ 0 along Im J on both branches, followed to ≤ 1e−8."""
+    s = analyze(robot, [0, 0])
+    verdict = s.check([0, 0.5], [-2, 0.4])
+    assert verdict.feasible
+    res = simulate(robot, curved(robot), OpenLoop(robot, branch), [0, 0])
+    assert res.success and res.max_task_error <= 1e-8
+    np.testing.assert_allclose(res.qd[0], verdict.joint_velocities[branch], atol=1e-10)
+
+
+@pytest.mark.parametrize("branch", [1, -1])
+def test_approach_arrives_with_bounded_continuous_velocity(robot, branch):
+    """Section 6 run backwards from q(1) arrives at (0, 0) with w(T) = ∓(−1, 2)."""
+    q1 = branch * np.array([-2 * np.arcsin(0.5), 4 * np.arcsin(0.5)])
+    tr = formula_trajectory(SECTION6, 1.0).reversed()
+    res = simulate(robot, tr, OpenLoop(robot), q1, n_samples=2001)
+    assert res.success and res.max_task_error <= 1e-8
+    np.testing.assert_allclose(res.q[-1], [0, 0], atol=1e-8)
+    np.testing.assert_allclose(res.qd[-1], -branch * np.array([-1.0, 2.0]), atol=1e-6)
+    assert np.max(np.abs(np.diff(res.qd, axis=0))) < 1e-2  # no jump on the way in
+    assert res.max_joint_speed.max() < 2.4
+
+
+def test_limit_form_is_the_limit_of_the_ratio(robot):
+    """At (0, 0) the eq. 7 root equals lim_{t→0} J(q(t))⁻¹ξ̇(t) along the exact motion."""
+    w0 = limit_velocity(robot, np.zeros(2), np.zeros(2), np.array([-2.0, 0]), 1, None)
+    for t in (1e-2, 1e-3, 1e-4):
+        q = np.array([-2 * np.arcsin(t / 2), 4 * np.arcsin(t / 2)])
+        w = np.linalg.solve(robot.jacobian(q), [-2 * t, 0])
+        assert np.linalg.norm(w - w0) < 3 * t
+
+
+def test_closed_loop_gain_vanishes_along_u_n(robot):
+    """K(0) has no gain along u_n(0); K(t ≥ T) = c·T along it."""
+    from feasplan.control.closed_loop import gain_matrix
+
+    U0 = analyze(robot, [0, 0]).U
+    K0 = gain_matrix(U0, np.array([10.0, 10.0]), 50, 0.2, 0.0)
+    assert abs(U0[:, -1] @ K0 @ U0[:, -1]) < 1e-15
+    K1 = gain_matrix(U0, np.array([10.0, 10.0]), 50, 0.2, 0.5)
+    assert U0[:, -1] @ K1 @ U0[:, -1] == pytest.approx(10.0)
+    assert U0[:, 0] @ K1 @ U0[:, 0] == pytest.approx(10.0)

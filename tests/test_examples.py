@@ -1,0 +1,38 @@
+"""The examples run as standalone scripts (as a reader would run them)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "examples")
+
+
+def run_example(name: str, tmp_path) -> str:
+    proc = subprocess.run([sys.executable, os.path.join(EXAMPLES, name), "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout
+
+
+def test_paper_section6(tmp_path):
+    """Prints the table (exact open loop, closed loop to ~5e−8) and writes the PNG."""
+    out = run_example("paper_section6.py", tmp_path)
+    rows = {line[:48].strip(): line[48:].split() for line in out.splitlines() if "," in line[:48]}
+    exact = rows["open loop, branch +1, exact start"]
+    assert float(exact[0]) < 1e-9
+    closed = rows["closed loop k=10 c=50 T=0.2, q(0)=(0,1e-3)"]
+    assert float(closed[1]) < 1e-6
+    assert float(rows["pseudo-inverse J+ξ̇, exact start"][1]) > 0.5
+    assert (tmp_path / "paper_section6.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("name", sorted(f for f in os.listdir(EXAMPLES)
+                                        if f.endswith(".py") and f != "paper_section6.py"))
+def test_other_examples(name, tmp_path):
+    """Every other example runs to the end."""
+    run_example(name, tmp_path)
