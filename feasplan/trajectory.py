@@ -27,7 +27,7 @@ from .errors import InvalidInput
 
 __all__ = [
     "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "TimeLaw",
-    "IdentityTime", "ReversedTime", "TabulatedTime", "Trajectory", "formula_trajectory",
+    "IdentityTime", "ReversedTime", "ReversedLaw", "TabulatedTime", "Trajectory", "formula_trajectory",
 ]
 
 
@@ -83,6 +83,14 @@ class Path(ABC):
         """``(P, P', P'')`` at many ``s``, each shape ``(N, m)``."""
         rows = [self.evaluate(float(si)) for si in np.ravel(s)]
         return tuple(np.array([r[k] for r in rows]).reshape(len(rows), self.dim) for k in range(3))
+
+    def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
+        """``P'''`` at many ``s``, shape ``(N, m)`` (default: central differences of ``P''``)."""
+        s = np.ravel(np.asarray(s, dtype=float))
+        h = 1e-5 * (self.s_end - self.s_start)
+        lo = np.clip(s - h, self.s_start, self.s_end)
+        hi = np.clip(s + h, self.s_start, self.s_end)
+        return (self.evaluate_many(hi)[2] - self.evaluate_many(lo)[2]) / (hi - lo)[:, None]
 
 
 class CasadiPath(Path):
@@ -171,6 +179,7 @@ class SplinePath(Path):
         self._spl = make_interp_spline(s, x, k=k)
         self._d1 = self._spl.derivative(1)
         self._d2 = self._spl.derivative(2) if k >= 2 else None
+        self._d3 = self._spl.derivative(3) if k >= 3 else None
         self.s_start, self.s_end = float(s[0]), float(s[-1])
         self._dim = x.shape[1]
 
@@ -182,6 +191,15 @@ class SplinePath(Path):
         s = min(max(float(s), self.s_start), self.s_end)
         d2 = self._d2(s) if self._d2 is not None else np.zeros(self._dim)
         return np.asarray(self._spl(s)), np.asarray(self._d1(s)), np.asarray(d2)
+
+    def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s = np.clip(np.ravel(np.asarray(s, dtype=float)), self.s_start, self.s_end)
+        d2 = self._d2(s) if self._d2 is not None else np.zeros((s.size, self._dim))
+        return np.asarray(self._spl(s)), np.asarray(self._d1(s)), np.asarray(d2)
+
+    def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
+        s = np.clip(np.ravel(np.asarray(s, dtype=float)), self.s_start, self.s_end)
+        return np.asarray(self._d3(s)) if self._d3 is not None else np.zeros((s.size, self._dim))
 
 
 class TimeLaw(ABC):
@@ -202,6 +220,21 @@ class IdentityTime(TimeLaw):
 
     def evaluate(self, t: float) -> tuple[float, float, float]:
         return min(max(float(t), 0.0), self.duration), 1.0, 0.0
+
+
+@dataclass(frozen=True)
+class ReversedLaw(TimeLaw):
+    """``s_rev(t) = s(T − t)``, ``ṡ_rev = −ṡ(T − t)``: a time law played backwards."""
+
+    law: TimeLaw
+
+    @property
+    def duration(self) -> float:  # type: ignore[override]
+        return self.law.duration
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        s, sd, sdd = self.law.evaluate(self.law.duration - float(t))
+        return s, -sd, sdd
 
 
 @dataclass(frozen=True)

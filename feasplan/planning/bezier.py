@@ -94,6 +94,9 @@ class BezierPath(Path):
         s = np.ravel(s)
         return tuple(self.derivative(s, r) for r in range(3))  # type: ignore[return-value]
 
+    def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
+        return self.derivative(np.ravel(s), 3)
+
 
 def casadi_bezier(control_points: np.ndarray, s: ca.SX) -> ca.SX:
     """The Bézier curve as a casadi expression of the scalar symbol ``s``, shape ``(m, 1)``."""

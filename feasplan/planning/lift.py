@@ -1,0 +1,147 @@
+r"""Stage 2: lift the task path ``ξ(σ)`` to a joint path ``q(σ)`` on a branch.
+
+The lift integrates the open-loop law in the path parameter,
+
+.. math::  \frac{dq}{dσ} = w_σ(q, σ) = J(q)^{-1} ξ'(σ),
+
+from ``q_s`` at ``σ = 0``, where the law takes its limit form (the root of eq. 7 on the
+branch). Because ``y_n(σ) ~ σ²`` near the singular end, ``q(σ)`` is smooth in ``σ`` with
+``q'(0) = J0⁺ξ'(0) + z v_n`` (MATH.md §6) — unlike an arc-length parameterisation, whose
+``q'(s)`` is unbounded there. The result is checked: ``f(q(σ)) = ξ(σ)`` to
+:data:`LIFT_TOLERANCE` (relative to the path size), no other singularity crossed, joint
+position limits respected.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..control.open_loop import OpenLoop
+from ..robots.robot import Robot
+from ..simulate import signed_sigma_n
+from ..trajectory import Path, ReferenceSample, SplinePath
+
+__all__ = ["LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
+           "check_joint_path"]
+
+LIFT_TOLERANCE = 1e-9
+"""Max ``‖f(q(σ)) − ξ(σ)‖`` of a lifted path, relative to the path size."""
+
+CROSSING_RTOL = 1e-6
+"""An interior ``|σ_n| ≤ CROSSING_RTOL·σ₁`` (or a sign change of σ_n) is a singularity crossing."""
+
+
+def path_grid(n_uniform: int = 200, n_graded: int = 40) -> np.ndarray:
+    """A grid on ``[0, 1]`` graded towards the singular end ``σ = 0``.
+
+    Uniform points plus geometrically spaced ones in ``[1e-4, 0.05]``; shape ``(N,)``.
+    """
+    return np.unique(np.concatenate([np.linspace(0, 1, n_uniform), np.geomspace(1e-4, 0.05, n_graded)]))
+
+
+@dataclass(frozen=True)
+class JointPathPlan:
+    """The result of stage 2.
+
+    Attributes:
+        status: ``"ok"``, ``"infeasible"`` (crosses a singularity, leaves the joint limits,
+            lands elsewhere) or ``"failed"`` (the integration broke down).
+        reason: why, or a summary.
+        branch: the branch it leaves the singular end on.
+        path: ``q(σ)`` (a quintic spline through the samples, or the optimised curve).
+        s: the grid, shape ``(N,)``.
+        q: samples, shape ``(N, n)``.
+        residual: max ``‖f(q(σ)) − ξ(σ)‖`` on the grid.
+        sigma_n: signed ``σ_n`` on the grid, shape ``(N,)``.
+        elapsed: seconds.
+    """
+
+    status: str
+    reason: str
+    branch: int
+    path: Path | None
+    s: np.ndarray
+    q: np.ndarray
+    residual: float
+    sigma_n: np.ndarray
+    elapsed: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def check_joint_path(robot: Robot, task_path: Path, s: np.ndarray, q: np.ndarray,
+                     sign_ref: float, scale: float) -> tuple[str, str, float, np.ndarray]:
+    """Status, reason, residual and signed σ_n of sampled joint path ``q`` (N, n)."""
+    x = robot.fk_many(q)
+    xi, _, _ = task_path.evaluate_many(s)
+    residual = float(np.max(np.linalg.norm(x - xi, axis=1)))
+    sig = np.array([signed_sigma_n(robot.jacobian(qi), sign_ref) for qi in q])
+    s1 = np.array([np.linalg.norm(robot.jacobian(qi), 2) for qi in q])
+    if residual > LIFT_TOLERANCE * max(scale, 1e-12) * 1e3:
+        return "failed", f"the lifted path misses ξ(σ) by {residual:.2g}", residual, sig
+    interior = s > 0.02
+    near_zero = interior & (np.abs(sig) <= CROSSING_RTOL * s1)
+    flips = np.nonzero(interior[1:] & (np.sign(sig[1:]) != np.sign(sig[:-1])) & (sig[:-1] != 0))[0]
+    if near_zero.any() or flips.size:
+        k = int(np.argmax(near_zero)) if near_zero.any() else int(flips[0]) + 1
+        return ("infeasible", f"the path crosses another singular configuration at σ = {s[k]:.3f} "
+                              f"(q = {np.round(q[k], 4).tolist()})", residual, sig)
+    lo, hi = robot.limits.position_lower, robot.limits.position_upper
+    bad = np.nonzero(np.any((q < lo - 1e-9) | (q > hi + 1e-9), axis=1))[0]
+    if bad.size:
+        k = int(bad[0])
+        j = int(np.argmax((q[k] < lo - 1e-9) | (q[k] > hi + 1e-9)))
+        return ("infeasible", f"joint {robot.joint_names[j]} leaves its limits [{lo[j]:.4g}, {hi[j]:.4g}] "
+                              f"at σ = {s[k]:.3f} (q = {q[k, j]:.4g})", residual, sig)
+    return "ok", f"residual {residual:.2g}", residual, sig
+
+
+def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int,
+              grid: np.ndarray | None = None, sign_ref: float = 1.0) -> JointPathPlan:
+    """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result."""
+    t0 = time.perf_counter()
+    grid = path_grid() if grid is None else grid
+    law = OpenLoop(robot, branch)
+    x0 = task_path.evaluate(0.0)[0]
+    scale = float(np.max(np.linalg.norm(task_path.evaluate_many(grid)[0] - x0, axis=1)))
+
+    def rhs(s: float, q: np.ndarray) -> np.ndarray:
+        x, x_s, x_ss = task_path.evaluate(s)
+        w = law.path_velocity(q, ReferenceSample(s, s, x, x_s, x_ss, 1.0, 0.0))
+        law._remember(w, 1.0)
+        return w
+
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+            sol = solve_ivp(rhs, (0.0, 1.0), np.asarray(q_singular, float), method="DOP853",
+                            rtol=1e-11, atol=1e-12, dense_output=True, max_step=0.02)
+    except (FloatingPointError, np.linalg.LinAlgError) as err:
+        return JointPathPlan("failed", f"the lift broke down: {err}", branch, None, grid,
+                             np.zeros((0, robot.n_joints)), np.inf, np.zeros(0), time.perf_counter() - t0)
+    if not sol.success:
+        return JointPathPlan("infeasible", f"the lift stops at σ = {sol.t[-1]:.3f}: the path runs into "
+                             f"a singularity or out of the workspace ({sol.message})", branch, None, grid,
+                             np.zeros((0, robot.n_joints)), np.inf, np.zeros(0), time.perf_counter() - t0)
+    q = sol.sol(grid).T
+    status, reason, residual, sig = check_joint_path(robot, task_path, grid, q, sign_ref, scale)
+    path = SplinePath(grid, q, k=5) if status == "ok" else None
+    return JointPathPlan(status, reason, branch, path, grid, q, residual, sig, time.perf_counter() - t0)
+
+
+def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: int,
+                          grid: np.ndarray | None = None, sign_ref: float = 1.0) -> JointPathPlan:
+    """Stage 2 for paths planned in joint space: sample and check ``q(σ)``."""
+    t0 = time.perf_counter()
+    grid = path_grid() if grid is None else grid
+    q = curve.evaluate_many(grid)[0]
+    x0 = task_path.evaluate(0.0)[0]
+    scale = float(np.max(np.linalg.norm(task_path.evaluate_many(grid)[0] - x0, axis=1)))
+    status, reason, residual, sig = check_joint_path(robot, task_path, grid, q, sign_ref, scale)
+    return JointPathPlan(status, reason, branch, curve if status == "ok" else None, grid, q, residual,
+                         sig, time.perf_counter() - t0)

@@ -1,0 +1,226 @@
+r"""Stage 3: the time law ``σ(t)`` of a joint path under joint limits.
+
+**toppra** (velocity and acceleration limits). The joint path ``q(σ)`` is smooth in ``σ``
+(stage 2), so toppra's reachability analysis applies at the singular end too; the grid
+is graded towards it (:func:`feasplan.planning.lift.path_grid`). The solver wrapper is
+``seidel`` and the output is read as piecewise constant acceleration in ``σ`` —
+``ParametrizeConstAccel``, whose duration is cross-checked (the default spline
+re-fit was seen to exceed acceleration limits by 4–13 %).
+
+**ruckig** (with jerk limits). ruckig plans a jerk-limited rest-to-rest motion of the
+scalar ``σ`` from 0 to 1 under bounds ``(V, A, Jk)`` on ``(σ̇, σ̈, σ⃛)``. Joint-space limits
+are then met by construction only conservatively, so the bounds are scaled by a factor
+``κ`` (``V = κV₀``, ``A = κ²A₀``, ``Jk = κ³J₀``) found by bisection until dense sampling
+shows every joint within its velocity, acceleration and jerk limits. This is slower than
+the toppra timing (a single scalar bound for the whole path); the ratio is reported.
+
+Every timing is checked by dense sampling (:func:`limit_ratios`): ``q̇ = q'σ̇``,
+``q̈ = q''σ̇² + q'σ̈``, ``q⃛ = q'''σ̇³ + 3q''σ̇σ̈ + q'σ⃛``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..trajectory import Path, TabulatedTime, TimeLaw
+
+__all__ = ["Timing", "RuckigTime", "retime_toppra", "retime_ruckig", "limit_ratios", "LIMIT_SLACK"]
+
+LIMIT_SLACK = 1e-3
+"""Relative slack allowed on the joint limits in the dense checks (discretisation)."""
+
+DENSE_SAMPLES = 3000
+"""Samples in time for the dense limit checks."""
+
+
+@dataclass(frozen=True)
+class Timing:
+    """The result of stage 3.
+
+    Attributes:
+        status: ``"ok"`` or ``"failed"``.
+        reason: why, or a summary.
+        backend: ``"toppra"`` or ``"ruckig"``.
+        time_law: ``σ(t)``, or ``None``.
+        duration: [s].
+        ratios: max over time and joints of ``|q̇|/v``, ``|q̈|/a`` and ``|q⃛|/j`` (dense check).
+        elapsed: seconds.
+    """
+
+    status: str
+    reason: str
+    backend: str
+    time_law: TimeLaw | None
+    duration: float
+    ratios: dict[str, float]
+    elapsed: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | None = None,
+                 jmax: np.ndarray | None = None, n: int = DENSE_SAMPLES) -> dict[str, float]:
+    """Max ratios of joint velocity, acceleration and jerk to their limits, densely sampled."""
+    ts = np.linspace(0.0, law.duration, n)
+    law_vals = np.array([law.evaluate(t) for t in ts])
+    s, sd, sdd = law_vals[:, 0], law_vals[:, 1:2], law_vals[:, 2:3]
+    _, q1, q2 = path.evaluate_many(s)
+    out = {"velocity": float(np.max(np.abs(q1 * sd) / vmax))}
+    if amax is not None:
+        out["acceleration"] = float(np.max(np.abs(q2 * sd**2 + q1 * sdd) / amax))
+    if jmax is not None:
+        q3 = path.third_derivative_many(s)
+        sddd = np.gradient(sdd[:, 0], ts)[:, None]
+        jerk = q3 * sd**3 + 3 * q2 * sd * sdd + q1 * sddd
+        out["jerk"] = float(np.max(np.abs(jerk) / jmax))
+    return out
+
+
+class _ToppraPath:
+    """Adapter: a feasplan Path seen as toppra's ``AbstractGeometricPath``."""
+
+    def __init__(self, path: Path) -> None:
+        self._path = path
+
+    def __call__(self, s, order=0):
+        scalar = np.isscalar(s)
+        vals = self._path.evaluate_many(np.atleast_1d(s))[order]
+        return vals[0] if scalar else vals
+
+    @property
+    def dof(self) -> int:
+        return self._path.dim
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([self._path.s_start, self._path.s_end])
+
+    @property
+    def duration(self) -> float:
+        return self._path.s_end - self._path.s_start
+
+    @property
+    def waypoints(self):
+        return None
+
+
+def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarray,
+                  sd_start: float = 0.0, sd_end: float = 0.0) -> Timing:
+    """Time-optimal ``σ(t)`` under ``|q̇| ≤ vmax``, ``|q̈| ≤ amax`` with toppra.
+
+    Args:
+        path: ``q(σ)`` on ``[0, 1]``.
+        vmax, amax: limits, shape ``(n,)`` [rad/s], [rad/s²].
+        grid: increasing grid on ``[0, 1]``.
+        sd_start, sd_end: path speeds ``σ̇`` at the ends [1/s] (0: from / to rest).
+    """
+    import toppra
+    import toppra.algorithm
+    import toppra.constraint
+    from toppra.interpolator import AbstractGeometricPath
+    from toppra.parametrizer import ParametrizeConstAccel
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    t0 = time.perf_counter()
+
+    class _Path(_ToppraPath, AbstractGeometricPath):
+        pass
+
+    tpath = _Path(path)
+    scale = 1.0
+    for _attempt in range(4):
+        cons = [toppra.constraint.JointVelocityConstraint(np.c_[-vmax, vmax] * scale),
+                toppra.constraint.JointAccelerationConstraint(np.c_[-amax, amax] * scale)]
+        algo = toppra.algorithm.TOPPRA(cons, tpath, gridpoints=np.asarray(grid, float),
+                                       solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
+        sdd, sd, _ = algo.compute_parameterization(sd_start, sd_end)
+        if sd is None:
+            code = algo.problem_data.return_code
+            return Timing("failed", f"toppra found no parameterisation ({code})", "toppra", None,
+                          float("nan"), {}, time.perf_counter() - t0)
+        sd = np.maximum(np.asarray(sd, float), 0.0)
+        dt = 2 * np.diff(grid) / np.maximum(sd[1:] + sd[:-1], 1e-300)
+        ts = np.concatenate([[0.0], np.cumsum(dt)])
+        law = TabulatedTime(ts, np.asarray(grid, float), sd)
+        check = ParametrizeConstAccel(tpath, grid, sd).duration
+        if abs(check - law.duration) > 1e-9 * max(law.duration, 1.0):
+            return Timing("failed", f"time law mismatch with toppra ({law.duration} vs {check})",
+                          "toppra", None, float("nan"), {}, time.perf_counter() - t0)
+        ratios = limit_ratios(path, law, vmax, amax)
+        worst = max(ratios.values())
+        if worst <= 1 + LIMIT_SLACK:
+            return Timing("ok", f"toppra on {len(grid)} grid points", "toppra", law, law.duration,
+                          ratios, time.perf_counter() - t0)
+        scale *= 0.999 / worst
+    return Timing("failed", f"toppra's timing exceeds the limits between grid points (×{worst:.4f})",
+                  "toppra", None, float("nan"), ratios, time.perf_counter() - t0)
+
+
+class RuckigTime(TimeLaw):
+    """``σ(t)`` from a one-dimensional ruckig trajectory (jerk-limited, rest to rest)."""
+
+    def __init__(self, traj) -> None:
+        self._traj = traj
+        self.duration = float(traj.duration)
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        t = min(max(float(t), 0.0), self.duration)  # ruckig extrapolates garbage outside
+        p, v, a = self._traj.at_time(t)
+        return float(p[0]), float(v[0]), float(a[0])
+
+
+def _ruckig_law(V: float, A: float, Jk: float, s_end: float):
+    from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+    inp = InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [s_end], [0.0], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A], [Jk]
+    traj = Trajectory(1)
+    result = Ruckig(1).calculate(inp, traj)
+    if result != Result.Working:
+        return None
+    return RuckigTime(traj)
+
+
+def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray,
+                  iterations: int = 30) -> Timing:
+    """Jerk-limited ``σ(t)`` (rest to rest) that keeps every joint within its limits."""
+    t0 = time.perf_counter()
+    s = np.linspace(path.s_start, path.s_end, 2000)
+    _, q1, q2 = path.evaluate_many(s)
+    q3 = path.third_derivative_many(s)
+    m1 = np.max(np.abs(q1), axis=0) + 1e-12
+    V0 = float(np.min(vmax / m1))
+    A0 = float(np.min(amax / (m1 + np.max(np.abs(q2), axis=0) * V0**2 / np.min(amax / m1))))
+    J0 = float(np.min(jmax / (m1 + np.max(np.abs(q3), axis=0) + np.max(np.abs(q2), axis=0))))
+    best = None
+    lo, hi = 0.0, 1.0
+    law = _ruckig_law(V0, A0, J0, path.s_end)
+    if law is not None:
+        r = limit_ratios(path, law, vmax, amax, jmax)
+        if max(r.values()) <= 1.0:
+            best, lo, hi = (law, r), 1.0, 16.0
+    for _ in range(iterations):
+        k = 0.5 * (lo + hi)
+        law = _ruckig_law(k * V0, k * k * A0, k**3 * J0, path.s_end)
+        if law is None:
+            hi = k
+            continue
+        r = limit_ratios(path, law, vmax, amax, jmax)
+        if max(r.values()) <= 1.0:
+            best, lo = (law, r), k
+        else:
+            hi = k
+    if best is None:
+        return Timing("failed", "no jerk-limited timing within the joint limits was found", "ruckig",
+                      None, float("nan"), {}, time.perf_counter() - t0)
+    law, r = best
+    return Timing("ok", f"ruckig on σ, bounds scaled by κ = {lo:.4g}", "ruckig", law, law.duration, r,
+                  time.perf_counter() - t0)
