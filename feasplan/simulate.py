@@ -1,9 +1,14 @@
 r"""Simulate a controller: integrate ``q̇ = w(t, q)`` and measure how well it tracks.
 
-The integration uses scipy's ``DOP853`` (8th-order Runge–Kutta) at the tolerances
-:data:`INTEGRATION_RTOL` and :data:`INTEGRATION_ATOL` — tight enough that the paper's
-Section 6 motion is reproduced to ~1e-12, so that what the figures show is the law and
-not the integrator.
+Smooth references (formulas in ``t``) are integrated with scipy's ``DOP853`` (8th-order
+Runge–Kutta) at the tolerances :data:`INTEGRATION_RTOL` and :data:`INTEGRATION_ATOL` — tight
+enough that the paper's Section 6 motion is reproduced to ~1e-12, so that what the figures
+show is the law and not the integrator. Planned references have a time law whose ``s̈``
+jumps at toppra's grid times; an adaptive solver stalls on every jump (DOP853 at rtol
+1e-12 took 35 000 evaluations for 2e-9 on a 2R exit), so they are integrated with
+DOP853's 8th-order step at *fixed* sizes that land exactly on those breakpoints (one step
+per interval, :data:`SINGULAR_END_SUBSTEPS` near the singular end), with its dense output in
+between: ~3 000 evaluations for a task error ~1e-12.
 
 Figures (on :class:`SimulationResult`): max and final task error ``‖ξ(t) − f(q(t))‖``,
 max joint speed per joint and against limits, the jump of the joint velocity at
@@ -31,6 +36,16 @@ INTEGRATION_RTOL = 1e-12
 
 INTEGRATION_ATOL = 1e-12
 """Absolute tolerance of the ODE solver [rad]."""
+
+FIXED_MAX_STEP = 1.0 / 200
+"""Largest fixed step on a planned reference, as a fraction of the duration."""
+
+SINGULAR_END_ZONE = 0.2
+"""Fraction of the duration next to the singular end that gets finer steps."""
+
+SINGULAR_END_SUBSTEPS = 3
+"""Steps per breakpoint interval inside that zone: near the fold a task error ``ε`` becomes
+a joint error ``~√(ε/|a|)``, so an approach needs ``ε ~ 1e-13`` to arrive within 1e-6 rad."""
 
 START_PROBE = 1e-7
 """The jump at ``t = 0⁺`` is measured between ``w(0)`` and ``w(START_PROBE·T)``."""
@@ -132,10 +147,46 @@ class SimulationResult:
         }
 
 
+@dataclass
+class _Solution:
+    t: np.ndarray
+    sol: object
+    success: bool = True
+    message: str = ""
+
+
+def _fixed_step_dop853(rhs, breaks: np.ndarray, T: float, q0: np.ndarray,
+                       singular_end: str | None) -> _Solution:
+    """DOP853's 8th-order steps of fixed size, landing on every breakpoint; dense output."""
+    from scipy.integrate import DOP853, OdeSolution
+
+    knots = np.unique(np.clip(np.concatenate([[0.0, T], breaks]), 0.0, T))
+    q = np.asarray(q0, float).copy()
+    ts, interps = [0.0], []
+    for a, b in zip(knots[:-1], knots[1:]):
+        k = max(1, int(np.ceil((b - a) / (FIXED_MAX_STEP * T))))
+        near = (a < SINGULAR_END_ZONE * T) if singular_end == "start" else (
+            b > (1 - SINGULAR_END_ZONE) * T) if singular_end == "end" else False
+        if near:
+            k *= SINGULAR_END_SUBSTEPS
+        for aa, bb in zip(np.linspace(a, b, k + 1)[:-1], np.linspace(a, b, k + 1)[1:]):
+            solver = DOP853(rhs, aa, q, bb, first_step=bb - aa, rtol=1e3, atol=1e3)
+            while solver.status == "running":
+                solver.step()
+                if not np.all(np.isfinite(solver.y)):
+                    sol = OdeSolution(ts, interps) if interps else None
+                    return _Solution(np.array(ts), sol, False, f"non-finite state at t = {solver.t:.4g}")
+                interps.append(solver.dense_output())
+                ts.append(solver.t)
+            q = solver.y
+    return _Solution(np.array(ts), OdeSolution(np.array(ts), interps))
+
+
 def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: object, *,
              initial_error: object | None = None, n_samples: int = 401,
              velocity_limits: object | None = None, q_singular: object | None = None,
-             t_eval: np.ndarray | None = None, rtol: float = INTEGRATION_RTOL,
+             t_eval: np.ndarray | None = None, singular_end: str | None = None,
+             rtol: float = INTEGRATION_RTOL,
              atol: float = INTEGRATION_ATOL) -> SimulationResult:
     """Integrate ``q̇ = controller(t, q, ξ(t))`` from ``q0 (+ initial_error)`` over the trajectory.
 
@@ -149,6 +200,8 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         velocity_limits: joint speed limits for the figures, shape ``(n,)`` [rad/s].
         q_singular: the singular reference; makes ``sigma_n`` signed.
         t_eval: explicit sample times (sorted, in ``[0, T]``).
+        singular_end: ``"start"``, ``"end"`` or ``None``: where the reference meets the
+            singularity (finer fixed steps there on planned references).
         rtol, atol: ODE tolerances.
 
     Returns:
@@ -173,10 +226,14 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     started = time.perf_counter()
     controller.reset()
     message, success = "", True
+    breaks = trajectory.time_law.breakpoints()
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
-            sol = solve_ivp(rhs, (0.0, T), q_start, method="DOP853", rtol=rtol, atol=atol,
-                            dense_output=True, max_step=T / 50)
+            if breaks is None:
+                sol = solve_ivp(rhs, (0.0, T), q_start, method="DOP853", rtol=rtol, atol=atol,
+                                dense_output=True, max_step=T / 50)
+            else:
+                sol = _fixed_step_dop853(rhs, breaks, T, q_start, singular_end)
         success = bool(sol.success)
         message = "" if success else str(sol.message)
         t_end = float(sol.t[-1])

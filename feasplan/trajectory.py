@@ -16,6 +16,7 @@ Units: ``t`` [s]; task coordinates in the robot's task units.
 
 from __future__ import annotations
 
+import bisect
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -211,6 +212,10 @@ class TimeLaw(ABC):
     def evaluate(self, t: float) -> tuple[float, float, float]:
         """``(s, ṡ, s̈)`` at time ``t`` [s]."""
 
+    def breakpoints(self) -> np.ndarray | None:
+        """Times where ``s̈`` jumps (integrators should step onto them), or ``None``."""
+        return None
+
 
 @dataclass(frozen=True)
 class IdentityTime(TimeLaw):
@@ -235,6 +240,10 @@ class ReversedLaw(TimeLaw):
     def evaluate(self, t: float) -> tuple[float, float, float]:
         s, sd, sdd = self.law.evaluate(self.law.duration - float(t))
         return s, -sd, sdd
+
+    def breakpoints(self) -> np.ndarray | None:
+        inner = self.law.breakpoints()
+        return None if inner is None else (self.law.duration - inner)[::-1]
 
 
 @dataclass(frozen=True)
@@ -269,13 +278,18 @@ class TabulatedTime(TimeLaw):
         dt = np.diff(self.t)
         self.sdd = np.where(dt > 0, np.diff(self.sd) / np.where(dt > 0, dt, 1.0), 0.0)
         self.duration = float(self.t[-1] - self.t[0])
+        self._tlist = self.t.tolist()
+        self._t0, self._t1, self._last = float(self.t[0]), float(self.t[-1]), self.t.size - 2
 
     def evaluate(self, t: float) -> tuple[float, float, float]:
-        t = min(max(float(t), self.t[0]), self.t[-1])
-        i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.t.size - 2))
-        tau = t - self.t[i]
+        t = min(max(float(t), self._t0), self._t1)
+        i = min(max(bisect.bisect_right(self._tlist, t) - 1, 0), self._last)
+        tau = t - self._tlist[i]
         a = self.sdd[i]
         return (self.s[i] + self.sd[i] * tau + 0.5 * a * tau * tau, self.sd[i] + a * tau, a)
+
+    def breakpoints(self) -> np.ndarray:
+        return self.t - self.t[0]
 
 
 @dataclass(frozen=True)

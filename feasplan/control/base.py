@@ -94,8 +94,10 @@ class Controller(ABC):
 
     def _remember(self, w_s: np.ndarray, sd: float) -> None:
         """Keep the direction of motion in time (for root continuity at a singularity)."""
-        if sd != 0 and np.all(np.isfinite(w_s)) and np.linalg.norm(w_s) > 0:
-            self._previous = w_s * np.sign(sd)
+        if sd > 0:
+            self._previous = w_s
+        elif sd < 0:
+            self._previous = -w_s
 
     def _limit(self, q: np.ndarray, x_s: np.ndarray, x_ss: np.ndarray, sd: float,
                branch: int) -> np.ndarray:

@@ -38,7 +38,7 @@ class PseudoInverse(Controller):
         self.k, self.rcond = float(k), float(rcond)
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
-        x, jac = self.robot.fk_jacobian(q)
+        x, jac = self.robot.fk_jacobian_unchecked(q)
         return np.linalg.pinv(jac, rcond=self.rcond) @ (ref.xd + self.k * (ref.x - x))
 
 
@@ -60,7 +60,7 @@ class DampedLeastSquares(Controller):
         self.damping, self.k = float(damping), float(k)
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
-        x, jac = self.robot.fk_jacobian(q)
+        x, jac = self.robot.fk_jacobian_unchecked(q)
         m = jac.shape[0]
         rhs = ref.xd + self.k * (ref.x - x)
         return jac.T @ np.linalg.solve(jac @ jac.T + self.damping**2 * np.eye(m), rhs)

@@ -42,12 +42,15 @@ class ClosedLoop(Controller):
         c: slope of ``k_n(t) = c·min(t, T)`` [1/s²].
         T: time after which ``k_n`` stays at ``c·T`` [s].
         branch: the root of eq. 7 to leave on.
+        end_time: for an approach, the time the singularity is reached: the gain then
+            uses ``k_n = c·min(end_time − t, T)`` so that it vanishes on arrival.
     """
 
     name = "closed_loop"
 
     def __init__(self, robot: Robot, q_singular: np.ndarray, k: float | Sequence[float] = 10.0,
-                 c: float = 50.0, T: float = 0.2, branch: int = 1) -> None:
+                 c: float = 50.0, T: float = 0.2, branch: int = 1,
+                 end_time: float | None = None) -> None:
         super().__init__(robot)
         n = robot.n_joints
         k_arr = np.full(n, float(k)) if np.isscalar(k) else as_vector(k, n, "gains.k")
@@ -55,13 +58,15 @@ class ClosedLoop(Controller):
             raise InvalidInput(f"closed-loop gains must be positive: k = {k_arr.tolist()}, c = {c}, T = {T}")
         self.k, self.c, self.T = k_arr, float(c), float(T)
         self.branch = 1 if branch >= 0 else -1
+        self.end_time = end_time
         self.U0 = analyze(robot, q_singular).U
         self.u_n0 = self.U0[:, -1]
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
-        x, jac = self.robot.fk_jacobian(q)
+        x, jac = self.robot.fk_jacobian_unchecked(q)
         e = ref.x - x
-        K = gain_matrix(self.U0, self.k, self.c, self.T, t)
+        tau = t if self.end_time is None else self.end_time - t  # time from the singularity
+        K = gain_matrix(self.U0, self.k, self.c, self.T, tau)
         v = ref.xd + K @ e
         U, s, V = svd(jac)
         if not self.numerically_singular(s):
@@ -69,7 +74,7 @@ class ClosedLoop(Controller):
             self._remember(w, 1.0)
             return w
         # limit form in time: P' = ξ̇ + K e, u_nᵀ(ξ̈ + c e) with k_n'(t) = c for t < T
-        gain_rate = self.c if t < self.T else 0.0
+        gain_rate = self.c if tau < self.T else 0.0
         ydd = ref.xdd + gain_rate * (self.u_n0 @ e) * self.u_n0
         if np.linalg.norm(v) == 0 and np.linalg.norm(ydd) == 0:
             return np.zeros(self.robot.n_joints)

@@ -35,7 +35,7 @@ class OpenLoop(Controller):
 
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
-        jac = self.robot.jacobian(q)
+        jac = self.robot.jacobian_unchecked(q)
         U, s, V = svd(jac)
         if self.numerically_singular(s):
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)

@@ -69,6 +69,13 @@ class BezierPath(Path):
         d = self.degree
         self._ops = [self.control_points] + [derivative_operator(d, r) @ self.control_points
                                              for r in (1, 2, 3) if r <= d]
+        # power-basis coefficients (highest power first) for fast scalar evaluation
+        coefs = [_bernstein_to_power(cp.shape[0] - 1) @ cp for cp in self._ops[:3]]
+        stacked = np.zeros((3, d + 1, self.control_points.shape[1]))
+        for r, c in enumerate(coefs):
+            stacked[r, :c.shape[0]] = c
+        self._power = stacked  # (3, d+1, m): coefficient of s^k of P^(r)
+        self._exponents = np.arange(d + 1, dtype=float)
         self.s_start, self.s_end = 0.0, 1.0
 
     @property
@@ -88,7 +95,9 @@ class BezierPath(Path):
         return basis(cp.shape[0] - 1, np.clip(s, 0.0, 1.0)) @ cp
 
     def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return tuple(self.derivative(s, r)[0] for r in range(3))  # type: ignore[return-value]
+        s = min(max(float(s), 0.0), 1.0)
+        out = np.power(s, self._exponents) @ self._power  # (3, m)
+        return out[0], out[1], out[2]
 
     def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s = np.ravel(s)
@@ -96,6 +105,18 @@ class BezierPath(Path):
 
     def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
         return self.derivative(np.ravel(s), 3)
+
+
+def _bernstein_to_power(d: int) -> np.ndarray:
+    """``C`` mapping control points to power coefficients: ``P(s) = Σ_j s^j (C Q)_j``.
+
+    ``B_k^d(s) = Σ_j C(d,k) C(d−k, j−k) (−1)^{j−k} s^j``, so ``C[j, k]`` is that coefficient.
+    """
+    M = np.zeros((d + 1, d + 1))
+    for k in range(d + 1):
+        for j in range(k, d + 1):
+            M[k, j] = comb(d, k) * comb(d - k, j - k) * (-1) ** (j - k)
+    return M.T
 
 
 def casadi_bezier(control_points: np.ndarray, s: ca.SX) -> ca.SX:

@@ -152,6 +152,15 @@ class Robot:
         x, jac = self._fj(self.check_q(q))
         return x.full().ravel(), jac.full()
 
+    def jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
+        """``J(q)`` without the shape check, for inner loops (``q`` must be a float ``(n,)``)."""
+        return self._j(q).full()
+
+    def fk_jacobian_unchecked(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(f(q), J(q))`` without the shape check, for inner loops."""
+        x, jac = self._fj(q)
+        return x.full().ravel(), jac.full()
+
     def jacobian_derivative(self, q: object) -> np.ndarray:
         """``∂J/∂q``, shape ``(m, n, n)``: ``dJ[r, c, k] = ∂J[r, c]/∂q_k``."""
         return self.kinematics(q)[2]
