@@ -356,10 +356,52 @@ _MISSING = object()
 
 
 def _show(value: object, width: int = 80) -> str:
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    text = repr(value)
-    return text if len(text) <= width else text[: width - 3] + "..."
+    """``repr(value)`` cut to ``width`` characters, built lazily (aliased YAML can be huge)."""
+    parts: list[str] = []
+    left = [width + 1]
+
+    def emit(text: str) -> None:
+        parts.append(text[: max(left[0], 0)])
+        left[0] -= len(text)
+
+    def walk(v: object, depth: int) -> None:
+        if left[0] <= 0:
+            return
+        if isinstance(v, np.ndarray):
+            v = v.tolist()
+        if isinstance(v, (list, tuple)) and depth < 20:
+            emit("[")
+            for i, item in enumerate(v):
+                if left[0] <= 0:
+                    return
+                if i:
+                    emit(", ")
+                walk(item, depth + 1)
+            emit("]")
+        elif isinstance(v, Mapping) and depth < 20:
+            emit("{")
+            for i, (k, item) in enumerate(v.items()):
+                if left[0] <= 0:
+                    return
+                emit((", " if i else "") + _atom(k) + ": ")
+                walk(item, depth + 1)
+            emit("}")
+        else:
+            emit(_atom(v))
+
+    walk(value, 0)
+    text = "".join(parts)
+    return text if left[0] >= 0 and len(text) <= width else text[: width - 3] + "..."
+
+
+def _atom(value: object) -> str:
+    if isinstance(value, (list, tuple, Mapping)):
+        return "[…]" if not isinstance(value, Mapping) else "{…}"
+    try:
+        text = repr(value)
+    except ValueError:  # an int with more digits than Python prints
+        return "<a very large integer>"
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
 def _one_line(text: str) -> str:
@@ -414,6 +456,8 @@ class _Context:
         text = _one_line(getattr(err, "short", None) or str(err).splitlines()[0])
         if field and text.startswith(field + ":"):
             text = text[len(field) + 1:].lstrip()
+        if field == "robot":  # "robot planar2r: …" → "robot: planar2r: …"
+            text = re.sub(r"^robot (\S+): ", r"\1: ", text)
         self.fail(field, text)
 
 
@@ -456,7 +500,7 @@ def _vector(ctx: _Context, field: str, value: object, size: int, allowed: str, *
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)):
         ctx.fail(field, f"must be a list of {size} numbers", value, allowed)
     if len(value) != size:
-        ctx.fail(field, f"has {len(value)} entries, needs {size}", value, allowed)
+        ctx.fail(field, f"has {_entries(len(value))}, needs {size}", value, allowed)
     out = np.empty(size)
     for i, v in enumerate(value):
         if not _is_number(v):
@@ -469,6 +513,10 @@ def _vector(ctx: _Context, field: str, value: object, size: int, allowed: str, *
         if nonnegative and not out[i] >= 0:
             ctx.fail(field, f"entry {i + 1} is negative", value, allowed)
     return _frozen(out)
+
+
+def _entries(count: int) -> str:
+    return f"{count} entr{'y' if count == 1 else 'ies'}"
 
 
 def _joints(robot: Robot) -> str:
@@ -575,7 +623,7 @@ def _trajectory(ctx: _Context, value: object, robot: Robot, q0: np.ndarray
     if isinstance(x, (str, bytes, Mapping)) or not isinstance(x, (list, tuple)):
         ctx.fail("trajectory.x", f"must be a list of {m} formulas", x, allowed)
     if len(x) != m:
-        ctx.fail("trajectory.x", f"has {len(x)} entries, needs {m}", x, allowed)
+        ctx.fail("trajectory.x", f"has {_entries(len(x))}, needs {m}", x, allowed)
     formulas = []
     for i, item in enumerate(x):
         field = f"trajectory.x[{i}]"
@@ -673,9 +721,8 @@ def _verify(ctx: _Context, value: object, robot: Robot) -> VerifySettings:
     if controller is _MISSING:
         controller = DEFAULT_CONTROLLER
     elif not isinstance(controller, str) or controller not in CONTROLLERS:
-        ctx.fail("verify.controller", "unknown controller"
-                 f"{did_you_mean(str(controller), CONTROLLERS)}", controller,
-                 ", ".join(CONTROLLERS))
+        ctx.fail("verify.controller", f"unknown controller {controller!r}"
+                 f"{did_you_mean(str(controller), CONTROLLERS)}", allowed=", ".join(CONTROLLERS))
     error = _get(data, "initial_error")
     initial_error = None if error is _MISSING else _vector(
         ctx, "verify.initial_error", error, n, f"{n} finite numbers ({_joints(robot)}) [rad]")
@@ -742,17 +789,26 @@ def problem_from_mapping(data: Mapping, *, name: str, source: str,
     if task is _MISSING:
         ctx.fail("task", "is required", allowed=", ".join(TASKS))
     if not isinstance(task, str) or task not in TASKS:
-        ctx.fail("task", f"unknown task{did_you_mean(str(task), TASKS)}", task,
-                 ", ".join(TASKS))
+        ctx.fail("task", f"unknown task {task!r}{did_you_mean(str(task), TASKS)}",
+                 allowed=", ".join(TASKS))
     for key, tasks in TASK_FIELDS.items():
         if key in data and data[key] is not None and task not in tasks:
             ctx.fail("", f"{key} is only used by task{'s' if len(tasks) > 1 else ''} "
                          f"{' and '.join(tasks)} (this problem's task is {task})")
-    for key in REQUIRED_FIELDS[task]:
-        if "." not in key and _get(data, key) is _MISSING:
-            ctx.fail(key, f"is required for task {task}", allowed=FIELD_HELP[key])
-
+    if _get(data, "robot") is _MISSING:
+        ctx.fail("robot", f"is required for task {task}", allowed=FIELD_HELP["robot"])
     base, robot_spec = _build_robot(ctx, data["robot"], base_dir)
+    n, m = base.n_joints, base.n_task
+    expected = {
+        "q_singular": f"{n} numbers ({_joints(base)}) [rad] or a named configuration",
+        "trajectory": f"{{x: [{m} formulas in t, one per task coordinate ({_tasks(base)})], "
+                      "duration: seconds}",
+        "goal": f"{m} finite numbers ({_tasks(base)})",
+        "q_start": f"{n} numbers ({_joints(base)}) [rad] or a named configuration",
+    }
+    for key in REQUIRED_FIELDS[task]:
+        if key in expected and _get(data, key) is _MISSING:
+            ctx.fail(key, f"is required for task {task}", allowed=expected[key])
     q_value = data["q_singular"]
     q0 = _configuration(ctx, "q_singular", q_value, base)
     try:
@@ -772,7 +828,6 @@ def problem_from_mapping(data: Mapping, *, name: str, source: str,
     if task == "track":
         trajectory, formulas, duration = _trajectory(ctx, data["trajectory"], robot, q0)
     if task == "exit":
-        m = robot.n_task
         goal = _vector(ctx, "goal", data["goal"], m, f"{m} finite numbers ({_tasks(robot)})")
         f0 = robot.fk(q0)
         if np.linalg.norm(goal - f0) <= START_RTOL * max(1.0, float(np.linalg.norm(f0))):
@@ -878,6 +933,8 @@ def _load_file(path: str) -> list[LoadedProblem]:
         data = yaml.load(text, Loader=_SafeLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
         return [_file_error(path, stem, _yaml_message(path, exc))]
+    except (ValueError, RecursionError) as exc:  # huge integers, absurd nesting
+        return [_file_error(path, stem, f"{path}: unreadable YAML: {exc}")]
     allowed = "one problem (a mapping) or a list of problems under the key problems"
     if data is None:
         return [_file_error(path, stem, f"{path}: the file is empty; allowed: {allowed}")]

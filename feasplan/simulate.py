@@ -18,7 +18,7 @@ max joint speed per joint and against limits, the jump of the joint velocity at
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -48,7 +48,9 @@ SINGULAR_END_SUBSTEPS = 3
 a joint error ``~√(ε/|a|)``, so an approach needs ``ε ~ 1e-13`` to arrive within 1e-6 rad."""
 
 START_PROBE = 1e-7
-"""The jump at ``t = 0⁺`` is measured between ``w(0)`` and ``w(START_PROBE·T)``."""
+"""The jump at ``t = 0⁺`` compares ``w(0)`` with the linear extrapolation to 0 of
+``w(δ)`` and ``w(2δ)``, ``δ = START_PROBE·T`` (so a smooth acceleration is not a jump);
+likewise at ``t = T⁻``."""
 
 
 def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
@@ -80,6 +82,7 @@ class SimulationResult:
             shape ``(N,)``.
         velocity_limits: joint speed limits, shape ``(n,)``, or ``None``.
         velocity_jump_at_start: ``‖w(0) − w(0⁺)‖`` [rad/s].
+        velocity_jump_at_end: ``‖w(T) − w(T⁻)‖`` [rad/s].
         success: the integration reached the end.
         message: what went wrong, if anything.
         elapsed: wall time of the simulation [s].
@@ -98,7 +101,7 @@ class SimulationResult:
     success: bool
     message: str = ""
     elapsed: float = 0.0
-    extras: dict = field(default_factory=dict)
+    velocity_jump_at_end: float = float("nan")
 
     @property
     def task_error(self) -> np.ndarray:
@@ -143,6 +146,7 @@ class SimulationResult:
             "max_joint_speed": self.max_joint_speed.tolist(),
             "max_joint_velocity_ratio": self.max_velocity_ratio,
             "velocity_jump_at_start": self.velocity_jump_at_start,
+            "velocity_jump_at_end": self.velocity_jump_at_end,
             "min_abs_sigma_n": self.min_abs_sigma_n,
         }
 
@@ -247,12 +251,18 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     xs = robot.fk_many(qs)
     xi, xid, _ = trajectory.sample_many(ts)
     sig = np.array([signed_sigma_n(robot.jacobian(q), sign_ref) for q in qs])
-    jump = float("nan")
+    jump = jump_end = float("nan")
     if sol is not None:
+        d = START_PROBE * T
+
+        def w(t: float) -> np.ndarray:
+            return controller(t, sol.sol(t), trajectory.sample(t))
+
         controller.reset()
-        w0 = controller(0.0, qs[0], trajectory.sample(0.0))
-        tp = START_PROBE * T
-        wp = controller(tp, sol.sol(tp), trajectory.sample(tp))
-        jump = float(np.linalg.norm(wp - w0))
+        w0, w1, w2 = w(0.0), w(d), w(2 * d)
+        jump = float(np.linalg.norm(w0 - (2 * w1 - w2)))  # w(0) against the limit from the right
+        if success:
+            w2, w1, w0 = w(T - 2 * d), w(T - d), w(T)
+            jump_end = float(np.linalg.norm(w0 - (2 * w1 - w2)))
     return SimulationResult(controller.name, ts, qs, qds, xs, xi, xid, sig, limits, jump, success,
-                            message, time.perf_counter() - started)
+                            message, time.perf_counter() - started, velocity_jump_at_end=jump_end)

@@ -222,7 +222,7 @@ def _verify(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray, limi
     if task == "exit":
         jump = sim.velocity_jump_at_start
     else:
-        jump = float(np.linalg.norm(sim.qd[-1] - sim.qd[-2])) if sim.t.size > 1 else float("nan")
+        jump = sim.velocity_jump_at_end
         arrival = float(np.linalg.norm(sim.q[-1] - s.q))
         checks["arrival"] = (arrival <= ARRIVAL_TOLERANCE, arrival, ARRIVAL_TOLERANCE)
     checks["continuity"] = (bool(jump <= jump_allowed), jump, jump_allowed)

@@ -1,0 +1,213 @@
+"""The planner end to end on the planar 2R, against independent time-optimal references."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from robots import planar2r
+from scipy.integrate import quad
+
+from feasplan import NotSingular
+from feasplan.planning import plan_approach, plan_exit
+from feasplan.planning.lift import path_grid
+from feasplan.planning.retime import limit_ratios, retime_toppra
+from feasplan.trajectory import SplinePath
+
+V = np.array([1.5, 1.5])
+A = np.array([10.0, 10.0])
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return planar2r()
+
+
+def ik_2r(x: np.ndarray, elbow: int, l1: float = 1.0, l2: float = 1.0) -> np.ndarray:
+    """Closed-form inverse kinematics of the planar 2R (independent of feasplan)."""
+    c2 = np.clip((x @ x - l1**2 - l2**2) / (2 * l1 * l2), -1, 1)
+    q2 = elbow * np.arccos(c2)
+    q1 = np.arctan2(x[1], x[0]) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+    return np.array([q1, q2])
+
+
+def velocity_only_optimum(x0: np.ndarray, xg: np.ndarray, elbow: int, vmax: np.ndarray) -> float:
+    """Time-optimal duration along the line under |q̇| ≤ vmax only: ∫ max_i |dq_i/ds|/v_i ds.
+
+    Substituting s = u² removes the 1/√s singularity of dq/ds at the singular end.
+    """
+    d = xg - x0
+
+    def integrand(u):
+        h = 1e-7
+        qa, qb = ik_2r(x0 + (u + h) ** 2 * d, elbow), ik_2r(x0 + max(u - h, 0) ** 2 * d, elbow)
+        dq_du = (qa - qb) / ((u + h) - max(u - h, 0))
+        return float(np.max(np.abs(dq_du) / vmax))
+
+    return quad(integrand, 0, 1, limit=200, epsabs=1e-10)[0]
+
+
+def test_radial_exit_matches_bang_bang(robot):
+    """(0,0) → (1,0) under |q̇| ≤ 1.5, |q̈| ≤ 10: T* = (2π/3)/1.5 + 1.5/10 (MATH.md §6)."""
+    optimum = (2 * np.pi / 3) / 1.5 + 1.5 / 10
+    for branch in (1, -1):
+        res = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, branch=branch)
+        assert res.ok, res.message
+        assert res.path_plan.solver == "osqp"
+        assert abs(res.duration / optimum - 1) < 0.02
+        np.testing.assert_allclose(res.joint_plan.q[-1], branch * np.array([-np.pi / 3, 2 * np.pi / 3]),
+                                   atol=1e-8)
+        assert res.verification.simulation.max_task_error < 1e-9
+
+
+@pytest.mark.parametrize("goal", [[1.2, 0.6], [0.3, -1.1], [1.6, 0.2], [-0.4, 0.9]])
+def test_line_exits_all_over_the_workspace(robot, goal):
+    """Both branches verified; with tiny acceleration effort the duration matches the
+    velocity-only optimum computed independently by quadrature."""
+    goal = np.array(goal)
+    for branch in (1, -1):
+        res = plan_exit(robot, [0, 0], goal, velocity=V, acceleration=[1e4, 1e4], branch=branch)
+        assert res.ok, res.message
+        ref = velocity_only_optimum(np.array([2.0, 0]), goal, branch, V)
+        assert abs(res.duration / ref - 1) < 0.02, (res.duration, ref)
+        ver = res.verification
+        assert ver.simulation.max_task_error < 1e-6 * np.linalg.norm(goal - [2, 0])
+        assert ver.simulation.max_velocity_ratio <= 1.001
+
+
+def test_exit_default_branch_is_the_shorter(robot):
+    """Without a branch the planner tries both and keeps the shorter verified plan."""
+    res = plan_exit(robot, [0, 0], [1.2, 0.6], velocity=V, acceleration=A)
+    durations = {b: plan_exit(robot, [0, 0], [1.2, 0.6], velocity=V, acceleration=A, branch=b).duration
+                 for b in (1, -1)}
+    assert res.ok and res.duration == pytest.approx(min(durations.values()))
+
+
+def test_waypoints_exit(robot):
+    """A path through a waypoint (osqp QP, ξ'(0) = 0 with the u_n margin) is verified."""
+    res = plan_exit(robot, [0, 0], [1.0, 1.0], path={"waypoints": [[1.5, 0.5]]}, velocity=V,
+                    acceleration=A, branch=1)
+    assert res.ok, res.message
+    p = res.path_plan
+    assert p.solver == "osqp" and np.allclose(p.start_velocity, 0)
+    assert np.sign(p.start_acceleration_n) == np.sign(res.analysis.a[0] * res.analysis.u_n[0]) * np.sign(res.analysis.u_n[0])
+    xs = p.path.evaluate_many(np.linspace(0, 1, 2001))[0]
+    assert np.min(np.linalg.norm(xs - [1.5, 0.5], axis=1)) < 1e-9  # passes through the waypoint
+
+
+def test_free_exit_uses_ipopt(robot):
+    """A free path is optimised in joint space by ipopt and reaches the goal exactly."""
+    res = plan_exit(robot, [0, 0], [1.2, 0.6], path="free", velocity=V, acceleration=A, branch=1)
+    assert res.ok, res.message
+    assert res.path_plan.solver == "ipopt"
+    np.testing.assert_allclose(robot.fk(res.joint_plan.q[-1]), [1.2, 0.6], atol=1e-9)
+    # not slower than the line (it may bend to share the work between joints)
+    line = plan_exit(robot, [0, 0], [1.2, 0.6], velocity=V, acceleration=A, branch=1)
+    assert res.duration <= line.duration * 1.02
+
+
+@pytest.mark.parametrize("q_start", [[0.4, 1.2], [-0.5, -0.9], [1.0, 2.0]])
+def test_approach_arrives_exactly(robot, q_start):
+    """From regular starts into full extension: q(T) = q_s within 1e−6, limits respected."""
+    res = plan_approach(robot, [0, 0], q_start, velocity=V, acceleration=A)
+    assert res.ok, res.message
+    sim = res.verification.simulation
+    assert np.linalg.norm(sim.q[-1]) < 1e-6
+    np.testing.assert_allclose(sim.q[0], q_start, atol=1e-12)
+    assert sim.max_velocity_ratio <= 1.001
+    assert np.all(np.isfinite(sim.qd)) and np.abs(sim.qd[-1]).max() < 1e-6  # arrives at rest
+
+
+def test_free_approach_is_a_qp(robot):
+    """A free approach has both ends fixed: osqp solves it; it arrives on the chosen branch."""
+    res = plan_approach(robot, [0, 0], [0.4, 1.2], path="free", velocity=V, acceleration=A, branch=1)
+    assert res.ok and res.path_plan.solver == "osqp"
+
+
+@pytest.mark.parametrize("kwargs,words", [
+    (dict(goal=[2.5, 0.0]), ["sign(a)·u_n", "[-1, 0]"]),                 # outward from full reach
+    (dict(goal=[0.0, 2.5]), ["workspace"]),                              # out of reach along the line
+    (dict(goal=[0.0, 3.0], path="free"), ["out of reach"]),
+    (dict(goal=[2.0, 0.5]), ["not in Im J", "wrong side"]),              # tangent line, leaves the disc
+])
+def test_infeasible_requests_are_explained(robot, kwargs, words):
+    """Requests that cannot be met are 'infeasible' with the reason in the paper's terms."""
+    res = plan_exit(robot, [0, 0], velocity=V, acceleration=A, **kwargs)
+    assert res.status == "infeasible", res.message
+    assert any(w in res.message for w in words), res.message
+    assert res.trajectory is None or not res.ok
+
+
+def test_a_zero_exit_is_infeasible():
+    """Equal links folded (q2 = π): a = 0 (Proposition 3.2): no exit from rest along u_n."""
+    robot = planar2r(1.0, 1.0)
+    res = plan_exit(robot, [0.0, np.pi], [0.3, 0.0], velocity=V, acceleration=A)
+    assert res.status == "infeasible"
+    assert "a = 0 (Proposition 3.2" in res.message
+
+
+def test_regular_q_singular_is_refused(robot):
+    with pytest.raises(NotSingular, match="σ_min"):
+        plan_exit(robot, [0.2, 1.0], [1.0, 0.0], velocity=V)
+
+
+def test_jerk_limited_timing(robot):
+    """With jerk limits the ruckig timing keeps every joint within v, a and j (dense check)."""
+    J = np.array([100.0, 100.0])
+    res = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, jerk=J, branch=1)
+    assert res.ok and res.timing.backend == "ruckig"
+    r = limit_ratios(res.joint_plan.path, res.timing.time_law, V, A, J, n=6000)
+    assert max(r.values()) <= 1.0 + 1e-3
+    toppra = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, branch=1)
+    assert res.duration >= toppra.duration  # jerk limits can only slow it down
+
+
+def test_closed_loop_verification_with_initial_error(robot):
+    """Closed loop removes an initial joint error of 1e−3 along the planned exit."""
+    res = plan_exit(robot, [0, 0], [1.2, 0.6], velocity=V, acceleration=A, branch=1,
+                    controller="closed_loop", gains={"k": [10, 10], "c": 50, "T": 0.2},
+                    initial_error=[0, 1e-3])
+    assert res.ok, res.message
+    assert res.verification.simulation.final_task_error < 1e-6
+
+
+class ArcLengthRadialPath(SplinePath):
+    """The radial exit by Cartesian arc length s, exact: q2 = 2 acos(1 − s/2), q1 = −q2/2.
+
+    ``q'(s) ~ 1/√s`` is unbounded at the singular end; evaluated there it is clipped at 1e8.
+    """
+
+    def __init__(self):
+        self.s_start, self.s_end, self._dim = 0.0, 1.0, 2
+
+    def evaluate_many(self, s):
+        s = np.clip(np.ravel(s), 0, 1)
+        c = 1 - s / 2
+        q2 = 2 * np.arccos(c)
+        r = np.sqrt(np.maximum(1 - c**2, 1e-16))
+        d2 = np.minimum(1 / r, 1e8)
+        dd2 = np.minimum(-c / (2 * r**3), 1e8) * -1
+        q = np.c_[-q2 / 2, q2]
+        return q, np.c_[-d2 / 2, d2], np.c_[-dd2 / 2, dd2]
+
+    def evaluate(self, s):
+        return tuple(a[0] for a in self.evaluate_many(np.array([s])))
+
+
+def test_arc_length_trap(robot):
+    """Parameterised by Cartesian arc length, q'(s) is unbounded at the singular end: toppra
+    fails or is far slower on the exact path, and a spline through arc-length IK samples
+    leaves the Cartesian line. The planner's parameter (y_n ~ σ²) gives the optimum, exactly."""
+    planned = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, branch=1)
+    assert planned.ok and planned.verification.simulation.max_task_error < 1e-9
+    exact = retime_toppra(ArcLengthRadialPath(), V, A, path_grid())
+    assert (not exact.ok) or exact.duration > 1.3 * planned.duration
+    # a non-radial line, IK at evenly spaced arc lengths (as for a Cartesian path), splined
+    x0, xg = np.array([2.0, 0.0]), np.array([1.2, 0.6])
+    s = np.linspace(0, 1, 200)
+    sampled = SplinePath(s, np.array([ik_2r(x0 + si * (xg - x0), 1) for si in s]), k=3)
+    x = robot.fk_many(sampled.evaluate_many(np.linspace(0, 1, 20001))[0])
+    normal = np.array([0.6, 0.8])  # unit normal of the line
+    assert np.max(np.abs((x - x0) @ normal)) > 1e-4  # the motion leaves the Cartesian line
+    line = plan_exit(robot, [0, 0], xg, velocity=V, acceleration=A, branch=1)
+    xs = line.verification.simulation.x
+    assert np.max(np.abs((xs - x0) @ normal)) < 1e-9
