@@ -79,6 +79,54 @@ def _number(text: str) -> float:
         raise FeasplanError(f"--q: {text!r} is not a number (give n numbers or one configuration name)") from None
 
 
+class _Progress:
+    """A one-line progress bar on a terminal (stderr); silent elsewhere."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.started = __import__("time").perf_counter()
+
+    def __call__(self, done: int, total: int, outcome) -> None:
+        if not self.enabled:
+            return
+        width = 30
+        filled = int(width * done / max(total, 1))
+        elapsed = __import__("time").perf_counter() - self.started
+        line = (f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
+                f"{elapsed:5.1f}s  {outcome.name[:30]}: {outcome.status}")
+        sys.stderr.write(line.ljust(100)[:100])
+        if done == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from .batch import run_batch
+    from .report import format_table
+
+    result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
+                       progress=_Progress(not args.quiet))
+    if not args.quiet:
+        print(format_table(result.outcomes))
+        counts: dict[str, int] = {}
+        for o in result.outcomes:
+            counts[o.status] = counts.get(o.status, 0) + 1
+        unexpected = [o.name for o in result.outcomes if not o.as_expected]
+        print(f"\n{len(result.outcomes)} problems: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+              + (f"; not as expected: {', '.join(unexpected)}" if unexpected else "; all as expected")
+              + f" ({result.elapsed:.1f} s). Results in {result.out_dir}/")
+    for o in result.outcomes:
+        if o.status == "invalid":
+            print(f"feasplan plan: invalid: {o.message}", file=sys.stderr)
+    return result.exit_code
+
+
+def _default_workers() -> int:
+    import os
+
+    return max(1, min(4, os.cpu_count() or 1))
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``feasplan`` command."""
     from .robots import catalog
@@ -102,6 +150,25 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--q", nargs="+", metavar="Q", help="joint values [rad], or a named configuration")
     pa.add_argument("--json", action="store_true", help="print one JSON object")
     pa.set_defaults(func=_cmd_analyze)
+
+    from .problem import FIELD_HELP
+    fields = "\n".join(f"  {k:<26} {v}" for k, v in FIELD_HELP.items())
+    pp = sub.add_parser(
+        "plan", help="plan every problem of YAML files or folders",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Plan, retime and verify every problem in the given YAML files and folders "
+                    "(a folder means its *.yaml files). Writes DIR/<name>.json per problem, "
+                    "DIR/summary.csv and, with --plots, DIR/<name>.png; prints a table.",
+        epilog="exit code: 0 when every problem shows its expected outcome (ok unless it says "
+               "expect:), 1 when one is infeasible or fails verification unexpectedly, 2 when an "
+               f"input is invalid (the valid ones are still planned).\n\nproblem fields:\n{fields}")
+    pp.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
+    pp.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    pp.add_argument("--workers", type=int, default=_default_workers(), metavar="N",
+                    help="worker processes (default: the number of CPUs, at most 4)")
+    pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
+    pp.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    pp.set_defaults(func=_cmd_plan)
     return parser
 
 

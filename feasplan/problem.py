@@ -25,6 +25,7 @@ name. One problem::
       initial_error: [0.0, 1.0e-3]  # joint offset added to the start [rad] (default none)
       gains: {k: [10, 10], c: 50, T: 0.2}  # closed_loop only; k one number or n numbers
       tolerance: 1.0e-6             # > 0, relative to the path size (default 1e-6)
+    expect: ok                      # ok | infeasible | failed: the outcome it is meant to show
 
 Semantics worth knowing:
 
@@ -105,11 +106,14 @@ CONTROLLERS = ("open_loop", "closed_loop")
 BRANCHES = (1, -1, None)
 """``branch`` values: the root ``z₊``/``z₋`` of eq. 7, or ``None`` (the planner picks)."""
 
+EXPECTATIONS = ("ok", "infeasible", "failed")
+"""``expect`` values: the outcome a problem is shipped to show (default ``ok``)."""
+
 FILE_KEYS = ("problems",)
 """Top-level keys of a file holding a list of problems."""
 
 PROBLEM_KEYS = ("name", "robot", "task", "q_singular", "trajectory", "goal", "path",
-                "q_start", "branch", "limits", "verify")
+                "q_start", "branch", "limits", "verify", "expect")
 """Keys of one problem."""
 
 TRAJECTORY_KEYS = ("x", "duration")
@@ -173,6 +177,8 @@ FIELD_HELP: Mapping[str, str] = {
     "path.waypoints": "intermediate task points, K lists of m numbers",
     "q_start": "approach only: the regular start configuration (n numbers or a name)",
     "branch": "+1 | -1 | null: the root of eq. 7 to leave/arrive on (default: planner picks)",
+    "expect": "ok | infeasible | failed: the outcome this problem is meant to show "
+              "(default ok); the exit code counts outcomes that differ",
     "limits": "joint limits",
     "limits.joint_velocity": "n positive numbers [rad/s] (required for exit/approach)",
     "limits.joint_acceleration": "n positive numbers [rad/s²] (default: the robot's)",
@@ -266,6 +272,7 @@ class Problem:
         branch: ``1``, ``-1`` or ``None``.
         limits: the joint limits.
         verify: the verification settings.
+        expect: the outcome the problem is meant to show (one of :data:`EXPECTATIONS`).
     """
 
     name: str
@@ -284,6 +291,7 @@ class Problem:
     branch: int | None
     limits: Limits
     verify: VerifySettings
+    expect: str = "ok"
 
     def to_dict(self) -> dict[str, object]:
         """The problem as a JSON-ready mapping of the schema (defaults filled in).
@@ -319,6 +327,7 @@ class Problem:
             verify["gains"] = {"k": _list(self.verify.k), "c": self.verify.c, "T": self.verify.T}
         verify["tolerance"] = self.verify.tolerance
         out["verify"] = verify
+        out["expect"] = self.expect
         return out
 
 
@@ -853,9 +862,14 @@ def problem_from_mapping(data: Mapping, *, name: str, source: str,
                      "1, -1 or null (the planner picks)")
         branch = int(_to_float(branch_value))
 
+    expect = data.get("expect")
+    if expect is None:
+        expect = "ok"
+    elif expect not in EXPECTATIONS:
+        ctx.fail("expect", "is not a known outcome", expect, " | ".join(EXPECTATIONS))
     limits = _limits(ctx, _get(data, "limits"), robot, task)
     verify = _verify(ctx, _get(data, "verify"), robot)
-    return Problem(name=ctx.name, source=ctx.source, task=task, robot=robot,
+    return Problem(expect=expect, name=ctx.name, source=ctx.source, task=task, robot=robot,
                    robot_spec=robot_spec, q_singular=q0, trajectory=trajectory,
                    trajectory_formulas=formulas, duration=duration, goal=goal,
                    path_kind=path_kind, waypoints=waypoints, q_start=q_start, branch=branch,

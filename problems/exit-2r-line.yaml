@@ -1,0 +1,37 @@
+# Planar 2R exits from full extension along straight lines, as fast as the joint limits
+# allow (toppra), on each branch (+1: elbow to one side, −1: the other).
+problems:
+  # Radial exit to (1, 0): the joint path is a straight line in joint space, so the
+  # time-optimal duration is known in closed form, (2π/3)/1.5 + 1.5/10 = 1.5463 s.
+  - name: exit-2r-radial
+    robot: planar2r
+    task: exit
+    q_singular: [0.0, 0.0]
+    goal: [1.0, 0.0]
+    path: line
+    branch: 1
+    limits: {joint_velocity: [1.5, 1.5], joint_acceleration: [10, 10]}
+  - name: exit-2r-line-up
+    robot: planar2r
+    task: exit
+    q_singular: [0.0, 0.0]
+    goal: [1.2, 0.6]
+    path: line
+    branch: 1
+    limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20]}
+  - name: exit-2r-line-down
+    robot: planar2r
+    task: exit
+    q_singular: [0.0, 0.0]
+    goal: [1.2, 0.6]
+    path: line
+    branch: -1
+    limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20]}
+  # Unequal links, base turned: the planner picks the shorter branch; jerk-limited (ruckig).
+  - name: exit-2r-jerk-limited
+    robot: {model: planar2r, l1: 1.0, l2: 0.6}
+    task: exit
+    q_singular: [0.5, 0.0]
+    goal: [0.8, 1.0]
+    path: line
+    limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20], joint_jerk: [200, 200]}
