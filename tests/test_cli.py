@@ -1,0 +1,184 @@
+"""The real ``feasplan`` command, run as a subprocess on temporary problem files."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+GOOD_EXIT = """
+name: good-exit
+robot: planar2r
+task: exit
+q_singular: [0.0, 0.0]
+goal: [1.2, 0.6]
+branch: 1
+limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20]}
+"""
+
+
+def feasplan(*args: str, cwd: str | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "feasplan", *args], capture_output=True, text=True,
+                          timeout=600, cwd=cwd, env={**os.environ, "MPLBACKEND": "Agg"})
+
+
+def write(folder, name: str, text: str) -> str:
+    path = os.path.join(str(folder), name)
+    with open(path, "w") as fh:
+        fh.write(textwrap.dedent(text))
+    return path
+
+
+def test_analyze_json():
+    """analyze --json prints one object with the documented keys."""
+    proc = feasplan("analyze", "--robot", "planar2r:l1=1,l2=0.6", "--q", "0", "0", "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    for key in ("singular_values", "rank", "tolerance", "case", "degenerate_directions",
+                "null_directions", "a", "feasible_acceleration_direction"):
+        assert key in data
+    assert data["case"] == "a_nonzero" and data["rank"] == 1
+    assert data["feasible_acceleration_direction"] == pytest.approx([-1.0, 0.0])
+
+
+@pytest.mark.parametrize("args,words", [
+    (["analyze", "--robot", "planar2x", "--q", "0", "0"], "unknown robot model"),
+    (["analyze", "--robot", "planar2r", "--q", "0"], "2 entries"),
+    (["analyze", "--robot", "planar2r", "--q", "a", "b"], "not a number"),
+    (["analyze", "--robot", "planar2r:l1=-2", "--q", "0", "0"], "positive"),
+    (["analyze", "--bogus"], "unrecognized"),
+    (["plan", "does-not-exist.yaml"], "does-not-exist.yaml"),
+])
+def test_bad_arguments_one_line_exit_2(args, words):
+    """User mistakes: exit code 2, one line on stderr naming the problem, no traceback."""
+    proc = feasplan(*args)
+    assert proc.returncode == 2
+    assert words in proc.stderr and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_analyze_problem_file(tmp_path):
+    """analyze FILE.yaml analyses each problem's q_singular."""
+    path = write(tmp_path, "p.yaml", GOOD_EXIT)
+    proc = feasplan("analyze", path, "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert data[0]["name"] == "good-exit" and data[0]["case"] == "a_nonzero"
+
+
+BAD = {
+    "malformed.yaml": ("name: x\nrobot: [planar2r\n", "malformed YAML"),
+    "robot.yaml": (GOOD_EXIT.replace("good-exit", "bad-robot").replace("robot: planar2r", "robot: planr2r"),
+                   "unknown robot model"),
+    "key.yaml": (GOOD_EXIT.replace("good-exit", "bad-key").replace("goal:", "gaol:"), "did you mean 'goal'"),
+    "length.yaml": (GOOD_EXIT.replace("good-exit", "bad-length").replace("[1.2, 0.6]", "[1.2, 0.6, 0]"),
+                    "goal"),
+    "nan.yaml": (GOOD_EXIT.replace("good-exit", "bad-nan").replace("[1.2, 0.6]", "[.nan, 0.6]"), "goal"),
+    "inf.yaml": (GOOD_EXIT.replace("good-exit", "bad-inf").replace("[2.0, 2.0]", "[.inf, 2.0]"),
+                 "joint_velocity"),
+    "negative.yaml": (GOOD_EXIT.replace("good-exit", "bad-negative").replace("[2.0, 2.0]", "[-2.0, 2.0]"),
+                      "joint_velocity"),
+    "regular.yaml": (GOOD_EXIT.replace("good-exit", "bad-regular").replace("[0.0, 0.0]", "[0.2, 1.0]"),
+                     "σ_min"),
+    "formula.yaml": ("""
+        name: bad-formula
+        robot: planar2r
+        task: track
+        q_singular: [0, 0]
+        trajectory: {x: ["__import__('os').system('touch PWNED')", "0"], duration: 1}
+        """, "__import__"),
+    "duplicate.yaml": (GOOD_EXIT, "duplicate"),
+}
+
+
+def test_bad_input_suite(tmp_path):
+    """Every bad problem gets a clear one-line message and an invalid JSON; the good one
+    beside them is still planned and written; exit code 2; nothing executed."""
+    probs = tmp_path / "probs"
+    probs.mkdir()
+    write(probs, "a-good.yaml", GOOD_EXIT)
+    for name, (text, _) in BAD.items():
+        write(probs, name, text)
+    out = tmp_path / "out"
+    proc = feasplan("plan", str(probs), "--out", str(out), "--workers", "1", cwd=str(tmp_path))
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
+    errors = proc.stderr.strip().splitlines()
+    for name, (_, words) in BAD.items():
+        assert any(words in line and name in line for line in errors), (name, errors)
+    good = json.loads((out / "good-exit.json").read_text())
+    assert good["status"] == "ok" and good["verification"]["passed"]
+    assert not (tmp_path / "PWNED").exists()
+    statuses = [json.loads(p.read_text())["status"] for p in out.glob("*.json")]
+    assert statuses.count("invalid") == len(BAD) and statuses.count("ok") == 1
+    with open(out / "summary.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(BAD) + 1
+
+
+def test_unwritable_out(tmp_path):
+    """--out that cannot be written: one line, exit 2."""
+    path = write(tmp_path, "p.yaml", GOOD_EXIT)
+    blocker = write(tmp_path, "file", "x")
+    proc = feasplan("plan", path, "--out", os.path.join(blocker, "sub"))
+    assert proc.returncode == 2 and "not a writable folder" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_plan_outputs_and_workers_agree(tmp_path):
+    """JSON with the documented keys, CSV, PNG with --plots; --workers 2 == --workers 1."""
+    probs = tmp_path / "probs"
+    probs.mkdir()
+    write(probs, "one.yaml", GOOD_EXIT)
+    write(probs, "two.yaml", """
+        problems:
+          - name: approach
+            robot: planar2r
+            task: approach
+            q_singular: [0, 0]
+            q_start: [0.4, 1.2]
+            limits: {joint_velocity: [2, 2]}
+          - name: infeasible
+            robot: planar2r
+            task: exit
+            q_singular: [0, 0]
+            goal: [2.5, 0]
+            limits: {joint_velocity: [2, 2]}
+        """)
+    results = {}
+    for workers in ("1", "2"):
+        out = tmp_path / f"out{workers}"
+        proc = feasplan("plan", str(probs), "--out", str(out), "--workers", workers, "--plots")
+        assert proc.returncode == 1, proc.stderr  # one problem is (unexpectedly) infeasible
+        results[workers] = {p.stem: json.loads(p.read_text()) for p in out.glob("*.json")}
+    one = results["1"]
+    assert set(one) == {"good-exit", "approach", "infeasible"}
+    doc = one["good-exit"]
+    for key in ("name", "task", "status", "message", "analysis", "duration", "trajectory",
+                "verification", "timing"):
+        assert key in doc
+    for key in ("t", "q", "qd", "x", "xd"):
+        assert len(doc["trajectory"][key]) == len(doc["trajectory"]["t"])
+    for key in ("controller", "max_task_error", "final_task_error", "max_joint_velocity_ratio", "passed"):
+        assert key in doc["verification"]
+    assert one["infeasible"]["status"] == "infeasible" and "sign(a)·u_n" in one["infeasible"]["message"]
+    assert (tmp_path / "out1" / "good-exit.png").stat().st_size > 5000
+    for name, doc1 in one.items():
+        doc2 = results["2"][name]
+        assert doc1["status"] == doc2["status"]
+        assert doc1["duration"] == doc2["duration"]
+        if doc1["verification"]:
+            assert doc1["verification"]["max_task_error"] == doc2["verification"]["max_task_error"]
+
+
+def test_shipped_problems_are_a_regression_suite(tmp_path):
+    """`feasplan plan problems/` (the README's main job): every problem as expected."""
+    proc = feasplan("plan", os.path.join(ROOT, "problems"), "--out", str(tmp_path), "--workers", "2")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert "all as expected" in proc.stdout
