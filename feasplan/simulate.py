@@ -29,7 +29,8 @@ from .control.base import Controller
 from .robots.robot import Robot
 from .trajectory import Trajectory
 
-__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate", "signed_sigma_n"]
+__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate", "signed_sigma_n",
+           "signed_sigma_n_many"]
 
 INTEGRATION_RTOL = 1e-12
 """Relative tolerance of the ODE solver."""
@@ -37,7 +38,7 @@ INTEGRATION_RTOL = 1e-12
 INTEGRATION_ATOL = 1e-12
 """Absolute tolerance of the ODE solver [rad]."""
 
-FIXED_MAX_STEP = 1.0 / 200
+FIXED_MAX_STEP = 1.0 / 100
 """Largest fixed step on a planned reference, as a fraction of the duration."""
 
 SINGULAR_END_ZONE = 0.2
@@ -64,6 +65,14 @@ def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
     if prod == 0:
         return 0.0
     return float(np.linalg.det(jac)) / prod * sign_ref
+
+
+def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0) -> np.ndarray:
+    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``."""
+    s = np.linalg.svd(jacs, compute_uv=False)
+    prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
+    det = np.linalg.det(jacs)
+    return np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
 
 
 @dataclass(frozen=True)
@@ -169,8 +178,7 @@ def _fixed_step_dop853(rhs, breaks: np.ndarray, T: float, q0: np.ndarray,
     ts, interps = [0.0], []
     for a, b in zip(knots[:-1], knots[1:]):
         k = max(1, int(np.ceil((b - a) / (FIXED_MAX_STEP * T))))
-        near = (a < SINGULAR_END_ZONE * T) if singular_end == "start" else (
-            b > (1 - SINGULAR_END_ZONE) * T) if singular_end == "end" else False
+        near = singular_end == "end" and b > (1 - SINGULAR_END_ZONE) * T
         if near:
             k *= SINGULAR_END_SUBSTEPS
         for aa, bb in zip(np.linspace(a, b, k + 1)[:-1], np.linspace(a, b, k + 1)[1:]):
@@ -205,7 +213,8 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         q_singular: the singular reference; makes ``sigma_n`` signed.
         t_eval: explicit sample times (sorted, in ``[0, T]``).
         singular_end: ``"start"``, ``"end"`` or ``None``: where the reference meets the
-            singularity (finer fixed steps there on planned references).
+            singularity. Arriving there (``"end"``) gets finer fixed steps on planned
+            references: the arrival error in joint space is ``~√(task error)``.
         rtol, atol: ODE tolerances.
 
     Returns:
@@ -250,7 +259,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     qds = np.array([controller(t, q, trajectory.sample(t)) for t, q in zip(ts, qs)]).reshape(len(ts), n)
     xs = robot.fk_many(qs)
     xi, xid, _ = trajectory.sample_many(ts)
-    sig = np.array([signed_sigma_n(robot.jacobian(q), sign_ref) for q in qs])
+    sig = signed_sigma_n_many(robot.jacobian_many(qs), sign_ref)
     jump = jump_end = float("nan")
     if sol is not None:
         d = START_PROBE * T

@@ -20,7 +20,10 @@ from ..analysis import RANK_RTOL, analyze
 from ..robots.robot import Robot
 from ..trajectory import ReferenceSample
 
-__all__ = ["Controller", "svd", "limit_velocity"]
+__all__ = ["Controller", "svd", "limit_velocity", "CLEAR_RTOL"]
+
+CLEAR_RTOL = 1e-3
+"""Above this (relative) bound on σ_n the laws skip the SVD and solve by LU."""
 
 
 def svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -103,6 +106,17 @@ class Controller(ABC):
                branch: int) -> np.ndarray:
         prev = None if self._previous is None or sd == 0 else self._previous * np.sign(sd)
         return limit_velocity(self.robot, q, x_s, x_ss, branch, prev)
+
+    @staticmethod
+    def clearly_regular(jac: np.ndarray) -> bool:
+        """A sufficient test for ``σ_n > CLEAR_RTOL·σ₁`` without an SVD.
+
+        ``|det J| = ∏σ_i ≤ σ_n σ₁^{n−1} ≤ σ_n ‖J‖_F^{n−1}``, so
+        ``|det J| > CLEAR_RTOL ‖J‖_F^n`` implies ``σ_n > CLEAR_RTOL·σ₁``; there
+        ``J⁻¹ξ̇`` is computed by LU (same result as the SVD basis, to rounding).
+        """
+        n = jac.shape[0]
+        return abs(float(np.linalg.det(jac))) > CLEAR_RTOL * float(np.sum(jac * jac)) ** (n / 2)
 
     @staticmethod
     def numerically_singular(s: np.ndarray) -> bool:

@@ -36,6 +36,8 @@ class OpenLoop(Controller):
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
         jac = self.robot.jacobian_unchecked(q)
+        if self.clearly_regular(jac):  # cheap: no SVD needed, J⁻¹ by LU
+            return np.linalg.solve(jac, ref.x_s)
         U, s, V = svd(jac)
         if self.numerically_singular(s):
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)

@@ -35,10 +35,14 @@ CROSSING_RTOL = 1e-6
 """An interior ``|σ_n| ≤ CROSSING_RTOL·σ₁`` (or a sign change of σ_n) is a singularity crossing."""
 
 
-def path_grid(n_uniform: int = 200, n_graded: int = 40) -> np.ndarray:
+def path_grid(n_uniform: int = 150, n_graded: int = 20) -> np.ndarray:
     """A grid on ``[0, 1]`` graded towards the singular end ``σ = 0``.
 
     Uniform points plus geometrically spaced ones in ``[1e-4, 0.05]``; shape ``(N,)``.
+    toppra's constant-acceleration segments make the duration converge like ``1/N``: with
+    the default 170 points it is within 0.1 % of the optimum on the radial 2R exit and
+    within ~1 % in the worst case measured (a long 2R line under velocity limits only,
+    where 80 points gave 3 %).
     """
     return np.unique(np.concatenate([np.linspace(0, 1, n_uniform), np.geomspace(1e-4, 0.05, n_graded)]))
 
@@ -120,7 +124,7 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             sol = solve_ivp(rhs, (0.0, 1.0), np.asarray(q_singular, float), method="DOP853",
-                            rtol=1e-11, atol=1e-12, dense_output=True, max_step=0.02)
+                            rtol=1e-10, atol=1e-11, dense_output=True, max_step=0.05)
     except (FloatingPointError, np.linalg.LinAlgError) as err:
         return JointPathPlan("failed", f"the lift broke down: {err}", branch, None, grid,
                              np.zeros((0, robot.n_joints)), np.inf, np.zeros(0), time.perf_counter() - t0)

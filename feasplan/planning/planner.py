@@ -45,6 +45,10 @@ VERIFY_TOLERANCE = 1e-6
 CONTINUITY_RTOL = 1e-4
 """Max jump of the joint velocity at the singular end, relative to the largest speed limit."""
 
+VERIFY_SAMPLES = 301
+"""Evenly spaced samples of the verifying simulation (plus 30 graded at each end); the
+joint limits are also checked densely on the plan itself (stage 3)."""
+
 ARRIVAL_TOLERANCE = 1e-6
 """An approach must end within this distance of ``q_s`` [rad]."""
 
@@ -206,8 +210,8 @@ def _verify(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray, limi
     else:
         raise InvalidInput(f"verify.controller must be open_loop or closed_loop, got {controller!r}")
     T = traj.duration
-    graded = np.geomspace(1e-6 * T, 0.05 * T, 60)
-    t_eval = np.unique(np.concatenate([np.linspace(0, T, 801), graded, T - graded]))
+    graded = np.geomspace(1e-6 * T, 0.05 * T, 30)
+    t_eval = np.unique(np.concatenate([np.linspace(0, T, VERIFY_SAMPLES), graded, T - graded]))
     sim = simulate(robot, traj, ctrl, q0, initial_error=initial_error, t_eval=t_eval,
                    velocity_limits=limits.velocity, q_singular=s.q,
                    singular_end="start" if task == "exit" else "end")

@@ -180,6 +180,17 @@ class Robot:
             return np.zeros((0, self.n_task))
         return np.asarray(self._f.map(qs.shape[0])(qs.T)).T
 
+    def jacobian_many(self, qs: object) -> np.ndarray:
+        """``J`` at many configurations: ``qs`` shape ``(M, n)`` → ``(M, m, n)``."""
+        qs = np.asarray(qs, dtype=float)
+        if qs.ndim != 2 or qs.shape[1] != self.n_joints:
+            raise InvalidInput(f"configurations must have shape (M, {self.n_joints}), got {qs.shape}")
+        m, n, M = self.n_task, self.n_joints, qs.shape[0]
+        if M == 0:
+            return np.zeros((0, m, n))
+        flat = np.asarray(self._j.map(M)(qs.T))  # (m, n*M): blocks of columns
+        return flat.reshape(m, M, n).transpose(1, 0, 2)
+
     def configuration(self, value: object, name: str = "q") -> np.ndarray:
         """A joint vector from numbers or from the name of a named configuration."""
         if isinstance(value, str):
