@@ -86,8 +86,7 @@ def _solve_and_write(item: LoadedProblem, stem: str, out_dir: str, plots: bool) 
             log.exception("problem %s failed", item.name)
             outcome = Outcome(item.name, item.source, item.problem.task, "failed",
                               f"internal error: {type(err).__name__}: {err}", item.problem.expect,
-                              timing={"traceback": 0.0})
-            outcome.problem = {"traceback": traceback.format_exc()}
+                              problem=item.problem.to_dict(), traceback=traceback.format_exc())
     write_json(os.path.join(out_dir, stem + ".json"), outcome)
     if plots:
         try:

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import time
 from collections.abc import Sequence
 
 from .errors import FeasplanError
@@ -84,14 +86,14 @@ class _Progress:
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled and sys.stderr.isatty()
-        self.started = __import__("time").perf_counter()
+        self.started = time.perf_counter()
 
     def __call__(self, done: int, total: int, outcome) -> None:
         if not self.enabled:
             return
         width = 30
         filled = int(width * done / max(total, 1))
-        elapsed = __import__("time").perf_counter() - self.started
+        elapsed = time.perf_counter() - self.started
         line = (f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
                 f"{elapsed:5.1f}s  {outcome.name[:30]}: {outcome.status}")
         sys.stderr.write(line.ljust(100)[:100])
@@ -122,8 +124,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _default_workers() -> int:
-    import os
-
     return max(1, min(4, os.cpu_count() or 1))
 
 

@@ -53,6 +53,7 @@ def outcome_to_dict(o: Outcome) -> dict[str, object]:
         "analysis": o.analysis, "duration": o.duration, "branch": o.branch,
         "trajectory": o.trajectory, "verification": o.verification, "timing": o.timing,
         "problem": o.problem,
+        **({"traceback": o.traceback} if o.traceback else {}),
     })
 
 

@@ -50,6 +50,7 @@ class Outcome:
         simulation: the verifying simulation (for plots; not serialised).
         problem: the problem as a JSON-ready mapping.
         limits_velocity: joint speed limits for plots, shape ``(n,)`` or ``None``.
+        traceback: for an internal error, the Python traceback (for a bug report).
     """
 
     name: str
@@ -67,6 +68,7 @@ class Outcome:
     simulation: SimulationResult | None = None
     problem: dict | None = None
     limits_velocity: np.ndarray | None = None
+    traceback: str | None = None
 
     @property
     def as_expected(self) -> bool:

@@ -211,3 +211,20 @@ def test_arc_length_trap(robot):
     line = plan_exit(robot, [0, 0], xg, velocity=V, acceleration=A, branch=1)
     xs = line.verification.simulation.x
     assert np.max(np.abs((xs - x0) @ normal)) < 1e-9
+
+
+def test_ur5_elbow_exit_and_wrist_refusal():
+    """6-DOF: the UR5 elbow exit is planned and verified; its wrist (a = 0) is refused."""
+    from feasplan import analyze, make_robot
+
+    robot = make_robot("ur5")
+    q = robot.named_configurations["elbow"]
+    s = analyze(robot.centred_at(q), q)
+    goal = s.x + 0.1 * s.feasible_acceleration_direction + 0.05 * s.U[:, 0]
+    res = plan_exit(robot, q, goal, velocity=np.full(6, np.pi), acceleration=np.full(6, 15.0), branch=1)
+    assert res.ok, res.message
+    assert res.verification.simulation.max_task_error < 1e-9
+    qw = robot.named_configurations["wrist"]
+    sw = analyze(robot.centred_at(qw), qw)
+    bad = plan_exit(robot, qw, sw.x + 0.2 * sw.u_n, velocity=np.full(6, np.pi))
+    assert bad.status == "infeasible" and "a = 0 (Proposition 3.2" in bad.message
