@@ -1,0 +1,66 @@
+"""Stages 2 and 3 on their own: the lift and the timings, against independent checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from robots import planar2r
+
+from feasplan import analyze
+from feasplan.planning.bezier import BezierPath
+from feasplan.planning.lift import lift_path, path_grid
+from feasplan.planning.path import plan_line
+from feasplan.planning.retime import limit_ratios, retime_ruckig, retime_toppra
+
+
+def straight_joint_path(dq: np.ndarray) -> BezierPath:
+    """q(σ) = σ·dq: a straight line in joint space, so the optimum is 1-D bang-bang."""
+    return BezierPath(np.vstack([np.zeros_like(dq), dq]))
+
+
+@pytest.mark.parametrize("v,a", [(1.5, 10.0), (2.0, 3.0)])
+def test_toppra_meets_bang_bang(v, a):
+    """On a straight joint path toppra's duration matches the analytic bang-bang (or
+    triangular) profile of the binding joint, and the dense check stays within limits."""
+    dq = np.array([-np.pi / 3, 2 * np.pi / 3])
+    timing = retime_toppra(straight_joint_path(dq), np.full(2, v), np.full(2, a), path_grid())
+    d = np.max(np.abs(dq))
+    T = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
+    assert timing.ok and timing.duration == pytest.approx(T, rel=2e-3)
+    assert max(timing.ratios.values()) <= 1.001
+
+
+def test_ruckig_respects_joint_jerk():
+    """The ruckig timing keeps |q⃛| ≤ j on a dense check and is no faster than toppra."""
+    dq = np.array([0.8, -1.2])
+    path = straight_joint_path(dq)
+    v, a, j = np.full(2, 1.5), np.full(2, 10.0), np.full(2, 50.0)
+    timing = retime_ruckig(path, v, a, j)
+    assert timing.ok
+    r = limit_ratios(path, timing.time_law, v, a, j, n=8000)
+    assert max(r.values()) <= 1.0 + 1e-3
+    assert timing.duration >= retime_toppra(path, v, a, path_grid()).duration - 1e-9
+
+
+def test_lift_branches_and_residual():
+    """The lift reproduces ξ(σ) on each branch; the branches mirror each other (q → −q)."""
+    robot = planar2r()
+    s = analyze(robot, [0, 0])
+    line = plan_line(s, np.array([1.0, 0.0]))
+    up = lift_path(robot, line.path, s.q, 1)
+    down = lift_path(robot, line.path, s.q, -1)
+    assert up.ok and down.ok and up.residual < 1e-9
+    np.testing.assert_allclose(up.q, -down.q, atol=1e-9)
+    # smooth in σ: the derivative at the singular end is finite, w_σ(0) = z v_n
+    q1 = up.path.evaluate(0.0)[1]
+    assert np.all(np.isfinite(q1)) and abs(abs(q1 @ s.v_n) - np.linalg.norm(q1)) < 1e-6
+
+
+def test_lift_reports_leaving_the_workspace():
+    """A line that runs out of the reachable disc stops the lift with a reason."""
+    robot = planar2r()
+    s = analyze(robot, [0, 0])
+    line = plan_line(s, np.array([0.0, 2.5]))
+    assert line.ok
+    lifted = lift_path(robot, line.path, s.q, 1)
+    assert not lifted.ok and ("workspace" in lifted.reason or "singular" in lifted.reason)
