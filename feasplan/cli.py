@@ -37,6 +37,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     from .robots import make_robot
 
     results = []
+    invalid = 0
     if args.problems:
         if args.robot or args.q:
             raise FeasplanError("give either problem files or --robot/--q, not both")
@@ -44,6 +45,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         for item in load_problems(args.problems):
             if item.error is not None:
                 print(f"feasplan analyze: error: {item.error}", file=sys.stderr)
+                invalid += 1
                 continue
             prob = item.problem
             results.append((prob.name, analyze(prob.robot, prob.q_singular)))
@@ -63,7 +65,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
                 print(f"== {name}")
             print(s.summary())
             print()
-    return EXIT_OK
+    return EXIT_INVALID if invalid else EXIT_OK
 
 
 def _is_number(text: str) -> bool:

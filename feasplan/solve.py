@@ -18,7 +18,7 @@ import numpy as np
 
 from .analysis import analyze
 from .control import ClosedLoop, OpenLoop
-from .errors import FeasplanError
+from .errors import FeasplanError, InvalidInput
 from .planning import plan_approach, plan_exit
 from .planning.planner import CONTINUITY_RTOL, PlanResult
 from .planning.retime import LIMIT_SLACK
@@ -187,7 +187,8 @@ def solve_problem(problem: Problem) -> Outcome:
         else:
             res = plan_approach(problem.robot, problem.q_singular, problem.q_start, **common)
         return _plan_outcome(problem, res, started)
-    except FeasplanError as err:
-        return Outcome(problem.name, problem.source, problem.task, "invalid", str(err).splitlines()[0],
+    except FeasplanError as err:  # bad input is "invalid"; anything else a stage failure
+        status = "invalid" if isinstance(err, InvalidInput) else "failed"
+        return Outcome(problem.name, problem.source, problem.task, status, str(err).splitlines()[0],
                        problem.expect, problem=problem.to_dict(),
                        timing={"total": time.perf_counter() - started})

@@ -1,0 +1,417 @@
+r"""The bench cases and how each method is run on them and measured.
+
+A case is an exit, an approach or a track problem. ``feasplan`` plans it (plan + retime +
+verify, ``repeat`` times, stage times as medians); a track case is the paper's setting:
+the open-loop law of Theorem 4.1 simulated on the given ``ξ(t)``. Every baseline then runs
+on the **same** task-space trajectory — ``result.trajectory`` for exits and approaches,
+the formula for track cases — from the same start (``q_s`` for an exit or a track case,
+``q_start`` for an approach):
+
+- the controllers (:class:`~feasplan.control.PseudoInverse`,
+  :class:`~feasplan.control.DampedLeastSquares`,
+  :class:`~feasplan.benchmarks.servo.ServoSingularityScaling`) simulated with
+  :func:`feasplan.simulate.simulate` on ``ξ(t)``;
+- IK at each Cartesian waypoint, then toppra (:func:`~.ik_retime.ik_then_toppra`) on the path.
+
+Figures per method (one *row*, keys :data:`ROW_KEYS`): the verdict, max task error
+``‖ξ − f(q)‖``, max error along ``u_n`` (``|u_nᵀ(ξ − f(q))|``, ``u_n`` at ``q_s``), the motion's
+duration, the peak ``|q̇_i|/v_i``, when the robot gets out of the singularity (first time
+``κ = σ₁/σₙ < 17``, Servo's lower threshold, and first time the tip is 1 % of the path size
+away from ``f(q_s)``) or, for an approach, how far from ``q_s`` it ends, and the compute time.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis import Singularity, analyze
+from ..control import Controller, DampedLeastSquares, OpenLoop, PseudoInverse
+from ..planning import plan_approach, plan_exit
+from ..planning.planner import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE, PlanResult
+from ..planning.retime import LIMIT_SLACK
+from ..robots import make_robot
+from ..robots.robot import Robot
+from ..simulate import SimulationResult, simulate
+from ..trajectory import Trajectory, formula_trajectory
+from .ik_retime import ik_then_toppra
+from .optimum import radial_2r_optimum, velocity_limited_2r_line_optimum
+from .servo import LOWER_THRESHOLD, ServoSingularityScaling
+
+__all__ = ["CaseSpec", "ROW_KEYS", "STAGES", "FEEDBACK_GAIN", "DLS_DAMPINGS", "run_case",
+           "escape_figures"]
+
+FEEDBACK_GAIN = 10.0
+"""Feedback gain ``k`` [1/s] of the pseudo-inverse, DLS and Servo baselines."""
+
+DLS_DAMPINGS = (1e-3, 1e-2, 1e-1)
+"""Damping factors ``λ`` of the damped-least-squares baselines."""
+
+LEFT_FRACTION = 0.01
+"""An exit has *left* once the tip is this fraction of the path size away from ``f(q_s)``."""
+
+STAGES = ("path", "lift", "retime", "verify", "total")
+"""feasplan's stage timings (:attr:`PlanResult.timings`)."""
+
+ROW_KEYS = ("method", "verdict", "max_task_error", "max_error_u_n", "duration",
+            "peak_velocity_ratio", "t_kappa_below_lower", "t_left_1pct", "final_gap",
+            "singular_end", "time_s", "details")
+"""Keys of a method's row in ``bench.json``."""
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """One bench case.
+
+    Attributes:
+        name: short identifier.
+        robot: catalog spec.
+        task: ``"exit"``, ``"approach"`` or ``"track"``.
+        q_singular: the singular configuration (numbers or a name).
+        goal: exit goal ``(m,)``, or ``None`` with ``goal_offsets``.
+        goal_offsets: ``(d, lateral)``: goal ``= f(q_s) + d·sign(a)u_n + lateral·u_1``.
+        q_start: approach start ``(n,)``.
+        trajectory: ``(formulas, duration)`` of a track case.
+        velocity, acceleration: joint limits ``(n,)`` [rad/s], [rad/s²] (``None``: the robot's).
+        branch: ``+1``, ``−1`` or ``None`` (the planner picks).
+        optimum: ``"radial_2r"``, ``"velocity_2r_line"`` or ``None``.
+        note: one line for the report.
+    """
+
+    name: str
+    robot: str
+    task: str
+    q_singular: object
+    goal: tuple[float, ...] | None = None
+    goal_offsets: tuple[float, float] | None = None
+    q_start: tuple[float, ...] | None = None
+    trajectory: tuple[tuple[str, ...], float] | None = None
+    velocity: tuple[float, ...] | None = None
+    acceleration: tuple[float, ...] | None = None
+    branch: int | None = None
+    optimum: str | None = None
+    note: str = ""
+
+    def to_dict(self) -> dict[str, object]:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+@dataclass
+class _Context:
+    """What the baselines need from feasplan's run of a case."""
+
+    robot: Robot
+    analysis: Singularity
+    trajectory: Trajectory
+    q0: np.ndarray
+    vmax: np.ndarray
+    amax: np.ndarray
+    size: float
+    singular_end: str
+    extra: dict = field(default_factory=dict)
+
+
+def _median(values: Sequence[float]) -> float:
+    vals = [v for v in values if v is not None and np.isfinite(v)]
+    return float(statistics.median(vals)) if vals else float("nan")
+
+
+def _t_eval(T: float, singular_end: str) -> np.ndarray:
+    graded = np.geomspace(1e-6 * T, 0.05 * T, 60)
+    near = graded if singular_end == "start" else T - graded
+    return np.unique(np.clip(np.concatenate([np.linspace(0, T, 801), near]), 0.0, T))
+
+
+def _kappa(robot: Robot, q: np.ndarray) -> np.ndarray:
+    out = np.empty(len(q))
+    for i, qi in enumerate(q):
+        s = np.linalg.svd(robot.jacobian_unchecked(qi), compute_uv=False)
+        out[i] = s[0] / s[-1] if s[-1] > 0 else np.inf
+    return out
+
+
+def _first_time(t: np.ndarray, mask: np.ndarray) -> float | None:
+    idx = np.nonzero(mask)[0]
+    return float(t[idx[0]]) if idx.size else None
+
+
+def escape_figures(ctx: _Context, t: np.ndarray, q: np.ndarray, x: np.ndarray) -> dict[str, object]:
+    """When the motion gets out of the singularity (exit, track) or how close it ends (approach)."""
+    a = ctx.analysis
+    if ctx.singular_end == "end":
+        gap = float(np.linalg.norm(q[-1] - a.q)) if len(q) else float("nan")
+        return {"t_kappa_below_lower": None, "t_left_1pct": None, "final_gap": gap}
+    kap = _kappa(ctx.robot, q)
+    dist = np.linalg.norm(x - a.x, axis=1)
+    return {"t_kappa_below_lower": _first_time(t, kap < LOWER_THRESHOLD),
+            "t_left_1pct": _first_time(t, dist >= LEFT_FRACTION * ctx.size), "final_gap": None}
+
+
+def _singular_end_text(row: dict, singular_end: str) -> str:
+    if singular_end == "end":
+        gap = row["final_gap"]
+        return "" if gap is None or not np.isfinite(gap) else f"ends {gap:.2g} rad from q_s"
+    tk, tl = row["t_kappa_below_lower"], row["t_left_1pct"]
+    if tk is None and tl is None:
+        return "never leaves"
+    parts = [f"κ<17 at {tk:.3g} s" if tk is not None else "κ never < 17",
+             f"1 % at {tl:.3g} s" if tl is not None else "never 1 % out"]
+    return "; ".join(parts)
+
+
+def _row(method: str, **values: object) -> dict[str, object]:
+    row: dict[str, object] = {k: None for k in ROW_KEYS}
+    row["method"] = method
+    row["details"] = {}
+    row.update(values)
+    return row
+
+
+def _classify(ctx: _Context, sim: SimulationResult, row: dict, halted: bool = False) -> str:
+    tol = VERIFY_TOLERANCE * max(ctx.size, 1e-12)
+    if not sim.success:
+        verdict = "diverges"
+    elif halted:
+        verdict = "halted"
+    elif ctx.singular_end == "start" and row["t_left_1pct"] is None:
+        verdict = "stuck"
+    elif sim.max_task_error <= tol:
+        if ctx.singular_end == "end" and not (row["final_gap"] <= ARRIVAL_TOLERANCE):
+            verdict = "tracks, misses q_s"
+        else:
+            verdict = "tracks"
+    else:
+        verdict = "deviates"
+    ratio = sim.max_velocity_ratio
+    if np.isfinite(ratio) and ratio > 1 + LIMIT_SLACK:
+        verdict += f", |q̇| ×{ratio:.3g} over limit"
+    return verdict
+
+
+def _simulation_row(ctx: _Context, method: str, sim: SimulationResult, **extra) -> dict[str, object]:
+    u = ctx.analysis.u_n
+    err_n = float(np.max(np.abs((sim.xi - sim.x) @ u))) if sim.t.size else float("nan")
+    row = _row(method, max_task_error=sim.max_task_error, max_error_u_n=err_n,
+               duration=ctx.trajectory.duration, peak_velocity_ratio=sim.max_velocity_ratio,
+               time_s=sim.elapsed, **escape_figures(ctx, sim.t, sim.q, sim.x))
+    row["details"] = {"simulation": {"success": sim.success, "message": sim.message,
+                                     "reached_t": float(sim.t[-1]) if sim.t.size else 0.0,
+                                     "final_task_error": sim.final_task_error,
+                                     "min_abs_sigma_n": sim.min_abs_sigma_n}, **extra}
+    return row
+
+
+def _simulate(ctx: _Context, controller: Controller) -> SimulationResult:
+    T = ctx.trajectory.duration
+    return simulate(ctx.robot, ctx.trajectory, controller, ctx.q0, velocity_limits=ctx.vmax,
+                    q_singular=ctx.analysis.q, t_eval=_t_eval(T, ctx.singular_end),
+                    singular_end=ctx.singular_end)
+
+
+def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dict[str, object]]:
+    rows = []
+    laws: list[tuple[str, Controller]] = [("pseudo-inverse", PseudoInverse(ctx.robot, k=FEEDBACK_GAIN))]
+    laws += [(f"DLS λ={lam:g}", DampedLeastSquares(ctx.robot, damping=lam, k=FEEDBACK_GAIN))
+             for lam in DLS_DAMPINGS]
+    servo = ServoSingularityScaling(ctx.robot, k=FEEDBACK_GAIN, velocity_limits=ctx.vmax)
+    laws.append(("MoveIt Servo scaling", servo))
+    for method, law in laws:
+        progress(f"    {method}")
+        sim = _simulate(ctx, law)
+        extra: dict[str, object] = {"controller": law.name, "k": FEEDBACK_GAIN}
+        halted = False
+        if law is servo:
+            twist = sim.xid + FEEDBACK_GAIN * (sim.xi - sim.x)
+            scales = np.array([servo.scaling(q, w)[0] for q, w in zip(sim.q, twist)])
+            zero = scales == 0.0
+            halted = bool(zero.size and zero[-1] and (zero.all() or ctx.singular_end == "end"))
+            extra.update({"thresholds": {"lower": servo.lower, "hard_stop": servo.hard_stop,
+                                         "leaving_multiplier": servo.leaving_multiplier},
+                          "variant": servo.variant,
+                          "status_at_start": servo.scaling(sim.q[0], twist[0])[1] if sim.t.size else None,
+                          "halted_fraction": float(np.mean(zero)) if zero.size else float("nan"),
+                          "first_halt_t": _first_time(sim.t, zero), "min_scale": float(np.min(scales))
+                          if scales.size else float("nan")})
+        if isinstance(law, DampedLeastSquares):
+            extra["damping"] = law.damping
+        row = _simulation_row(ctx, method, sim, **extra)
+        row["verdict"] = _classify(ctx, sim, row, halted)
+        row["singular_end"] = _singular_end_text(row, ctx.singular_end)
+        rows.append(row)
+    return rows
+
+
+def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]:
+    progress("    IK + toppra")
+    path = ctx.trajectory.path
+    res = ik_then_toppra(ctx.robot, path, ctx.q0, ctx.vmax, ctx.amax,
+                         reverse=ctx.singular_end == "end",
+                         u_n=ctx.analysis.u_n)
+    tol = VERIFY_TOLERANCE * max(ctx.size, 1e-12)
+    if res.status == "ik_failed":
+        verdict = "IK fails"
+    elif res.status == "retime_failed":
+        verdict = "toppra fails"
+    else:
+        verdict = "ok" if res.max_deviation <= tol else "ok, off the path"
+        ratio = res.ratios.get("velocity", float("nan"))
+        if ratio > 1 + LIMIT_SLACK:
+            verdict += f", |q̇| ×{ratio:.3g} over limit"
+    q_end = res.q[-1]
+    if ctx.singular_end == "end":
+        esc = {"t_kappa_below_lower": None, "t_left_1pct": None,
+               "final_gap": float(np.linalg.norm(q_end - ctx.analysis.q)) if res.ok else None}
+    else:
+        esc = {"t_kappa_below_lower": None, "t_left_1pct": None, "final_gap": None}
+    row = _row("IK + toppra", verdict=verdict, max_task_error=res.max_deviation,
+               max_error_u_n=res.max_deviation_u_n, duration=res.duration,
+               peak_velocity_ratio=res.ratios.get("velocity"), time_s=res.elapsed.get("total"), **esc)
+    if ctx.singular_end == "end":
+        row["singular_end"] = _singular_end_text(row, "end")
+    else:
+        row["singular_end"] = "leaves (offline plan)" if res.ok else "no motion"
+    row["details"] = {"status": res.status, "reason": res.reason, "n_samples": res.n_samples,
+                      "ik_retries": res.ik_retries, "max_joint_step": res.max_joint_step,
+                      "acceleration_ratio": res.ratios.get("acceleration"), "elapsed": res.elapsed,
+                      "elbow_end": q_end.tolist(),
+                      "max_task_error_means": "max distance of f(q_spline(s)) from the path"}
+    return row
+
+
+def _goal(spec: CaseSpec, s: Singularity) -> np.ndarray:
+    if spec.goal is not None:
+        return np.asarray(spec.goal, float)
+    d, lateral = spec.goal_offsets
+    return s.x + d * s.feasible_acceleration_direction + lateral * s.U[:, 0]
+
+
+def _plan(spec: CaseSpec, robot: Robot, q_s: np.ndarray, goal: np.ndarray | None) -> PlanResult:
+    kw = dict(path="line", velocity=list(spec.velocity), acceleration=list(spec.acceleration),
+              branch=spec.branch)
+    if spec.task == "exit":
+        return plan_exit(robot, q_s, goal, **kw)
+    return plan_approach(robot, q_s, list(spec.q_start), **kw)
+
+
+def _feasplan_planned(spec: CaseSpec, robot: Robot, repeat: int,
+                      progress: Callable[[str], None]) -> tuple[dict, _Context | None, dict]:
+    q_s = robot.configuration(spec.q_singular, "q_singular")
+    s0 = analyze(robot.centred_at(q_s), q_s)
+    goal = _goal(spec, s0) if spec.task == "exit" else None
+    runs = []
+    for i in range(repeat):
+        progress(f"    feasplan run {i + 1}/{repeat}")
+        runs.append(_plan(spec, robot, q_s, goal))
+    res = runs[-1]
+    stage = {k: _median([r.timings.get(k, float("nan")) for r in runs]) for k in STAGES}
+    info = {"status": res.status, "message": res.message, "branch": res.branch,
+            "goal": goal.tolist() if goal is not None else None,
+            "stage_times_median": stage,
+            "stage_times_runs": [{k: r.timings.get(k) for k in STAGES} for r in runs],
+            "alternatives": list(res.alternatives)}
+    if res.trajectory is None or res.verification is None or res.verification.simulation is None:
+        row = _row("feasplan", verdict=res.status, duration=res.duration, time_s=stage["total"],
+                   singular_end="")
+        row["details"] = {"message": res.message}
+        return row, None, info
+    sim = res.verification.simulation
+    a = res.analysis
+    grid = res.joint_plan.s
+    size = float(np.max(np.linalg.norm(res.path_plan.path.evaluate_many(grid)[0] - a.x, axis=1)))
+    end = "start" if spec.task == "exit" else "end"
+    q0 = a.q if spec.task == "exit" else robot.configuration(list(spec.q_start), "q_start")
+    ctx = _Context(a.robot, a, res.trajectory, q0, np.asarray(spec.velocity, float),
+                   np.asarray(spec.acceleration, float), size, end, {"planned": True})
+    row = _simulation_row(ctx, "feasplan", sim, status=res.status, message=res.message,
+                          branch=res.branch, verification=res.verification.to_dict())
+    row["time_s"] = stage["total"]
+    row["duration"] = res.duration
+    row["verdict"] = "verified" if res.ok else f"{res.status}: {res.message}"
+    row["singular_end"] = _singular_end_text(row, end)
+    info["path_size"] = size
+    info["joint_end"] = res.joint_plan.q[-1].tolist()
+    return row, ctx, info
+
+
+def _feasplan_track(spec: CaseSpec, robot: Robot, repeat: int,
+                    progress: Callable[[str], None]) -> tuple[dict, _Context, dict]:
+    q_s = robot.configuration(spec.q_singular, "q_singular")
+    centred = robot.centred_at(q_s)
+    a = analyze(centred, q_s)
+    formulas, duration = spec.trajectory
+    traj = formula_trajectory(list(formulas), duration)
+    vmax = np.asarray(spec.velocity if spec.velocity is not None else centred.limits.velocity, float)
+    amax = np.asarray(spec.acceleration if spec.acceleration is not None
+                      else centred.limits.acceleration, float)
+    ts = np.linspace(0.0, duration, 2001)
+    size = float(np.max(np.linalg.norm(traj.sample_many(ts)[0] - a.x, axis=1)))
+    ctx = _Context(centred, a, traj, a.q, vmax, amax, size, "start", {"planned": False})
+    x0, xd0, xdd0 = (v[0] for v in traj.sample_many(np.array([0.0])))
+    check = a.check(xd0, xdd0)
+    sims = []
+    for i in range(repeat):
+        progress(f"    feasplan (open loop) run {i + 1}/{repeat}")
+        sims.append(_simulate(ctx, OpenLoop(centred, spec.branch or 1)))
+    sim = sims[-1]
+    t_med = _median([s.elapsed for s in sims])
+    row = _simulation_row(ctx, "feasplan", sim, controller="open_loop", section3=check.reason)
+    row["verdict"] = _classify(ctx, sim, row) if check.feasible else f"infeasible: {check.reason}"
+    row["time_s"] = t_med
+    row["singular_end"] = _singular_end_text(row, "start")
+    info = {"status": "ok" if check.feasible else "infeasible", "message": check.reason,
+            "branch": spec.branch or 1, "stage_times_median": {"verify": t_med, "total": t_med},
+            "stage_times_runs": [{"verify": s.elapsed, "total": s.elapsed} for s in sims],
+            "path_size": size, "limits_from": "robot defaults" if spec.velocity is None else "case"}
+    return row, ctx, info
+
+
+def _optimum(spec: CaseSpec, info: dict, rows: list[dict]) -> dict[str, object] | None:
+    if spec.optimum is None:
+        return None
+    by = {r["method"]: r for r in rows}
+    if spec.optimum == "radial_2r":
+        goal = info["goal"]
+        ref = radial_2r_optimum(float(goal[0]), spec.velocity[1], spec.acceleration[1])
+        how = ("closed form: q1 = −q2/2 is a straight joint line, q2 binds; "
+               f"T* = D/v + v/a, D = {ref['q2_travel']:.6g} rad")
+    elif spec.optimum == "velocity_2r_line":
+        elbow = float(np.sign(info["joint_end"][1]))
+        ref = velocity_limited_2r_line_optimum(info["goal"], spec.velocity, elbow)
+        how = (f"∫ max_i |dq_i/ds|/v_i ds on the closed-form IK (elbow {elbow:+.0f}, "
+               f"s = u², quad error {ref['abserr']:.1g}); acceleration limit {spec.acceleration[0]:g}")
+    else:
+        raise ValueError(f"unknown optimum {spec.optimum!r}")
+    t_star = float(ref["T"])
+    fp = by.get("feasplan", {}).get("duration")
+    ik = by.get("IK + toppra", {}).get("duration")
+    ratio = (lambda v: float(v) / t_star if v is not None and np.isfinite(v) else None)
+    return {"case": spec.name, "reference": how, "T_optimum": t_star, "T_feasplan": fp,
+            "ratio_feasplan": ratio(fp), "T_ik_toppra": ik, "ratio_ik_toppra": ratio(ik)}
+
+
+def run_case(spec: CaseSpec, repeat: int = 3,
+             progress: Callable[[str], None] = lambda msg: None) -> dict[str, object]:
+    """Run feasplan and every baseline on one case; returns the case's JSON document."""
+    started = time.perf_counter()
+    robot = make_robot(spec.robot)
+    if spec.task == "track":
+        row, ctx, info = _feasplan_track(spec, robot, repeat, progress)
+    elif spec.task in ("exit", "approach"):
+        row, ctx, info = _feasplan_planned(spec, robot, repeat, progress)
+    else:
+        raise ValueError(f"unknown task {spec.task!r}")
+    rows = [row]
+    if ctx is not None:
+        rows += _controller_rows(ctx, progress)
+        rows.append(_ik_row(ctx, progress))
+    return {"name": spec.name, "spec": spec.to_dict(), "robot": robot.name,
+            "n_joints": robot.n_joints, "task": spec.task, "feasplan": info,
+            "u_n": ctx.analysis.u_n.tolist() if ctx else None,
+            "limits": {"velocity": ctx.vmax.tolist(), "acceleration": ctx.amax.tolist()} if ctx else None,
+            "trajectory_duration": ctx.trajectory.duration if ctx else None,
+            "methods": rows, "optimum": _optimum(spec, info, rows),
+            "elapsed": time.perf_counter() - started}

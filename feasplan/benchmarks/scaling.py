@@ -1,0 +1,165 @@
+r"""How feasplan's planning time scales: grid size, degrees of freedom, batch throughput.
+
+- :func:`grid_scaling`: stages 1–3 timed directly (``plan_line`` + ``lift_path`` +
+  ``retime_toppra``) on grids ``path_grid(n_uniform, n_graded)`` of growing size, with the
+  resulting duration (it converges as the grid refines).
+- :func:`dof_scaling`: the whole ``plan_exit`` (both branches tried, verification
+  included) on robots with 2, 3 and 6 joints.
+- :func:`batch_throughput`: ``run_batch`` (what ``feasplan plan`` runs) over generated
+  planar-2R problems — line exits from full extension to random reachable goals on the
+  feasible side, and line approaches into it from random bent-elbow configurations
+  (fixed seed) — written as one YAML file per problem, with 1 and 2 worker processes.
+  Problems per second include the workers' start-up (what a user waits for).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import statistics
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import yaml
+
+from ..analysis import analyze, canonical_svd
+from ..planning import plan_exit
+from ..planning.lift import lift_path, path_grid
+from ..planning.path import plan_line
+from ..planning.retime import retime_toppra
+from ..robots import make_robot
+
+__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "DOF_CASES"]
+
+DOF_CASES = (
+    ("planar2r", (0.0, 0.0), "goal", (1.2, 0.6), 2.0, 20.0),
+    ("planar3r", "stretched", "offsets", (0.5, 0.3), 2.0, 20.0),
+    ("elbow3", "elbow", "offsets", (0.4, 0.2), 2.0, 20.0),
+    ("ur5", "elbow", "goal", (-0.5847, -0.0414, 0.626, 0.0419, 0.0014, 0.1988), 3.14, 15.0),
+)
+"""``(robot, q_singular, goal kind, goal or (d, lateral), v, a)`` for the DOF table."""
+
+
+def _median(values: Sequence[float]) -> float:
+    return float(statistics.median(values))
+
+
+def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
+                 progress: Callable[[str], None] = lambda msg: None) -> list[dict[str, object]]:
+    """Stages 1–3 on the planar 2R line exit to ``(1.2, 0.6)`` (branch +1, 2 rad/s, 20 rad/s²)."""
+    robot = make_robot("planar2r")
+    q = np.zeros(2)
+    s = analyze(robot, q)
+    U0, _, V0 = canonical_svd(s.jacobian)
+    sign_ref = float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
+    goal = np.array([1.2, 0.6])
+    v, a = np.full(2, 2.0), np.full(2, 20.0)
+    rows = []
+    for n_uniform, n_graded in sizes:
+        progress(f"  grid {n_uniform}+{n_graded}")
+        grid = path_grid(n_uniform, n_graded)
+        times: dict[str, list[float]] = {"path": [], "lift": [], "retime": [], "total": []}
+        duration, status = float("nan"), "ok"
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            pplan = plan_line(s, goal)
+            t1 = time.perf_counter()
+            jplan = lift_path(robot, pplan.path, q, 1, grid, sign_ref)
+            t2 = time.perf_counter()
+            timing = retime_toppra(jplan.path, v, a, grid) if jplan.ok else None
+            t3 = time.perf_counter()
+            for key, val in (("path", t1 - t0), ("lift", t2 - t1), ("retime", t3 - t2), ("total", t3 - t0)):
+                times[key].append(val)
+            if timing is None or not timing.ok:
+                status = jplan.reason if timing is None else timing.reason
+            else:
+                duration = timing.duration
+        rows.append({"n_uniform": n_uniform, "n_graded": n_graded, "grid_points": int(grid.size),
+                     "status": status, "duration": duration,
+                     **{f"{k}_s": _median(vals) for k, vals in times.items()}})
+    return rows
+
+
+def dof_scaling(names: Sequence[str], repeat: int = 3,
+                progress: Callable[[str], None] = lambda msg: None) -> list[dict[str, object]]:
+    """``plan_exit`` (line path, both branches, verified) on the robots of :data:`DOF_CASES`."""
+    rows = []
+    for name, q_name, kind, value, v, a in DOF_CASES:
+        if name not in names:
+            continue
+        progress(f"  dof: {name}")
+        robot = make_robot(name)
+        q = robot.configuration(q_name if isinstance(q_name, str) else list(q_name))
+        n = robot.n_joints
+        if kind == "goal":
+            goal = np.asarray(value, float)
+        else:
+            s = analyze(robot.centred_at(q), q)
+            goal = s.x + value[0] * s.feasible_acceleration_direction + value[1] * s.U[:, 0]
+        runs = [plan_exit(robot, q, goal, path="line", velocity=np.full(n, v), acceleration=np.full(n, a))
+                for _ in range(repeat)]
+        res = runs[-1]
+        stage = {f"{k}_s": _median([r.timings.get(k, float("nan")) for r in runs])
+                 for k in ("path", "lift", "retime", "verify", "total")}
+        rows.append({"robot": name, "n_joints": n, "q_singular": q.tolist(), "goal": goal.tolist(),
+                     "status": res.status, "duration": res.duration,
+                     "grid_points": int(res.joint_plan.s.size) if res.joint_plan is not None else None,
+                     **stage})
+    return rows
+
+
+def batch_problems(count: int, seed: int = 0) -> list[dict[str, object]]:
+    """``count`` planar-2R problems (mappings in the YAML schema): ~80 % exits, ~20 % approaches."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        v = float(rng.uniform(1.5, 3.0))
+        limits = {"joint_velocity": [v, v], "joint_acceleration": [10 * v, 10 * v]}
+        if rng.random() < 0.8:
+            theta = rng.uniform(-1.2, 1.2)  # angle from the feasible side −e1 [rad]
+            d = rng.uniform(0.2, min(1.4, 3.5 * np.cos(theta)))
+            goal = [round(2.0 - d * np.cos(theta), 6), round(d * np.sin(theta), 6)]
+            out.append({"name": f"exit-{i:03d}", "robot": "planar2r", "task": "exit",
+                        "q_singular": [0.0, 0.0], "goal": goal, "path": "line", "limits": limits})
+        else:
+            q2 = float(rng.uniform(0.6, 2.0)) * float(rng.choice([-1.0, 1.0]))
+            q1 = float(rng.uniform(-0.5, 0.5))
+            out.append({"name": f"approach-{i:03d}", "robot": "planar2r", "task": "approach",
+                        "q_singular": [0.0, 0.0], "q_start": [round(q1, 6), round(q2, 6)],
+                        "path": "line", "limits": limits})
+    return out
+
+
+def batch_throughput(count: int, workers: Sequence[int] = (1, 2), seed: int = 0,
+                     progress: Callable[[str], None] = lambda msg: None) -> dict[str, object]:
+    """Time ``run_batch`` on :func:`batch_problems` (one YAML file each) per worker count."""
+    from ..batch import run_batch
+
+    problems = batch_problems(count, seed)
+    folder = tempfile.mkdtemp(prefix="feasplan-bench-")
+    try:
+        src = os.path.join(folder, "problems")
+        os.makedirs(src)
+        for p in problems:
+            with open(os.path.join(src, f"{p['name']}.yaml"), "w", encoding="utf-8") as fh:
+                yaml.safe_dump(p, fh, sort_keys=False)
+        rows = []
+        for w in workers:
+            progress(f"  batch: {count} problems, {w} worker{'s' if w > 1 else ''}")
+            out = os.path.join(folder, f"out-{w}")
+            t0 = time.perf_counter()
+            result = run_batch([src], out_dir=out, workers=w)
+            wall = time.perf_counter() - t0
+            counts: dict[str, int] = {}
+            for o in result.outcomes:
+                counts[o.status] = counts.get(o.status, 0) + 1
+            rows.append({"workers": w, "problems": len(result.outcomes), "wall_s": wall,
+                         "problems_per_s": len(result.outcomes) / wall if wall > 0 else float("nan"),
+                         "statuses": counts})
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    kinds = {"exit": sum(p["task"] == "exit" for p in problems),
+             "approach": sum(p["task"] == "approach" for p in problems)}
+    return {"count": count, "seed": seed, "kinds": kinds, "runs": rows}
