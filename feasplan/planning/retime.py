@@ -190,8 +190,15 @@ def _ruckig_law(V: float, A: float, Jk: float, s_end: float):
 
 
 def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray,
-                  iterations: int = 30) -> Timing:
-    """Jerk-limited ``σ(t)`` (rest to rest) that keeps every joint within its limits."""
+                  iterations: int = 24, search_samples: int = 800) -> Timing:
+    """Jerk-limited ``σ(t)`` (rest to rest) that keeps every joint within its limits.
+
+    First a common scale ``κ`` of ``(V₀, A₀, J₀)`` (``κ, κ², κ³``) is bisected to a feasible
+    start; then each bound is raised on its own (coordinate-wise bisection, two rounds) as
+    long as the dense check of the joint limits holds — the scalar bounds the joints
+    allow are rarely in the ratio ``κ, κ², κ³``. The search samples ``search_samples``
+    points; the result is re-checked on :data:`DENSE_SAMPLES`.
+    """
     t0 = time.perf_counter()
     s = np.linspace(path.s_start, path.s_end, 2000)
     _, q1, q2 = path.evaluate_many(s)
@@ -200,27 +207,49 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
     V0 = float(np.min(vmax / m1))
     A0 = float(np.min(amax / (m1 + np.max(np.abs(q2), axis=0) * V0**2 / np.min(amax / m1))))
     J0 = float(np.min(jmax / (m1 + np.max(np.abs(q3), axis=0) + np.max(np.abs(q2), axis=0))))
-    best = None
+    margin = 1.0 - LIMIT_SLACK  # search with a margin so the denser final check passes
+
+    def trial(bounds):
+        law = _ruckig_law(*bounds, path.s_end)
+        if law is None:
+            return None
+        r = limit_ratios(path, law, vmax, amax, jmax, n=search_samples)
+        return (law, r) if max(r.values()) <= margin else None
+
+    best, base = None, None
     lo, hi = 0.0, 1.0
-    law = _ruckig_law(V0, A0, J0, path.s_end)
-    if law is not None:
-        r = limit_ratios(path, law, vmax, amax, jmax)
-        if max(r.values()) <= 1.0:
-            best, lo, hi = (law, r), 1.0, 16.0
+    first = trial((V0, A0, J0))
+    if first is not None:
+        best, base, lo, hi = first, (V0, A0, J0), 1.0, 16.0
     for _ in range(iterations):
         k = 0.5 * (lo + hi)
-        law = _ruckig_law(k * V0, k * k * A0, k**3 * J0, path.s_end)
-        if law is None:
-            hi = k
-            continue
-        r = limit_ratios(path, law, vmax, amax, jmax)
-        if max(r.values()) <= 1.0:
-            best, lo = (law, r), k
+        bounds = (k * V0, k * k * A0, k**3 * J0)
+        got = trial(bounds)
+        if got is not None:
+            best, base, lo = got, bounds, k
         else:
             hi = k
     if best is None:
         return Timing("failed", "no jerk-limited timing within the joint limits was found", "ruckig",
                       None, float("nan"), {}, time.perf_counter() - t0)
-    law, r = best
-    return Timing("ok", f"ruckig on σ, bounds scaled by κ = {lo:.4g}", "ruckig", law, law.duration, r,
-                  time.perf_counter() - t0)
+    bounds = list(base)
+    for _round in range(2):
+        for i in (1, 2, 0):  # acceleration, jerk, then velocity
+            lo_m, hi_m = 1.0, 64.0
+            for _ in range(12):
+                m = np.sqrt(lo_m * hi_m)
+                cand = list(bounds)
+                cand[i] *= m
+                got = trial(tuple(cand))
+                if got is not None:
+                    best, lo_m = got, m
+                else:
+                    hi_m = m
+            bounds[i] *= lo_m
+    law, _ = best
+    ratios = limit_ratios(path, law, vmax, amax, jmax)
+    if max(ratios.values()) > 1 + LIMIT_SLACK:
+        return Timing("failed", f"the jerk-limited timing exceeds the limits (×{max(ratios.values()):.4f})",
+                      "ruckig", None, float("nan"), ratios, time.perf_counter() - t0)
+    return Timing("ok", f"ruckig on σ with σ̇ ≤ {bounds[0]:.4g}, σ̈ ≤ {bounds[1]:.4g}, σ⃛ ≤ {bounds[2]:.4g}",
+                  "ruckig", law, law.duration, ratios, time.perf_counter() - t0)
