@@ -264,11 +264,15 @@ class Singularity:
             disc = b * b - 4 * a * (c - ydd)
             ok_side = (ydd >= bound) if a > 0 else (ydd <= bound)
             fdir = fmt_vec(np.sign(a) * u)
-            if abs(ydd - bound) <= BOUND_RTOL * max(abs(bound), abs(ydd), scale):
+            # double root: the discriminant vanishes relative to its own terms (unit-consistent)
+            if abs(disc) <= BOUND_RTOL * (b * b + 4 * abs(a) * (abs(c) + abs(ydd))) or (
+                    disc == 0.0):
                 return Feasibility(False, f"ÿ_n(0) = {ydd:.6g} lies on the bound ÿ* = {bound:.6g}: "
-                                          "eq. 7 has a double root, σ̇_n(0) = 0 and Theorem 4.1 does "
-                                          "not apply (move off the bound towards sign(a)·u_n = "
-                                          f"{fdir})", ydd, bound, side)
+                                          "eq. 7 has a double root and σ̇_n(0) = 0, so Theorem 4.1 "
+                                          "does not apply (such a motion may exist, e.g. along the "
+                                          "singular surface, but feasplan does not plan it); move "
+                                          f"off the bound towards sign(a)·u_n = {fdir}",
+                                   ydd, bound, side)
             if not ok_side:
                 if np.linalg.norm(xd) <= VELOCITY_RTOL:
                     why = (f"from rest the acceleration must point along sign(a)·u_n = {fdir}, but "

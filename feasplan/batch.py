@@ -97,14 +97,20 @@ def _solve_and_write(item: LoadedProblem, stem: str, out_dir: str, plots: bool) 
     return outcome
 
 
+_LOADED: dict[str, dict[str, LoadedProblem]] = {}
+"""Per worker process: the problems of each file it has loaded, by source."""
+
+
 def _solve_source(source: str, stem: str, out_dir: str, plots: bool) -> Outcome:
     """Worker entry: re-load the problem from its file (robots hold casadi objects, which do
-    not pickle) and solve it."""
+    not pickle) — each file once per worker — and solve it."""
     path = source.rsplit("#", 1)[0] if "#" in os.path.basename(source) else source
-    for item in load_problems([path]):
-        if item.source == source:
-            return _solve_and_write(item, stem, out_dir, plots)
-    raise RuntimeError(f"problem {source} not found again in {path}")
+    if path not in _LOADED:
+        _LOADED[path] = {item.source: item for item in load_problems([path])}
+    item = _LOADED[path].get(source)
+    if item is None:
+        raise RuntimeError(f"problem {source} not found again in {path}")
+    return _solve_and_write(item, stem, out_dir, plots)
 
 
 def _mp_context():

@@ -106,7 +106,8 @@ CASES = {
         velocity=(2.0, 2.0, 2.0), acceleration=(20.0, 20.0, 20.0),
         note="goal = f(q_s) + 0.5·sign(a)u_n + 0.3·u_1"),
     "ur5-exit-elbow": CaseSpec(
-        "ur5-exit-elbow", "ur5", "exit", "elbow", goal=(-0.5847, -0.0414, 0.626, 0.0419, 0.0014, 0.1988),
+        "ur5-exit-elbow", "ur5", "exit", "elbow",
+        goal=(-0.5847, -0.0414, 0.626, 0.0419, 0.0014, 0.1988),
         velocity=(3.14,) * 6, acceleration=(15.0,) * 6,
         note="problems/ur5-elbow.yaml: out of the stretched elbow, rotating the tool"),
     "2r-track-section6": CaseSpec(
@@ -139,7 +140,8 @@ class Suite:
 
 
 SUITES = {
-    "default": Suite("default", tuple(CASES), ((50, 10), (100, 20), (200, 40), (400, 80), (800, 160)),
+    "default": Suite("default", tuple(CASES),
+                     ((50, 10), (100, 20), (200, 40), (400, 80), (800, 160)),
                      ("planar2r", "planar3r", "elbow3", "ur5"), 100),
     "smoke": Suite("smoke", ("2r-exit-radial", "2r-track-section6"), ((50, 10), (100, 20)),
                    ("planar2r", "planar3r"), 4),
@@ -235,6 +237,21 @@ def _plain(value: object) -> object:
 
 # -- markdown -------------------------------------------------------------------------------
 
+_LEGEND = (
+    "Task error ‖ξ(t) − f(q(t))‖ in task units (m; rad for orientation charts); for "
+    "IK + toppra it is the largest distance of f(q_spline(s)) from the path. *T*: the "
+    "motion's duration (the controllers run on feasplan's ξ(t), so theirs is feasplan's). "
+    "*singular end*: for exits, when κ = σ₁/σₙ first drops below 17 and when the tip is "
+    "first 1 % of the path away from f(q_s); for approaches, ‖q(T) − q_s‖. *time*: "
+    "feasplan plan + retime + verify (median; a track case: the simulation), one "
+    "simulation for a controller, IK + spline + toppra for the last row. Verdicts: "
+    "`tracks` = task error within feasplan's verification tolerance (1e−6 × path size); "
+    "`deviates` = more; `stuck` = never 1 % out; `halted` = Servo's scale is 0; "
+    "`diverges` = the integration broke down."
+)
+"""The legend under the methods table."""
+
+
 def _f(value: object, spec: str) -> str:
     if value is None:
         return "—"
@@ -244,7 +261,7 @@ def _f(value: object, spec: str) -> str:
             return "—"
         if math.isinf(v):
             return "∞"
-        return format(v, spec)
+        return format(int(v), spec) if spec.endswith("d") else format(v, spec)
     return str(value)
 
 
@@ -265,8 +282,8 @@ def render_markdown(report: BenchReport) -> str:
     vers = ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
     out = [f"# feasplan bench — suite `{report.suite}`", "",
            f"{m.get('platform')}, {m.get('cpu_count')} CPUs, Python {m.get('python')}; {vers}.  ",
-           f"Started {report.started}; wall time {_f(report.wall_time, '.1f')} s; timings are "
-           f"medians of {report.repeat} run(s) where repeated.", ""]
+           (f"Started {report.started}; wall time {_f(report.wall_time, '.1f')} s; timings are "
+            f"medians of {report.repeat} run(s) where repeated."), ""]
     out += ["## Cases × methods", ""]
     rows = []
     for c in report.cases:
@@ -276,16 +293,7 @@ def render_markdown(report: BenchReport) -> str:
                          _f(r["peak_velocity_ratio"], ".4g"), r["singular_end"] or "—",
                          _f(r["time_s"], ".3g")))
     out += _table(TABLE_COLUMNS["methods"], rows)
-    out += ["", "Task error ‖ξ(t) − f(q(t))‖ in task units (m; rad for orientation charts); for "
-            "IK + toppra it is the largest distance of f(q_spline(s)) from the path. *T*: the "
-            "motion's duration (the controllers run on feasplan's ξ(t), so theirs is feasplan's). "
-            "*singular end*: for exits, when κ = σ₁/σₙ first drops below 17 and when the tip is "
-            "first 1 % of the path away from f(q_s); for approaches, ‖q(T) − q_s‖. *time*: "
-            "feasplan plan + retime + verify (median; a track case: the simulation), one "
-            "simulation for a controller, IK + spline + toppra for the last row. Verdicts: "
-            "`tracks` = task error within feasplan's verification tolerance (1e−6 × path size); "
-            "`deviates` = more; `stuck` = never 1 % out; `halted` = Servo's scale is 0; "
-            "`diverges` = the integration broke down.", ""]
+    out += ["", _LEGEND, ""]
     out += [f"## feasplan stage times [s] (median of {report.repeat})", ""]
     rows = []
     for c in report.cases:
@@ -296,29 +304,32 @@ def render_markdown(report: BenchReport) -> str:
     out += _table(TABLE_COLUMNS["stages"], rows)
     out += ["", "## The optimum", ""]
     rows = [(o["case"], o["reference"], _f(o["T_optimum"], ".5g"), _f(o["T_feasplan"], ".5g"),
-             _f(o["ratio_feasplan"], ".5f"), _f(o["T_ik_toppra"], ".5g"), _f(o["ratio_ik_toppra"], ".5f"))
+             _f(o["ratio_feasplan"], ".5f"), _f(o["T_ik_toppra"], ".5g"),
+             _f(o["ratio_ik_toppra"], ".5f"))
             for o in report.optimum]
     out += _table(TABLE_COLUMNS["optimum"], rows)
     sc = report.scaling
     out += ["", "## Scaling: planning time against grid size", "",
-            "Planar 2R line exit to (1.2, 0.6), branch +1: `plan_line` + `lift_path` + "
-            "`retime_toppra` on `path_grid(n_uniform, n_graded)`.", ""]
-    rows = [(f"{g['n_uniform']}+{g['n_graded']}", g["grid_points"], _f(g["path_s"], ".3g"),
-             _f(g["lift_s"], ".3g"), _f(g["retime_s"], ".3g"), _f(g["total_s"], ".3g"),
+            ("Planar 2R line exit to (1.2, 0.6), branch +1: `plan_line` + `lift_path` + "
+             "`retime_toppra` on `path_grid(n_uniform, n_graded)`."), ""]
+    rows = [(f"{g['n_uniform']}+{g['n_graded']}"
+             + (" (planner default)" if g.get("planner_default") else ""), g["grid_points"],
+             _f(g["path_s"], ".3g"), _f(g["lift_s"], ".3g"), _f(g["retime_s"], ".3g"), _f(g["total_s"], ".3g"),
              _f(g["duration"], ".6g"), g["status"]) for g in sc.get("grid", [])]
     out += _table(TABLE_COLUMNS["grid"], rows)
     out += ["", "## Scaling: planning time against degrees of freedom", "",
             "`plan_exit` along a line (both branches tried, verification included).", ""]
     rows = [(d["robot"], d["n_joints"], _f(d["grid_points"], "d"), _f(d["path_s"], ".3g"),
              _f(d["lift_s"], ".3g"), _f(d["retime_s"], ".3g"), _f(d["verify_s"], ".3g"),
-             _f(d["total_s"], ".3g"), _f(d["duration"], ".4g"), d["status"]) for d in sc.get("dof", [])]
+             _f(d["total_s"], ".3g"), _f(d["duration"], ".4g"), d["status"])
+            for d in sc.get("dof", [])]
     out += _table(TABLE_COLUMNS["dof"], rows)
     batch = sc.get("batch", {})
     kinds = batch.get("kinds", {})
     out += ["", "## Batch throughput (`feasplan plan`)", "",
-            f"{batch.get('count')} generated planar-2R problems ({kinds.get('exit')} line exits, "
-            f"{kinds.get('approach')} line approaches; seed {batch.get('seed')}), one YAML file "
-            "each, through `run_batch`; wall time includes starting the workers.", ""]
+            (f"{batch.get('count')} generated planar-2R problems ({kinds.get('exit')} line "
+             f"exits, {kinds.get('approach')} line approaches; seed {batch.get('seed')}), one "
+             "YAML file each, through `run_batch`; wall time includes starting the workers."), ""]
     rows = [(b["workers"], b["problems"], _f(b["wall_s"], ".3g"), _f(b["problems_per_s"], ".3g"),
              ", ".join(f"{v} {k}" for k, v in sorted(b["statuses"].items())))
             for b in batch.get("runs", [])]
@@ -353,7 +364,8 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
     from .report import write_atomic
 
     if suite not in SUITES:
-        raise InvalidInput(f"--suite: unknown suite {suite!r}; allowed: {', '.join(sorted(SUITES))}")
+        raise InvalidInput(f"--suite: unknown suite {suite!r}; "
+                           f"allowed: {', '.join(sorted(SUITES))}")
     if isinstance(repeat, bool) or not isinstance(repeat, (int, np.integer)) or repeat < 1:
         raise InvalidInput(f"--repeat must be a positive integer, got {repeat!r}")
     repeat = int(repeat)

@@ -171,6 +171,17 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     pp.set_defaults(func=_cmd_plan)
+
+    from . import bench
+    pb = sub.add_parser("bench", help="measure feasplan against the baselines and the optimum",
+                        description="Run a fixed suite of exits, approaches and tracks (planar 2R, "
+                                    "planar 3R, UR5 elbow) with feasplan and with what users reach "
+                                    "for today (pseudo-inverse, damped least squares, MoveIt Servo's "
+                                    "singularity scaling, IK per waypoint + toppra); compare with "
+                                    "known optima; time the stages, the grid and DOF scaling and the "
+                                    "batch throughput. Writes DIR/bench.json and DIR/bench.md.")
+    bench.add_arguments(pb)
+    pb.set_defaults(func=bench.run_from_args)
     return parser
 
 

@@ -163,8 +163,12 @@ def _track(problem: Problem, started: float) -> Outcome:
         _, val, allowed = checks[k]
         hint = (" (the open loop keeps an initial error; closed_loop removes it)"
                 if k == "final_task_error" and v.controller == "open_loop" else "")
-        out.message = (sim.message if k == "integration" else
-                       f"{k.replace('_', ' ')} {val:.3g} exceeds {allowed:.3g}{hint}")
+        t_stop = float(sim.t[-1]) if sim.t.size else 0.0
+        stop = (f"the simulation stopped at t = {t_stop:.4g} s of {traj.duration:.4g} s "
+                f"(|σ_n| = {abs(sim.sigma_n[-1]) if sim.sigma_n.size else float('nan'):.3g}): the "
+                f"trajectory runs into a singularity or out of the workspace ({sim.message})")
+        out.message = (stop if k == "integration" else
+                       f"{k.replace('_', ' ')} {val:.6g} exceeds {allowed:.6g}{hint}")
     out.timing["total"] = time.perf_counter() - started
     return out
 

@@ -188,11 +188,12 @@ def _classify(ctx: _Context, sim: SimulationResult, row: dict, halted: bool = Fa
         verdict = "deviates"
     ratio = sim.max_velocity_ratio
     if np.isfinite(ratio) and ratio > 1 + LIMIT_SLACK:
-        verdict += f", |q̇| ×{ratio:.3g} over limit"
+        verdict += f", |q̇| ×{ratio:.4g} over limit"
     return verdict
 
 
-def _simulation_row(ctx: _Context, method: str, sim: SimulationResult, **extra) -> dict[str, object]:
+def _simulation_row(ctx: _Context, method: str, sim: SimulationResult,
+                    **extra: object) -> dict[str, object]:
     u = ctx.analysis.u_n
     err_n = float(np.max(np.abs((sim.xi - sim.x) @ u))) if sim.t.size else float("nan")
     row = _row(method, max_task_error=sim.max_task_error, max_error_u_n=err_n,
@@ -214,7 +215,8 @@ def _simulate(ctx: _Context, controller: Controller) -> SimulationResult:
 
 def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dict[str, object]]:
     rows = []
-    laws: list[tuple[str, Controller]] = [("pseudo-inverse", PseudoInverse(ctx.robot, k=FEEDBACK_GAIN))]
+    laws: list[tuple[str, Controller]] = [
+        ("pseudo-inverse", PseudoInverse(ctx.robot, k=FEEDBACK_GAIN))]
     laws += [(f"DLS λ={lam:g}", DampedLeastSquares(ctx.robot, damping=lam, k=FEEDBACK_GAIN))
              for lam in DLS_DAMPINGS]
     servo = ServoSingularityScaling(ctx.robot, k=FEEDBACK_GAIN, velocity_limits=ctx.vmax)
@@ -229,18 +231,20 @@ def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dic
             scales = np.array([servo.scaling(q, w)[0] for q, w in zip(sim.q, twist)])
             zero = scales == 0.0
             halted = bool(zero.size and zero[-1] and (zero.all() or ctx.singular_end == "end"))
+            start = servo.scaling(sim.q[0], twist[0])[1] if sim.t.size else None
             extra.update({"thresholds": {"lower": servo.lower, "hard_stop": servo.hard_stop,
                                          "leaving_multiplier": servo.leaving_multiplier},
-                          "variant": servo.variant,
-                          "status_at_start": servo.scaling(sim.q[0], twist[0])[1] if sim.t.size else None,
+                          "variant": servo.variant, "status_at_start": start,
                           "halted_fraction": float(np.mean(zero)) if zero.size else float("nan"),
-                          "first_halt_t": _first_time(sim.t, zero), "min_scale": float(np.min(scales))
-                          if scales.size else float("nan")})
+                          "first_halt_t": _first_time(sim.t, zero),
+                          "min_scale": float(np.min(scales)) if scales.size else float("nan")})
         if isinstance(law, DampedLeastSquares):
             extra["damping"] = law.damping
         row = _simulation_row(ctx, method, sim, **extra)
         row["verdict"] = _classify(ctx, sim, row, halted)
         row["singular_end"] = _singular_end_text(row, ctx.singular_end)
+        if law is servo and not halted and np.isfinite(extra["min_scale"]):
+            row["singular_end"] += f"; Servo scale ≥ {extra['min_scale']:.2g}"
         rows.append(row)
     return rows
 
@@ -260,7 +264,7 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
         verdict = "ok" if res.max_deviation <= tol else "ok, off the path"
         ratio = res.ratios.get("velocity", float("nan"))
         if ratio > 1 + LIMIT_SLACK:
-            verdict += f", |q̇| ×{ratio:.3g} over limit"
+            verdict += f", |q̇| ×{ratio:.4g} over limit"
     q_end = res.q[-1]
     if ctx.singular_end == "end":
         esc = {"t_kappa_below_lower": None, "t_left_1pct": None,
@@ -269,11 +273,15 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
         esc = {"t_kappa_below_lower": None, "t_left_1pct": None, "final_gap": None}
     row = _row("IK + toppra", verdict=verdict, max_task_error=res.max_deviation,
                max_error_u_n=res.max_deviation_u_n, duration=res.duration,
-               peak_velocity_ratio=res.ratios.get("velocity"), time_s=res.elapsed.get("total"), **esc)
+               peak_velocity_ratio=res.ratios.get("velocity"), time_s=res.elapsed.get("total"),
+               **esc)
     if ctx.singular_end == "end":
         row["singular_end"] = _singular_end_text(row, "end")
     else:
-        row["singular_end"] = "leaves (offline plan)" if res.ok else "no motion"
+        n = res.ik_retries
+        restarts = f"; {n} IK restart{'s' if n != 1 else ''}" if n else ""
+        row["singular_end"] = (f"leaves (offline plan{restarts})" if res.ok
+                               else f"no motion{restarts}")
     row["details"] = {"status": res.status, "reason": res.reason, "n_samples": res.n_samples,
                       "ik_retries": res.ik_retries, "max_joint_step": res.max_joint_step,
                       "acceleration_ratio": res.ratios.get("acceleration"), "elapsed": res.elapsed,
@@ -290,8 +298,8 @@ def _goal(spec: CaseSpec, s: Singularity) -> np.ndarray:
 
 
 def _plan(spec: CaseSpec, robot: Robot, q_s: np.ndarray, goal: np.ndarray | None) -> PlanResult:
-    kw = dict(path="line", velocity=list(spec.velocity), acceleration=list(spec.acceleration),
-              branch=spec.branch)
+    kw = {"path": "line", "velocity": list(spec.velocity),
+          "acceleration": list(spec.acceleration), "branch": spec.branch}
     if spec.task == "exit":
         return plan_exit(robot, q_s, goal, **kw)
     return plan_approach(robot, q_s, list(spec.q_start), **kw)
@@ -344,13 +352,14 @@ def _feasplan_track(spec: CaseSpec, robot: Robot, repeat: int,
     a = analyze(centred, q_s)
     formulas, duration = spec.trajectory
     traj = formula_trajectory(list(formulas), duration)
-    vmax = np.asarray(spec.velocity if spec.velocity is not None else centred.limits.velocity, float)
+    vmax = np.asarray(spec.velocity if spec.velocity is not None else centred.limits.velocity,
+                      float)
     amax = np.asarray(spec.acceleration if spec.acceleration is not None
                       else centred.limits.acceleration, float)
     ts = np.linspace(0.0, duration, 2001)
     size = float(np.max(np.linalg.norm(traj.sample_many(ts)[0] - a.x, axis=1)))
     ctx = _Context(centred, a, traj, a.q, vmax, amax, size, "start", {"planned": False})
-    x0, xd0, xdd0 = (v[0] for v in traj.sample_many(np.array([0.0])))
+    _, xd0, xdd0 = (v[0] for v in traj.sample_many(np.array([0.0])))
     check = a.check(xd0, xdd0)
     sims = []
     for i in range(repeat):
@@ -382,7 +391,8 @@ def _optimum(spec: CaseSpec, info: dict, rows: list[dict]) -> dict[str, object] 
         elbow = float(np.sign(info["joint_end"][1]))
         ref = velocity_limited_2r_line_optimum(info["goal"], spec.velocity, elbow)
         how = (f"∫ max_i |dq_i/ds|/v_i ds on the closed-form IK (elbow {elbow:+.0f}, "
-               f"s = u², quad error {ref['abserr']:.1g}); acceleration limit {spec.acceleration[0]:g}")
+               f"s = u², quad error {ref['abserr']:.1g}); "
+               f"acceleration limit {spec.acceleration[0]:g}")
     else:
         raise ValueError(f"unknown optimum {spec.optimum!r}")
     t_star = float(ref["T"])
@@ -411,7 +421,8 @@ def run_case(spec: CaseSpec, repeat: int = 3,
     return {"name": spec.name, "spec": spec.to_dict(), "robot": robot.name,
             "n_joints": robot.n_joints, "task": spec.task, "feasplan": info,
             "u_n": ctx.analysis.u_n.tolist() if ctx else None,
-            "limits": {"velocity": ctx.vmax.tolist(), "acceleration": ctx.amax.tolist()} if ctx else None,
+            "limits": ({"velocity": ctx.vmax.tolist(), "acceleration": ctx.amax.tolist()}
+                       if ctx else None),
             "trajectory_duration": ctx.trajectory.duration if ctx else None,
             "methods": rows, "optimum": _optimum(spec, info, rows),
             "elapsed": time.perf_counter() - started}

@@ -86,16 +86,19 @@ def polyline_distance(points: np.ndarray, line: np.ndarray) -> np.ndarray:
     Returns:
         ``(M, m)``: ``nearest − point``.
     """
+    keep = np.concatenate([[True], np.any(np.diff(line, axis=0) != 0, axis=1)])
+    line = line[keep]  # no zero-length segments
     tree = cKDTree(line)
     _, idx = tree.query(points)
     best = line[idx] - points
-    for a_off, b_off in ((-1, 0), (0, 1)):
+    for a_off, b_off in ((-2, -1), (-1, 0), (0, 1), (1, 2)):
         ia = np.clip(idx + a_off, 0, len(line) - 1)
         ib = np.clip(idx + b_off, 0, len(line) - 1)
         a, b = line[ia], line[ib]
         seg = b - a
         den = np.einsum("ij,ij->i", seg, seg)
-        tau = np.where(den > 0, np.einsum("ij,ij->i", points - a, seg) / np.where(den > 0, den, 1.0), 0.0)
+        proj = np.einsum("ij,ij->i", points - a, seg)
+        tau = np.where(den > 0, proj / np.where(den > 0, den, 1.0), 0.0)
         near = a + np.clip(tau, 0.0, 1.0)[:, None] * seg
         cand = near - points
         better = np.linalg.norm(cand, axis=1) < np.linalg.norm(best, axis=1)
@@ -107,7 +110,8 @@ def _dense_parameters(s0: float, s1: float, n: int = 8001) -> np.ndarray:
     """``[s0, s1]`` uniformly, plus geometric grading at both ends; shape ``(N,)``."""
     span = s1 - s0
     graded = np.geomspace(1e-10, 0.05, 400) * span
-    return np.unique(np.concatenate([np.linspace(s0, s1, n), s0 + graded, s1 - graded]))
+    s = np.unique(np.concatenate([np.linspace(s0, s1, n), s0 + graded, s1 - graded]))
+    return s[np.concatenate([[True], np.diff(s) > 1e-13 * span])]
 
 
 def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.ndarray,
@@ -149,7 +153,8 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
         seed_q = qs[-1]
         sol = None
         for attempt in range(retries + 1):
-            start = seed_q if attempt == 0 else seed_q + PERTURBATION * rng.standard_normal(seed_q.size)
+            start = seed_q if attempt == 0 else (
+                seed_q + PERTURBATION * rng.standard_normal(seed_q.size))
             sol = least_squares(lambda q, x=x_k: robot.fk(q) - x, start, jac=robot.jacobian,
                                 xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100)
             if np.linalg.norm(sol.fun) <= tol:
@@ -158,8 +163,9 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
         else:
             elapsed = {"ik": time.perf_counter() - t0, "total": time.perf_counter() - t0}
             return IKRetimeResult("ik_failed", f"IK failed at waypoint {k}/{n_samples - 1} "
-                                  f"(residual {np.linalg.norm(sol.fun):.2g} after {retries} restarts)",
-                                  n_samples, used + retries, np.array(qs), elapsed=elapsed)
+                                  f"(residual {np.linalg.norm(sol.fun):.2g} after {retries} "
+                                  "restarts)", n_samples, used + retries, np.array(qs),
+                                  elapsed=elapsed)
         qs.append(sol.x)
     q = np.array(qs)
     t_ik = time.perf_counter()
@@ -177,11 +183,13 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
     # -- toppra
     timing = retime_toppra(spline, vmax, amax, np.linspace(0.0, 1.0, grid_points))
     t_end = time.perf_counter()
-    elapsed = {"ik": t_ik - t0, "spline": t_spline - t_ik, "retime": t_end - t_spline, "total": t_end - t0}
-    common = dict(n_samples=n_samples, ik_retries=used, q=q, max_joint_step=step, max_deviation=max_dev,
-                  max_deviation_u_n=max_dev_n, elapsed=elapsed)
+    elapsed = {"ik": t_ik - t0, "spline": t_spline - t_ik, "retime": t_end - t_spline,
+               "total": t_end - t0}
+    common = {"n_samples": n_samples, "ik_retries": used, "q": q, "max_joint_step": step,
+              "max_deviation": max_dev, "max_deviation_u_n": max_dev_n, "elapsed": elapsed}
     if not timing.ok:
         return IKRetimeResult("retime_failed", timing.reason, **common)
     ratios = limit_ratios(spline, timing.time_law, vmax, amax)
     return IKRetimeResult("ok", f"{n_samples} waypoints, toppra on {grid_points} points: "
-                          f"{timing.duration:.4g} s", duration=timing.duration, ratios=ratios, **common)
+                          f"{timing.duration:.4g} s", duration=timing.duration, ratios=ratios,
+                          **common)

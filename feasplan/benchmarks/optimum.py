@@ -57,7 +57,8 @@ def radial_2r_optimum(rho: float = 1.0, vmax: float = 1.5, amax: float = 10.0) -
     return {"T": t, "q2_travel": d, "binding_joint": 2}
 
 
-def velocity_limited_2r_line_optimum(goal: object, vmax: object, elbow: float = 1.0) -> dict[str, float]:
+def velocity_limited_2r_line_optimum(goal: object, vmax: object,
+                                     elbow: float = 1.0) -> dict[str, float]:
     """``T* = ∫ max_i |dq_i/ds|/v_i ds`` along the line from ``(2, 0)`` to ``goal`` [s].
 
     Args:

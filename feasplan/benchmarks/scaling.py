@@ -14,6 +14,7 @@ r"""How feasplan's planning time scales: grid size, degrees of freedom, batch th
 
 from __future__ import annotations
 
+import inspect
 import os
 import shutil
 import statistics
@@ -46,9 +47,18 @@ def _median(values: Sequence[float]) -> float:
     return float(statistics.median(values))
 
 
+def _default_grid() -> tuple[int, int]:
+    """``(n_uniform, n_graded)`` the planner uses (the defaults of ``path_grid``)."""
+    params = inspect.signature(path_grid).parameters
+    return int(params["n_uniform"].default), int(params["n_graded"].default)
+
+
 def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
                  progress: Callable[[str], None] = lambda msg: None) -> list[dict[str, object]]:
-    """Stages 1–3 on the planar 2R line exit to ``(1.2, 0.6)`` (branch +1, 2 rad/s, 20 rad/s²)."""
+    """Stages 1–3 on the planar 2R line exit to ``(1.2, 0.6)`` (branch +1, 2 rad/s, 20 rad/s²).
+
+    The planner's own grid (the defaults of ``path_grid``) is always added to ``sizes``.
+    """
     robot = make_robot("planar2r")
     q = np.zeros(2)
     s = analyze(robot, q)
@@ -56,6 +66,8 @@ def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
     sign_ref = float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
     goal = np.array([1.2, 0.6])
     v, a = np.full(2, 2.0), np.full(2, 20.0)
+    default = _default_grid()
+    sizes = sorted(set(map(tuple, sizes)) | {default}, key=lambda g: path_grid(*g).size)
     rows = []
     for n_uniform, n_graded in sizes:
         progress(f"  grid {n_uniform}+{n_graded}")
@@ -70,13 +82,15 @@ def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
             t2 = time.perf_counter()
             timing = retime_toppra(jplan.path, v, a, grid) if jplan.ok else None
             t3 = time.perf_counter()
-            for key, val in (("path", t1 - t0), ("lift", t2 - t1), ("retime", t3 - t2), ("total", t3 - t0)):
+            for key, val in (("path", t1 - t0), ("lift", t2 - t1), ("retime", t3 - t2),
+                             ("total", t3 - t0)):
                 times[key].append(val)
             if timing is None or not timing.ok:
                 status = jplan.reason if timing is None else timing.reason
             else:
                 duration = timing.duration
         rows.append({"n_uniform": n_uniform, "n_graded": n_graded, "grid_points": int(grid.size),
+                     "planner_default": (n_uniform, n_graded) == default,
                      "status": status, "duration": duration,
                      **{f"{k}_s": _median(vals) for k, vals in times.items()}})
     return rows
@@ -98,14 +112,15 @@ def dof_scaling(names: Sequence[str], repeat: int = 3,
         else:
             s = analyze(robot.centred_at(q), q)
             goal = s.x + value[0] * s.feasible_acceleration_direction + value[1] * s.U[:, 0]
-        runs = [plan_exit(robot, q, goal, path="line", velocity=np.full(n, v), acceleration=np.full(n, a))
-                for _ in range(repeat)]
+        runs = [plan_exit(robot, q, goal, path="line", velocity=np.full(n, v),
+                          acceleration=np.full(n, a)) for _ in range(repeat)]
         res = runs[-1]
         stage = {f"{k}_s": _median([r.timings.get(k, float("nan")) for r in runs])
                  for k in ("path", "lift", "retime", "verify", "total")}
         rows.append({"robot": name, "n_joints": n, "q_singular": q.tolist(), "goal": goal.tolist(),
                      "status": res.status, "duration": res.duration,
-                     "grid_points": int(res.joint_plan.s.size) if res.joint_plan is not None else None,
+                     "grid_points": (int(res.joint_plan.s.size) if res.joint_plan is not None
+                                     else None),
                      **stage})
     return rows
 
@@ -120,7 +135,7 @@ def batch_problems(count: int, seed: int = 0) -> list[dict[str, object]]:
         if rng.random() < 0.8:
             theta = rng.uniform(-1.2, 1.2)  # angle from the feasible side −e1 [rad]
             d = rng.uniform(0.2, min(1.4, 3.5 * np.cos(theta)))
-            goal = [round(2.0 - d * np.cos(theta), 6), round(d * np.sin(theta), 6)]
+            goal = [round(float(2.0 - d * np.cos(theta)), 6), round(float(d * np.sin(theta)), 6)]
             out.append({"name": f"exit-{i:03d}", "robot": "planar2r", "task": "exit",
                         "q_singular": [0.0, 0.0], "goal": goal, "path": "line", "limits": limits})
         else:
@@ -156,7 +171,8 @@ def batch_throughput(count: int, workers: Sequence[int] = (1, 2), seed: int = 0,
             for o in result.outcomes:
                 counts[o.status] = counts.get(o.status, 0) + 1
             rows.append({"workers": w, "problems": len(result.outcomes), "wall_s": wall,
-                         "problems_per_s": len(result.outcomes) / wall if wall > 0 else float("nan"),
+                         "problems_per_s": (len(result.outcomes) / wall if wall > 0
+                                            else float("nan")),
                          "statuses": counts})
     finally:
         shutil.rmtree(folder, ignore_errors=True)

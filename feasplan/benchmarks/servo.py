@@ -78,7 +78,8 @@ class ServoSingularityScaling(Controller):
     name = "moveit_servo"
 
     def __init__(self, robot: Robot, k: float = 10.0, lower: float = LOWER_THRESHOLD,
-                 hard_stop: float = HARD_STOP_THRESHOLD, leaving_multiplier: float = LEAVING_MULTIPLIER,
+                 hard_stop: float = HARD_STOP_THRESHOLD,
+                 leaving_multiplier: float = LEAVING_MULTIPLIER,
                  velocity_limits: object | None = None, variant: str = "rolling",
                  rcond: float = RANK_RTOL) -> None:
         super().__init__(robot)
@@ -90,10 +91,13 @@ class ServoSingularityScaling(Controller):
                                f"lower = {lower}, hard_stop = {hard_stop}, "
                                f"multiplier = {leaving_multiplier}")
         if variant not in ("rolling", "humble"):
-            raise InvalidInput(f"moveit_servo variant must be 'rolling' or 'humble', got {variant!r}")
+            raise InvalidInput(f"moveit_servo variant must be 'rolling' or 'humble', "
+                               f"got {variant!r}")
         self.k, self.lower, self.hard_stop = float(k), float(lower), float(hard_stop)
-        self.leaving_multiplier, self.variant, self.rcond = float(leaving_multiplier), variant, float(rcond)
-        self.velocity_limits = None if velocity_limits is None else np.asarray(velocity_limits, float)
+        self.leaving_multiplier = float(leaving_multiplier)
+        self.variant, self.rcond = variant, float(rcond)
+        self.velocity_limits = (None if velocity_limits is None
+                                else np.asarray(velocity_limits, float))
 
     def _pinv(self, U: np.ndarray, s: np.ndarray, V: np.ndarray) -> np.ndarray:
         keep = s > self.rcond * s[0]
@@ -116,7 +120,8 @@ class ServoSingularityScaling(Controller):
         kappa = _condition(s)
         u = U[:, s.size - 1].copy()
         q_next = np.asarray(q, float) + self._pinv(U, s, V) @ (u / PROBE_SCALE)
-        kappa_next = _condition(np.linalg.svd(self.robot.jacobian_unchecked(q_next), compute_uv=False))
+        jac_next = self.robot.jacobian_unchecked(q_next)
+        kappa_next = _condition(np.linalg.svd(jac_next, compute_uv=False))
         if kappa_next <= kappa:
             u = -u
         towards = float(u @ twist) > 0

@@ -54,8 +54,9 @@ class ClosedLoop(Controller):
         super().__init__(robot)
         n = robot.n_joints
         k_arr = np.full(n, float(k)) if np.isscalar(k) else as_vector(k, n, "gains.k")
-        if np.any(k_arr[:-1] <= 0) or not np.isfinite(c) or c < 0 or not np.isfinite(T) or T <= 0:
-            raise InvalidInput(f"closed-loop gains must be positive: k = {k_arr.tolist()}, c = {c}, T = {T}")
+        if np.any(k_arr < 0) or not np.isfinite(c) or c < 0 or not np.isfinite(T) or T <= 0:
+            raise InvalidInput(f"verify.gains: need k ≥ 0, c ≥ 0 and T > 0, got k = {k_arr.tolist()}, "
+                               f"c = {c}, T = {T}")
         self.k, self.c, self.T = k_arr, float(c), float(T)
         self.branch = 1 if branch >= 0 else -1
         self.end_time = end_time
@@ -74,7 +75,7 @@ class ClosedLoop(Controller):
             self._remember(w, 1.0)
             return w
         # limit form in time: P' = ξ̇ + K e, u_nᵀ(ξ̈ + c e) with k_n'(t) = c for t < T
-        gain_rate = self.c if tau < self.T else 0.0
+        gain_rate = (self.c if self.end_time is None else -self.c) if tau < self.T else 0.0
         ydd = ref.xdd + gain_rate * (self.u_n0 @ e) * self.u_n0
         if np.linalg.norm(v) == 0 and np.linalg.norm(ydd) == 0:
             return np.zeros(self.robot.n_joints)

@@ -22,14 +22,22 @@ from scipy.integrate import solve_ivp
 
 from ..control.open_loop import OpenLoop
 from ..robots.robot import Robot
-from ..simulate import signed_sigma_n
+from ..simulate import signed_sigma_n_many
 from ..trajectory import Path, ReferenceSample, SplinePath
 
 __all__ = ["LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
            "check_joint_path"]
 
-LIFT_TOLERANCE = 1e-9
-"""Max ``‖f(q(σ)) − ξ(σ)‖`` of a lifted path, relative to the path size."""
+LIFT_TOLERANCE = 1e-8
+"""Max ``‖f(q(σ)) − ξ(σ)‖`` of a joint path (at its samples and midpoints), relative to the
+path size."""
+
+REFINE_TOLERANCE = 1e-10
+"""The lift adds samples until its spline is within this of the integrator's dense output
+[rad] (relative to ``1 + ‖q‖``)."""
+
+REFINE_ROUNDS = 8
+"""At most this many refinement rounds."""
 
 CROSSING_RTOL = 1e-6
 """An interior ``|σ_n| ≤ CROSSING_RTOL·σ₁`` (or a sign change of σ_n) is a singularity crossing."""
@@ -79,22 +87,38 @@ class JointPathPlan:
         return self.status == "ok"
 
 
-def check_joint_path(robot: Robot, task_path: Path, s: np.ndarray, q: np.ndarray,
-                     sign_ref: float, scale: float) -> tuple[str, str, float, np.ndarray]:
-    """Status, reason, residual and signed σ_n of sampled joint path ``q`` (N, n)."""
+def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, sign_ref: float,
+                     scale: float, expected_sign: float = 0.0) -> tuple[str, str, float, np.ndarray]:
+    """Check the joint path ``q(σ)`` at the parameters ``s`` (sorted, shape ``(N,)``).
+
+    Checks ``‖f(q(σ)) − ξ(σ)‖ ≤ LIFT_TOLERANCE·scale``; that the signed ``σ_n`` keeps one sign
+    for ``σ > 0`` (the sign ``expected_sign`` of the requested branch, when given) and does not
+    come within ``CROSSING_RTOL·σ₁`` of zero away from the singular end (no other singularity
+    crossed or touched); and the joint position limits.
+
+    Returns:
+        ``(status, reason, residual, signed σ_n at s)``.
+    """
+    q = path.evaluate_many(s)[0]
     x = robot.fk_many(q)
     xi, _, _ = task_path.evaluate_many(s)
     residual = float(np.max(np.linalg.norm(x - xi, axis=1)))
-    sig = np.array([signed_sigma_n(robot.jacobian(qi), sign_ref) for qi in q])
-    s1 = np.array([np.linalg.norm(robot.jacobian(qi), 2) for qi in q])
-    if residual > LIFT_TOLERANCE * max(scale, 1e-12) * 1e3:
-        return "failed", f"the lifted path misses ξ(σ) by {residual:.2g}", residual, sig
-    interior = s > 0.02
-    near_zero = interior & (np.abs(sig) <= CROSSING_RTOL * s1)
-    flips = np.nonzero(interior[1:] & (np.sign(sig[1:]) != np.sign(sig[:-1])) & (sig[:-1] != 0))[0]
+    jacs = robot.jacobian_many(q)
+    sig = signed_sigma_n_many(jacs, sign_ref)
+    s1 = np.linalg.norm(jacs, ord=2, axis=(1, 2))
+    if residual > LIFT_TOLERANCE * max(scale, 1e-12):
+        k = int(np.argmax(np.linalg.norm(x - xi, axis=1)))
+        return "failed", f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig
+    moving = s > 0
+    signs = np.sign(sig[moving])
+    first = signs[signs != 0][:1]
+    if expected_sign and first.size and first[0] != np.sign(expected_sign):
+        return ("failed", "the joint path leaves on the other branch than requested", residual, sig)
+    flips = np.nonzero(signs[1:] != signs[:-1])[0]
+    near_zero = (s > 0.02) & (np.abs(sig) <= CROSSING_RTOL * s1)
     if near_zero.any() or flips.size:
-        k = int(np.argmax(near_zero)) if near_zero.any() else int(flips[0]) + 1
-        return ("infeasible", f"the path crosses another singular configuration at σ = {s[k]:.3f} "
+        k = int(np.argmax(near_zero)) if near_zero.any() else int(np.nonzero(moving)[0][flips[0] + 1])
+        return ("infeasible", f"the path crosses another singular configuration at σ = {s[k]:.4f} "
                               f"(q = {np.round(q[k], 4).tolist()})", residual, sig)
     lo, hi = robot.limits.position_lower, robot.limits.position_upper
     bad = np.nonzero(np.any((q < lo - 1e-9) | (q > hi + 1e-9), axis=1))[0]
@@ -106,9 +130,20 @@ def check_joint_path(robot: Robot, task_path: Path, s: np.ndarray, q: np.ndarray
     return "ok", f"residual {residual:.2g}", residual, sig
 
 
+def _with_midpoints(s: np.ndarray) -> np.ndarray:
+    return np.sort(np.concatenate([s, 0.5 * (s[:-1] + s[1:])]))
+
+
 def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int,
-              grid: np.ndarray | None = None, sign_ref: float = 1.0) -> JointPathPlan:
-    """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result."""
+              grid: np.ndarray | None = None, sign_ref: float = 1.0,
+              expected_sign: float = 0.0) -> JointPathPlan:
+    """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result.
+
+    The samples of the integrator's dense output are refined (midpoints added where the
+    quintic spline through them strays more than :data:`REFINE_TOLERANCE` from it) so that
+    the spline — the joint path toppra times and the joint reference — is as good as the
+    integration between the samples too; it is checked at every sample and midpoint.
+    """
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
     law = OpenLoop(robot, branch)
@@ -121,31 +156,46 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         law._remember(w, 1.0)
         return w
 
+    empty = np.zeros((0, robot.n_joints))
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             sol = solve_ivp(rhs, (0.0, 1.0), np.asarray(q_singular, float), method="DOP853",
-                            rtol=1e-10, atol=1e-11, dense_output=True, max_step=0.05)
+                            rtol=1e-11, atol=1e-12, dense_output=True, max_step=0.05)
     except (FloatingPointError, np.linalg.LinAlgError) as err:
-        return JointPathPlan("failed", f"the lift broke down: {err}", branch, None, grid,
-                             np.zeros((0, robot.n_joints)), np.inf, np.zeros(0), time.perf_counter() - t0)
+        return JointPathPlan("failed", f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
+                             np.zeros(0), time.perf_counter() - t0)
     if not sol.success:
         return JointPathPlan("infeasible", f"the lift stops at σ = {sol.t[-1]:.3f}: the path runs into "
                              f"a singularity or out of the workspace ({sol.message})", branch, None, grid,
-                             np.zeros((0, robot.n_joints)), np.inf, np.zeros(0), time.perf_counter() - t0)
-    q = sol.sol(grid).T
-    status, reason, residual, sig = check_joint_path(robot, task_path, grid, q, sign_ref, scale)
-    path = SplinePath(grid, q, k=5) if status == "ok" else None
-    return JointPathPlan(status, reason, branch, path, grid, q, residual, sig, time.perf_counter() - t0)
+                             empty, np.inf, np.zeros(0), time.perf_counter() - t0)
+    samples = np.asarray(grid, float)
+    for _ in range(REFINE_ROUNDS):
+        spline = SplinePath(samples, sol.sol(samples).T, k=5)
+        mid = 0.5 * (samples[:-1] + samples[1:])
+        q_mid = sol.sol(mid).T
+        err = np.linalg.norm(spline.evaluate_many(mid)[0] - q_mid, axis=1)
+        bad = err > REFINE_TOLERANCE * (1.0 + np.linalg.norm(q_mid, axis=1))
+        if not bad.any():
+            break
+        samples = np.sort(np.concatenate([samples, mid[bad]]))
+    q = sol.sol(samples).T
+    spline = SplinePath(samples, q, k=5)
+    status, reason, residual, sig = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
+                                                     sign_ref, scale, expected_sign)
+    return JointPathPlan(status, reason, branch, spline if status == "ok" else None, samples, q, residual,
+                         sig, time.perf_counter() - t0)
 
 
 def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: int,
-                          grid: np.ndarray | None = None, sign_ref: float = 1.0) -> JointPathPlan:
+                          grid: np.ndarray | None = None, sign_ref: float = 1.0,
+                          expected_sign: float = 0.0) -> JointPathPlan:
     """Stage 2 for paths planned in joint space: sample and check ``q(σ)``."""
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
-    q = curve.evaluate_many(grid)[0]
     x0 = task_path.evaluate(0.0)[0]
     scale = float(np.max(np.linalg.norm(task_path.evaluate_many(grid)[0] - x0, axis=1)))
-    status, reason, residual, sig = check_joint_path(robot, task_path, grid, q, sign_ref, scale)
+    status, reason, residual, sig = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
+                                                     sign_ref, scale, expected_sign)
+    q = curve.evaluate_many(grid)[0]
     return JointPathPlan(status, reason, branch, curve if status == "ok" else None, grid, q, residual,
                          sig, time.perf_counter() - t0)

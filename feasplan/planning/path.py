@@ -5,8 +5,9 @@ approach is planned as the exit it reverses, MATH.md §6). The Section 3 conditi
 imposed in the path parameter (eq. 7 holds in any parameter in which ``y_n ~ σ²``):
 
 - ``u_nᵀ ξ'(0) = 0`` — the start velocity lies in ``Im J0``;
-- ``sign(a)·u_nᵀ ξ''(0) ≥ ACCEL_MARGIN·‖x_g − x_s‖`` when ``ξ'(0) = 0`` — strictly on the
-  feasible side, so that ``σ̇_n(0) ≠ 0`` and Theorem 4.1 applies;
+- ``sign(a)·u_nᵀ ξ''(0) ≥ margin > 0`` when ``ξ'(0) = 0`` — strictly on the feasible side,
+  so that ``σ̇_n(0) ≠ 0`` and Theorem 4.1 applies (lines: ``ACCEL_MARGIN·|u_nᵀ(x_g − x_s)|``,
+  i.e. ``φ''(0) ≥ ACCEL_MARGIN``; waypoint paths: ``ACCEL_MARGIN·‖x_g − x_s‖``);
 - otherwise the bound of Proposition 3.1, checked by :meth:`Singularity.check`.
 
 Path kinds and solvers:
@@ -49,7 +50,8 @@ __all__ = ["ACCEL_MARGIN", "SIGMA_RATE_MARGIN", "SMOOTHING", "TaskPathPlan", "pl
            "plan_waypoints", "plan_free_exit", "plan_free_approach", "joint_image_path"]
 
 ACCEL_MARGIN = 0.05
-"""Margin of the Section 3 sign condition: ``sign(a)·u_nᵀξ''(0) ≥ ACCEL_MARGIN·‖x_g − x_s‖``."""
+"""Margin of the Section 3 sign condition (see the module docstring): a line's profile has
+``φ''(0) ≥ ACCEL_MARGIN``; a waypoint path ``sign(a)·u_nᵀξ''(0) ≥ ACCEL_MARGIN·‖x_g − x_s‖``."""
 
 SIGMA_RATE_MARGIN = 0.05
 """Margin for joint-space paths: ``branch·sign(a)·σ_n'(0) ≥ SIGMA_RATE_MARGIN·‖∂L v_n‖·‖Δq‖``."""
@@ -154,7 +156,7 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
         if np.sign(s.a[0]) * dn <= 0:
             return _infeasible("line", _direction_reason(s, dn))
         add(D1[0], 0.0, 0.0)  # φ'(0) = 0
-        add(D2[0], ACCEL_MARGIN * length / abs(dn), np.inf)  # margin on u_nᵀξ''(0)
+        add(D2[0], ACCEL_MARGIN, np.inf)  # sign(a)·u_nᵀξ''(0) = |dn|·φ''(0) ≥ ACCEL_MARGIN·|dn|
     else:
         verdict = s.check(d, np.zeros_like(d))
         if not verdict.feasible:

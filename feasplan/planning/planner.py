@@ -30,7 +30,7 @@ from ..analysis import Singularity, analyze, canonical_svd
 from ..control import ClosedLoop, OpenLoop
 from ..errors import InvalidInput, NotSingular
 from ..robots.robot import Robot
-from ..simulate import SimulationResult, simulate
+from ..simulate import SimulationResult, signed_sigma_n, simulate
 from ..trajectory import ReversedLaw, Trajectory
 from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
@@ -48,6 +48,14 @@ CONTINUITY_RTOL = 1e-4
 VERIFY_SAMPLES = 301
 """Evenly spaced samples of the verifying simulation (plus 30 graded at each end); the
 joint limits are also checked densely on the plan itself (stage 3)."""
+
+GOAL_FAR = 1e3
+"""Goals farther than ``GOAL_FAR·(1 + ‖f(q_s)‖ + σ₁)`` from the singular pose are out of reach
+without planning."""
+
+JOINT_REFERENCE_TOLERANCE = 1e-5
+"""Max ``‖q_sim(t) − q_plan(σ(t))‖`` [rad] between the simulated motion and the exported joint
+reference (near the fold a task error ε is a joint error ~√ε, hence not 1e-9)."""
 
 ARRIVAL_TOLERANCE = 1e-6
 """An approach must end within this distance of ``q_s`` [rad]."""
@@ -183,23 +191,37 @@ def _sign_ref(s: Singularity) -> float:
     return float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
 
 
+def _branch_sign(s: Singularity, branch: int) -> float:
+    """The sign of the signed ``σ_n`` just off the singularity on ``branch`` (0 if a = 0)."""
+    return float(branch * np.sign(s.a[0])) if s.case == "a_nonzero" else 0.0
+
+
 def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int) -> np.ndarray | None:
-    """An IK solution for ``x_goal`` reached from ``q_s`` towards ``branch``, or ``None``."""
+    """An IK solution for ``x_goal`` on the side of ``branch`` (the sign of ``σ_n``), nearest
+    to ``q_s``; ``None`` if there is none from the seeds tried."""
     best = None
-    seeds = [s.q + branch * step * s.v_n for step in (0.3, 0.8, 1.5)] + [s.q]
+    want = _branch_sign(s, branch)
+    sign_ref = _sign_ref(s)
+    rng = np.random.default_rng(0)
+    seeds = [s.q + branch * step * s.v_n for step in (0.1, 0.3, 0.8, 1.5)]
+    seeds += [s.q + branch * 0.5 * s.v_n + rng.normal(scale=0.5, size=s.n) for _ in range(4)]
     for seed in seeds:
         sol = least_squares(lambda q: robot.fk(q) - x_goal, seed, jac=robot.jacobian, xtol=1e-14,
                             ftol=1e-14, gtol=1e-14, max_nfev=200)
-        if np.linalg.norm(sol.fun) < 1e-9 * max(1.0, np.linalg.norm(x_goal)):
-            cand = sol.x
-            if best is None or np.linalg.norm(cand - s.q) < np.linalg.norm(best - s.q):
-                best = cand
+        if np.linalg.norm(sol.fun) >= 1e-9 * max(1.0, np.linalg.norm(x_goal)):
+            continue
+        cand = sol.x
+        if want and np.sign(signed_sigma_n(robot.jacobian(cand), sign_ref)) != want:
+            continue  # the other branch: reaching it means crossing the singularity again
+        if best is None or np.linalg.norm(cand - s.q) < np.linalg.norm(best - s.q):
+            best = cand
     return best
 
 
 def _verify(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray, limits: PlanLimits,
             branch: int, task: str, controller: str, gains: Mapping[str, object] | None,
-            initial_error: object | None, tolerance: float, size: float) -> Verification:
+            initial_error: object | None, tolerance: float, size: float,
+            joint_path=None) -> Verification:
     if controller == "open_loop":
         ctrl = OpenLoop(robot, branch)
     elif controller == "closed_loop":
@@ -230,6 +252,10 @@ def _verify(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray, limi
         arrival = float(np.linalg.norm(sim.q[-1] - s.q))
         checks["arrival"] = (arrival <= ARRIVAL_TOLERANCE, arrival, ARRIVAL_TOLERANCE)
     checks["continuity"] = (bool(jump <= jump_allowed), jump, jump_allowed)
+    if joint_path is not None and initial_error is None and sim.t.size:
+        law = np.array([traj.time_law.evaluate(t) for t in sim.t])
+        gap = float(np.max(np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)))
+        checks["joint_reference"] = (gap <= JOINT_REFERENCE_TOLERANCE, gap, JOINT_REFERENCE_TOLERANCE)
     if initial_error is not None:
         checks.pop("task_error")  # an initial error is not tracked away by the open loop
         checks["final_task_error"] = (sim.final_task_error <= max(tol, 1e-6), sim.final_task_error,
@@ -239,7 +265,7 @@ def _verify(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray, limi
         return Verification(True, checks, sim, "verified")
     k = failed[0]
     _, val, allowed = checks[k]
-    msg = sim.message if k == "integration" else f"{k.replace('_', ' ')} {val:.3g} exceeds {allowed:.3g}"
+    msg = sim.message if k == "integration" else f"{k.replace('_', ' ')} {val:.6g} exceeds {allowed:.6g}"
     return Verification(False, checks, sim, f"verification failed: {msg}")
 
 
@@ -260,8 +286,9 @@ def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.
     elif task == "exit":
         q_goal = _inverse_kinematics(robot, s, target, branch)
         if q_goal is None:
-            return PlanResult(task, "infeasible", f"the goal {fmt_vec(target)} is out of reach "
-                              "(no inverse-kinematics solution)", s, branch)
+            return PlanResult(task, "infeasible", f"the goal {fmt_vec(target)} is out of reach on "
+                              f"branch {branch:+d} (no inverse-kinematics solution on that side of "
+                              "the singularity)", s, branch)
         pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
     else:
         pplan = plan_free_approach(robot, s, q_start, branch, limits.velocity)
@@ -271,9 +298,10 @@ def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.
     # -- stage 2: the joint path
     t1 = time.perf_counter()
     if pplan.joint_path is not None:
-        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, _sign_ref(s))
+        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, _sign_ref(s),
+                                      _branch_sign(s, branch))
     else:
-        jplan = lift_path(robot, pplan.path, s.q, branch, grid, _sign_ref(s))
+        jplan = lift_path(robot, pplan.path, s.q, branch, grid, _sign_ref(s), _branch_sign(s, branch))
     timings["lift"] = time.perf_counter() - t1
     if not jplan.ok:
         return PlanResult(task, jplan.status, f"branch {branch:+d}: {jplan.reason}", s, branch, pplan,
@@ -309,7 +337,7 @@ def _verify_plan(robot: Robot, plan: PlanResult, q_start: np.ndarray | None, lim
     size = float(np.max(np.linalg.norm(plan.path_plan.path.evaluate_many(grid)[0] - s.x, axis=1)))
     q0 = s.q if task == "exit" else q_start
     ver = _verify(robot, s, plan.trajectory, q0, limits, plan.branch, task, controller, gains,
-                  initial_error, tolerance, size)
+                  initial_error, tolerance, size, plan.joint_plan.path)
     timings = dict(plan.timings)
     timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t3
     status = "ok" if ver.passed else "failed"
@@ -385,6 +413,11 @@ def _plan(task: str, robot: Robot, q_singular: object, target_kw: dict, path: ob
     q_start = None
     if task == "exit":
         target = as_vector(target_kw["goal"], robot.n_task, "goal")
+        reach = float(np.linalg.norm(target - s.x))
+        if reach > GOAL_FAR * (1.0 + float(np.linalg.norm(s.x)) + s.singular_values[0]):
+            return PlanResult(task, "infeasible", f"the goal {fmt_vec(target)} is out of reach (it is "
+                              f"{reach:.3g} from the singular pose)", s,
+                              timings={"total": time.perf_counter() - started})
     else:
         q_start = robot.configuration(target_kw["q_start"], "q_start")
         if analyze(robot, q_start).is_singular:

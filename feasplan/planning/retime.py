@@ -34,6 +34,10 @@ LIMIT_SLACK = 1e-3
 """Relative slack allowed on the joint limits in the dense checks (discretisation)."""
 
 DENSE_SAMPLES = 3000
+
+JERK_PHASE_FRACTION = 1 / 200
+"""The ruckig search caps σ⃛ so that a jerk phase lasts at least this fraction of the
+cruise time ``1/σ̇_max``."""
 """Samples in time for the dense limit checks."""
 
 
@@ -210,6 +214,10 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
     margin = 1.0 - LIMIT_SLACK  # search with a margin so the denser final check passes
 
     def trial(bounds):
+        # jerk phases shorter than JERK_PHASE_FRACTION of the motion gain nothing and would
+        # slip between the samples of the check: cap σ⃛ accordingly
+        cap = bounds[1] * bounds[0] / (JERK_PHASE_FRACTION * path.s_end)
+        bounds = (bounds[0], bounds[1], min(bounds[2], cap))
         law = _ruckig_law(*bounds, path.s_end)
         if law is None:
             return None
@@ -248,7 +256,22 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
             bounds[i] *= lo_m
     law, _ = best
     ratios = limit_ratios(path, law, vmax, amax, jmax)
-    if max(ratios.values()) > 1 + LIMIT_SLACK:
+    order = {"velocity": 0, "acceleration": 1, "jerk": 2}
+    for _ in range(10):  # the search saw fewer samples: lower what the dense check finds exceeded
+        over = {k: v for k, v in ratios.items() if v > 1 + LIMIT_SLACK}
+        if not over:
+            break
+        for key, ratio in over.items():
+            if key == "jerk":  # every bound feeds the joint jerk, not only the one on σ⃛
+                k = (0.999 / ratio) ** (1 / 3)
+                bounds = [bounds[0] * k, bounds[1] * k * k, bounds[2] * k**3]
+            else:
+                bounds[order[key]] *= 0.999 / ratio
+        law = _ruckig_law(*bounds, path.s_end)
+        if law is None:
+            break
+        ratios = limit_ratios(path, law, vmax, amax, jmax)
+    if law is None or max(ratios.values()) > 1 + LIMIT_SLACK:
         return Timing("failed", f"the jerk-limited timing exceeds the limits (×{max(ratios.values()):.4f})",
                       "ruckig", None, float("nan"), ratios, time.perf_counter() - t0)
     return Timing("ok", f"ruckig on σ with σ̇ ≤ {bounds[0]:.4g}, σ̈ ≤ {bounds[1]:.4g}, σ⃛ ≤ {bounds[2]:.4g}",
