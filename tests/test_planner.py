@@ -228,3 +228,55 @@ def test_ur5_elbow_exit_and_wrist_refusal():
     sw = analyze(robot.centred_at(qw), qw)
     bad = plan_exit(robot, qw, sw.x + 0.2 * sw.u_n, velocity=np.full(6, np.pi))
     assert bad.status == "infeasible" and "a = 0 (Proposition 3.2" in bad.message
+
+
+@pytest.mark.parametrize("branch", [1, -1])
+def test_free_exit_stays_on_its_branch(robot, branch):
+    """A free exit never re-crosses the singularity to reach the other elbow: the signed σ_n
+    keeps the sign of its branch along the verified motion."""
+    res = plan_exit(robot, [0, 0], [-1.006, 0.472], path="free", velocity=V, acceleration=A,
+                    branch=branch)
+    assert res.status in ("ok", "infeasible"), res.message
+    if res.ok:
+        sig = res.verification.simulation.sigma_n
+        want = branch * np.sign(res.analysis.a[0])
+        assert np.all(np.sign(sig[1:]) == want)
+        assert np.sign(res.joint_plan.q[-1][1]) == np.sign(res.joint_plan.q[1][1])
+
+
+def test_nearly_tangent_line_is_planned():
+    """A line with a tiny component along u_n (folded unequal links) is still feasible."""
+    robot = planar2r(1.0, 0.6)
+    for goal in ([0.401, 0.5], [0.400001, 0.5], [0.4, 0.5]):
+        res = plan_exit(robot, [0, np.pi], goal, velocity=[2, 2], acceleration=[20, 20])
+        assert res.ok, (goal, res.message)
+
+
+def test_jerk_limit_monotone(robot):
+    """A looser jerk limit never makes the timing slower (or fail)."""
+    durations = [plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, jerk=[j, j],
+                           branch=1).duration for j in (100.0, 1e3, 1e4, 1e6)]
+    assert all(np.isfinite(durations))
+    assert all(b <= a * 1.001 for a, b in zip(durations, durations[1:]))
+
+
+def test_far_goal_and_slow_track(robot):
+    """Absurd goals are out of reach (no overflow); a very slow motion is not 'on the bound'."""
+    res = plan_exit(robot, [0, 0], [1e300, 0.0], velocity=V)
+    assert res.status == "infeasible" and "out of reach" in res.message
+    from feasplan import analyze
+    assert analyze(robot, [0, 0]).check([0, 0], [-2e-9, 0]).feasible
+
+
+def test_joint_reference_is_checked_near_another_singularity():
+    """elbow3 line exit ending near another singularity: the exported joint reference is
+    checked against the simulated motion (the check exists and passes when 'ok')."""
+    from feasplan import make_robot
+
+    robot = make_robot("elbow3")
+    q0 = robot.named_configurations["elbow"]
+    goal = robot.fk(q0 + np.random.default_rng(5).uniform(-0.7, 0.7, 3))
+    res = plan_exit(robot, q0, goal, velocity=[2, 2, 2], acceleration=[20, 20, 20])
+    if res.ok:
+        passed, gap, allowed = res.verification.checks["joint_reference"]
+        assert passed and gap <= allowed

@@ -413,7 +413,8 @@ def _plan(task: str, robot: Robot, q_singular: object, target_kw: dict, path: ob
     q_start = None
     if task == "exit":
         target = as_vector(target_kw["goal"], robot.n_task, "goal")
-        reach = float(np.linalg.norm(target - s.x))
+        with np.errstate(over="ignore"):
+            reach = float(np.linalg.norm(target - s.x))
         if reach > GOAL_FAR * (1.0 + float(np.linalg.norm(s.x)) + s.singular_values[0]):
             return PlanResult(task, "infeasible", f"the goal {fmt_vec(target)} is out of reach (it is "
                               f"{reach:.3g} from the singular pose)", s,
