@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ._casadi import FastCall
 from .errors import InvalidInput
 
 __all__ = [
@@ -111,6 +112,7 @@ class CasadiPath(Path):
         for _ in range(order):
             derivs.append(ca.jacobian(derivs[-1], symbol))
         self._fun = ca.Function("path", [symbol], derivs)
+        self._fast = FastCall(self._fun)
         self._dim = int(expr.shape[0])
         self._order = order
         self.s_start, self.s_end = float(s_start), float(s_end)
@@ -121,7 +123,7 @@ class CasadiPath(Path):
 
     def derivatives(self, s: float) -> list[np.ndarray]:
         """``[P, P', …, P^(order)]`` at ``s``, each shape ``(m,)``."""
-        return [np.asarray(v).ravel() for v in self._fun(float(s))]
+        return [v.ravel() for v in self._fast(float(s))]
 
     def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         d = self.derivatives(s)

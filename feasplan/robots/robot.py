@@ -19,6 +19,7 @@ import casadi as ca
 import numpy as np
 
 from .._arrays import as_vector
+from .._casadi import FastCall
 from ..errors import InvalidInput
 
 __all__ = ["JointLimits", "Robot"]
@@ -111,6 +112,8 @@ class Robot:
         self._j = ca.Function("J", [self.q], [jac])
         self._all = ca.Function("kin", [self.q], [self.x, jac, djac])
         self._jac_sym = jac
+        self._j_fast = FastCall(self._j)
+        self._fj_fast = FastCall(self._fj)
         self.named_configurations = {k: np.asarray(v, dtype=float)
                                      for k, v in self.named_configurations.items()}
 
@@ -154,12 +157,12 @@ class Robot:
 
     def jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
         """``J(q)`` without the shape check, for inner loops (``q`` must be a float ``(n,)``)."""
-        return self._j(q).full()
+        return self._j_fast(q)[0]
 
     def fk_jacobian_unchecked(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(f(q), J(q))`` without the shape check, for inner loops."""
-        x, jac = self._fj(q)
-        return x.full().ravel(), jac.full()
+        x, jac = self._fj_fast(q)
+        return x.ravel(), jac
 
     def jacobian_derivative(self, q: object) -> np.ndarray:
         """``∂J/∂q``, shape ``(m, n, n)``: ``dJ[r, c, k] = ∂J[r, c]/∂q_k``."""
