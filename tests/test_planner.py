@@ -280,3 +280,29 @@ def test_joint_reference_is_checked_near_another_singularity():
     if res.ok:
         passed, gap, allowed = res.verification.checks["joint_reference"]
         assert passed and gap <= allowed
+
+
+def test_random_goals_never_give_a_wrong_plan():
+    """Property over random goals and path kinds (fixed seed): the planner answers ok,
+    infeasible or failed, never raises, and every 'ok' holds up in an independent replay
+    (the open loop re-simulated on a finer output grid)."""
+    from feasplan.control import OpenLoop
+    from feasplan.simulate import simulate
+
+    robot = planar2r(1.0, 0.7)
+    rng = np.random.default_rng(11)
+    seen = set()
+    for _ in range(8):
+        r = rng.uniform(0.4, 1.65)
+        ang = rng.uniform(-np.pi, np.pi)
+        goal = r * np.array([np.cos(ang), np.sin(ang)])
+        kind = ["line", "free"][int(rng.integers(2))]
+        res = plan_exit(robot, [0, 0], goal, path=kind, velocity=[2, 2], acceleration=[20, 20])
+        seen.add(res.status)
+        assert res.status in ("ok", "infeasible", "failed"), res.message
+        if res.ok:
+            replay = simulate(robot, res.trajectory, OpenLoop(robot, res.branch), [0, 0],
+                              n_samples=997, velocity_limits=[2, 2])
+            assert replay.max_task_error < 1e-6 * np.linalg.norm(goal - [1.7, 0])
+            assert replay.max_velocity_ratio < 1.001
+    assert "ok" in seen
