@@ -115,8 +115,13 @@ class Controller(ABC):
         ``|det J| > CLEAR_RTOL ‖J‖_F^n`` implies ``σ_n > CLEAR_RTOL·σ₁``; there
         ``J⁻¹ξ̇`` is computed by LU (same result as the SVD basis, to rounding).
         """
-        n = jac.shape[0]
-        return abs(float(np.linalg.det(jac))) > CLEAR_RTOL * float(np.sum(jac * jac)) ** (n / 2)
+        return Controller.clearly_regular_from(float(np.linalg.det(jac)), float(np.sum(jac * jac)),
+                                               jac.shape[0])
+
+    @staticmethod
+    def clearly_regular_from(det: float, frobenius_sq: float, n: int) -> bool:
+        """:meth:`clearly_regular` from ``det J`` and ``‖J‖_F²``."""
+        return abs(det) > CLEAR_RTOL * frobenius_sq ** (n / 2)
 
     @staticmethod
     def numerically_singular(s: np.ndarray) -> bool:

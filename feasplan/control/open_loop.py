@@ -35,8 +35,8 @@ class OpenLoop(Controller):
 
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
-        jac = self.robot.jacobian_unchecked(q)
-        if self.clearly_regular(jac):  # cheap: no SVD needed, J⁻¹ by LU
+        jac, det, sq = self.robot.jacobian_det_unchecked(q)
+        if self.clearly_regular_from(det, sq, jac.shape[0]):  # cheap: no SVD, J⁻¹ by LU
             return np.linalg.solve(jac, ref.x_s)
         U, s, V = svd(jac)
         if self.numerically_singular(s):

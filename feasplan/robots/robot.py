@@ -113,6 +113,8 @@ class Robot:
         self._all = ca.Function("kin", [self.q], [self.x, jac, djac])
         self._jac_sym = jac
         self._j_fast = FastCall(self._j)
+        if self.n_task == self.n_joints:
+            self._jd_fast = FastCall(ca.Function("Jdet", [self.q], [jac, ca.det(jac), ca.sumsqr(jac)]))
         self._fj_fast = FastCall(self._fj)
         self.named_configurations = {k: np.asarray(v, dtype=float)
                                      for k, v in self.named_configurations.items()}
@@ -158,6 +160,11 @@ class Robot:
     def jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
         """``J(q)`` without the shape check, for inner loops (``q`` must be a float ``(n,)``)."""
         return self._j_fast(q)[0]
+
+    def jacobian_det_unchecked(self, q: np.ndarray) -> tuple[np.ndarray, float, float]:
+        """``(J(q), det J, ‖J‖_F²)`` in one call, for inner loops (square Jacobians only)."""
+        jac, det, sq = self._jd_fast(q)
+        return jac, float(det[0, 0]), float(sq[0, 0])
 
     def fk_jacobian_unchecked(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(f(q), J(q))`` without the shape check, for inner loops."""
