@@ -218,6 +218,10 @@ class TimeLaw(ABC):
         """Times where ``s̈`` jumps (integrators should step onto them), or ``None``."""
         return None
 
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        """``(s, ṡ, s̈)`` at many times, shape ``(N, 3)``."""
+        return np.array([self.evaluate(t) for t in np.ravel(ts)]).reshape(-1, 3)
+
 
 @dataclass(frozen=True)
 class IdentityTime(TimeLaw):
@@ -293,6 +297,13 @@ class TabulatedTime(TimeLaw):
     def breakpoints(self) -> np.ndarray:
         return self.t - self.t[0]
 
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        t = np.clip(np.ravel(np.asarray(ts, float)), self._t0, self._t1)
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self._last)
+        tau = t - self.t[i]
+        a = self.sdd[i]
+        return np.c_[self.s[i] + self.sd[i] * tau + 0.5 * a * tau * tau, self.sd[i] + a * tau, a]
+
 
 @dataclass(frozen=True)
 class Trajectory:
@@ -328,7 +339,7 @@ class Trajectory:
 
     def sample_many(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(ξ, ξ̇, ξ̈)`` at times ``ts``, each shape ``(N, m)``."""
-        law = np.array([self.time_law.evaluate(t) for t in np.ravel(ts)]).reshape(-1, 3)
+        law = self.time_law.evaluate_many(ts)
         x, x_s, x_ss = self.path.evaluate_many(law[:, 0])
         sd, sdd = law[:, 1:2], law[:, 2:3]
         return x, x_s * sd, x_ss * sd**2 + x_s * sdd

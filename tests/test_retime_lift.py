@@ -64,3 +64,30 @@ def test_lift_reports_leaving_the_workspace():
     assert line.ok
     lifted = lift_path(robot, line.path, s.q, 1)
     assert not lifted.ok and ("workspace" in lifted.reason or "singular" in lifted.reason)
+
+
+def test_speed_parameter_makes_the_velocity_bound_uniform():
+    """In the speed parameter λ, ‖dq/dλ / v‖_p is the constant L; σ(λ) is consistent with
+    its derivatives; a jerk-limited timing on it is valid and close to toppra for a large
+    jerk limit."""
+    from feasplan.planning.retime import SPEED_NORM_P, MappedTime, SpeedParameterizedPath, \
+        retime_jerk_limited
+
+    robot = planar2r()
+    s = analyze(robot, [0, 0])
+    lifted = lift_path(robot, plan_line(s, np.array([1.0, 0.0])).path, s.q, 1)
+    v = np.array([1.5, 1.5])
+    mapped = SpeedParameterizedPath(lifted.path, v)
+    lam = np.linspace(0.02, 0.98, 50)
+    _, q1, _ = mapped.evaluate_many(lam)
+    norms = np.sum(np.abs(q1 / v) ** SPEED_NORM_P, axis=1) ** (1 / SPEED_NORM_P)
+    np.testing.assert_allclose(norms, mapped.length, rtol=1e-6)
+    sig, s1, _ = mapped.sigma(lam)
+    h = 1e-6
+    np.testing.assert_allclose(s1, (mapped.sigma(lam + h)[0] - mapped.sigma(lam - h)[0]) / (2 * h), rtol=1e-6)
+    a, j = np.full(2, 10.0), np.full(2, 1e6)
+    timing = retime_jerk_limited(lifted.path, v, a, j)
+    assert timing.ok and max(limit_ratios(lifted.path, timing.time_law, v, a, j).values()) <= 1.001
+    toppra = retime_toppra(lifted.path, v, a, path_grid())
+    assert toppra.duration <= timing.duration < 1.02 * toppra.duration
+    assert isinstance(timing.time_law, MappedTime)

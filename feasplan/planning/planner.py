@@ -34,7 +34,7 @@ from ..simulate import SimulationResult, signed_sigma_n, simulate
 from ..trajectory import ReversedLaw, Trajectory
 from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
-from .retime import LIMIT_SLACK, Timing, retime_ruckig, retime_toppra
+from .retime import LIMIT_SLACK, Timing, retime_jerk_limited, retime_toppra
 
 __all__ = ["PlanLimits", "Verification", "PlanResult", "plan_exit", "plan_approach",
            "VERIFY_TOLERANCE", "CONTINUITY_RTOL", "ARRIVAL_TOLERANCE"]
@@ -316,7 +316,7 @@ def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.
     # -- stage 3: the time law
     t2 = time.perf_counter()
     if limits.jerk is not None:
-        timing = retime_ruckig(jplan.path, limits.velocity, limits.acceleration, limits.jerk)
+        timing = retime_jerk_limited(jplan.path, limits.velocity, limits.acceleration, limits.jerk)
     else:
         timing = retime_toppra(jplan.path, limits.velocity, limits.acceleration, grid)
     timings["retime"] = time.perf_counter() - t2

@@ -7,12 +7,16 @@ is graded towards it (:func:`feasplan.planning.lift.path_grid`). The solver wrap
 ``ParametrizeConstAccel``, whose duration is cross-checked (the default spline
 re-fit was seen to exceed acceleration limits by 4–13 %).
 
-**ruckig** (with jerk limits). ruckig plans a jerk-limited rest-to-rest motion of the
-scalar ``σ`` from 0 to 1 under bounds ``(V, A, Jk)`` on ``(σ̇, σ̈, σ⃛)``. Joint-space limits
-are then met by construction only conservatively, so the bounds are scaled by a factor
-``κ`` (``V = κV₀``, ``A = κ²A₀``, ``Jk = κ³J₀``) found by bisection until dense sampling
-shows every joint within its velocity, acceleration and jerk limits. This is slower than
-the toppra timing (a single scalar bound for the whole path); the ratio is reported.
+**ruckig** (with jerk limits, :func:`retime_jerk_limited`). ruckig plans a jerk-limited
+rest-to-rest motion of a scalar path parameter under bounds ``(V, A, Jk)`` on its speed,
+acceleration and jerk; the bounds are searched (a common scale ``κ, κ², κ³``, then each
+bound on its own) so that dense sampling shows every joint within its velocity,
+acceleration and jerk limits. Two parameters are tried and the faster kept: ``σ`` itself,
+and the *speed parameter* ``λ`` in which ``‖q'/v‖_p`` is constant
+(:class:`SpeedParameterizedPath`), so that one bound on ``λ̇`` meets the velocity limits
+all along the path. Scalar bounds cannot follow toppra's varying speed profile: measured
+on 2R exits the jerk-limited motion is 0.5 % (large jerk) to 40 % (jerk 100 rad/s³)
+longer than toppra's without jerk limits.
 
 Every timing is checked by dense sampling (:func:`limit_ratios`): ``q̇ = q'σ̇``,
 ``q̈ = q''σ̇² + q'σ̈``, ``q⃛ = q'''σ̇³ + 3q''σ̇σ̈ + q'σ⃛``.
@@ -28,7 +32,8 @@ import numpy as np
 
 from ..trajectory import Path, TabulatedTime, TimeLaw
 
-__all__ = ["Timing", "RuckigTime", "retime_toppra", "retime_ruckig", "limit_ratios", "LIMIT_SLACK"]
+__all__ = ["Timing", "RuckigTime", "retime_toppra", "retime_ruckig", "retime_jerk_limited",
+           "SpeedParameterizedPath", "MappedTime", "limit_ratios", "LIMIT_SLACK"]
 
 LIMIT_SLACK = 1e-3
 """Relative slack allowed on the joint limits in the dense checks (discretisation)."""
@@ -72,7 +77,7 @@ def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | 
                  jmax: np.ndarray | None = None, n: int = DENSE_SAMPLES) -> dict[str, float]:
     """Max ratios of joint velocity, acceleration and jerk to their limits, densely sampled."""
     ts = np.linspace(0.0, law.duration, n)
-    law_vals = np.array([law.evaluate(t) for t in ts])
+    law_vals = law.evaluate_many(ts)
     s, sd, sdd = law_vals[:, 0], law_vals[:, 1:2], law_vals[:, 2:3]
     _, q1, q2 = path.evaluate_many(s)
     out = {"velocity": float(np.max(np.abs(q1 * sd) / vmax))}
@@ -172,6 +177,21 @@ class RuckigTime(TimeLaw):
     def __init__(self, traj) -> None:
         self._traj = traj
         self.duration = float(traj.duration)
+        prof = traj.profiles[0][0]
+        # rest-to-rest profiles have no brake phase: seven constant-jerk phases
+        self._phases = None if prof.brake.duration > 0 else (
+            np.concatenate([[0.0], np.cumsum(prof.t)]), np.array(prof.p), np.array(prof.v),
+            np.array(prof.a), np.array(prof.j))
+
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        if self._phases is None:
+            return super().evaluate_many(ts)
+        t0, p, v, a, j = self._phases
+        t = np.clip(np.ravel(np.asarray(ts, float)), 0.0, self.duration)
+        i = np.clip(np.searchsorted(t0, t, side="right") - 1, 0, j.size - 1)
+        tau = t - t0[i]
+        return np.c_[p[i] + v[i] * tau + a[i] * tau**2 / 2 + j[i] * tau**3 / 6,
+                     v[i] + a[i] * tau + j[i] * tau**2 / 2, a[i] + j[i] * tau]
 
     def evaluate(self, t: float) -> tuple[float, float, float]:
         t = min(max(float(t), 0.0), self.duration)  # ruckig extrapolates garbage outside
@@ -240,20 +260,40 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
     if best is None:
         return Timing("failed", "no jerk-limited timing within the joint limits was found", "ruckig",
                       None, float("nan"), {}, time.perf_counter() - t0)
+    def raise_bound(bounds: list[float], i: int, lo_m: float, hi_m: float, steps: int = 12):
+        """Largest multiplier of bound ``i`` in ``[lo_m, hi_m]`` (log bisection) that stays
+        feasible, with the trial; ``None`` if none is."""
+        found = None
+        for _ in range(steps):
+            m = np.sqrt(lo_m * hi_m)
+            cand = list(bounds)
+            cand[i] *= m
+            got = trial(tuple(cand))
+            if got is not None:
+                found, lo_m = (got, cand), m
+            else:
+                hi_m = m
+        return found
+
+    # The feasible set of (V, A, J) is no box: two coordinate searches, keep the faster.
+    # (a) from the common scale, raise acceleration, jerk, then velocity; two rounds.
+    # (b) velocity V₀ first (a cruise then meets the velocity limits), the largest
+    #     acceleration with jerk effectively free, then the largest jerk; two rounds.
     bounds = list(base)
-    for _round in range(2):
-        for i in (1, 2, 0):  # acceleration, jerk, then velocity
-            lo_m, hi_m = 1.0, 64.0
-            for _ in range(12):
-                m = np.sqrt(lo_m * hi_m)
-                cand = list(bounds)
-                cand[i] *= m
-                got = trial(tuple(cand))
+    searches = (
+        (list(base), [((1, (1.0, 64.0)), (2, (1.0, 64.0)), (0, (1.0, 64.0)))] * 2),
+        ([V0, base[1], base[2] * 1e6], [((1, (1 / 64, 4096.0)), (2, (1e-9, 1.0)), (0, (0.25, 4.0))),
+                                        ((1, (0.25, 4.0)), (2, (1 / 64, 64.0)), (0, (0.5, 2.0)))]),
+    )
+    for start, rounds in searches:
+        start = list(start)
+        for steps in rounds:
+            for i, (lo_m, hi_m) in steps:
+                got = raise_bound(start, i, lo_m, hi_m)
                 if got is not None:
-                    best, lo_m = got, m
-                else:
-                    hi_m = m
-            bounds[i] *= lo_m
+                    (law_r, r), start = got
+                    if law_r.duration < best[0].duration:
+                        best, bounds = (law_r, r), list(start)
     law, _ = best
     ratios = limit_ratios(path, law, vmax, amax, jmax)
     order = {"velocity": 0, "acceleration": 1, "jerk": 2}
@@ -276,3 +316,113 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
                       "ruckig", None, float("nan"), ratios, time.perf_counter() - t0)
     return Timing("ok", f"ruckig on σ with σ̇ ≤ {bounds[0]:.4g}, σ̈ ≤ {bounds[1]:.4g}, σ⃛ ≤ {bounds[2]:.4g}",
                   "ruckig", law, law.duration, ratios, time.perf_counter() - t0)
+
+
+SPEED_NORM_P = 8
+"""``g(σ) = ‖q'(σ)/v‖_p`` with this ``p``: a smooth stand-in for ``max_i |q_i'|/v_i``."""
+
+
+class SpeedParameterizedPath(Path):
+    """The joint path re-parameterised so that a scalar speed bound fits the joint limits.
+
+    With ``g(σ) = ‖q'(σ)/v‖_p`` and ``L = ∫₀¹ g dσ``, the new parameter ``λ ∈ [0, 1]`` has
+    ``dσ/dλ = L/g(σ)``; then ``‖dq/dλ / v‖_p = L`` everywhere, so ``λ̇ ≤ 1/L`` meets the
+    velocity limits all along the path (up to the p-norm's slack) instead of only where
+    ``q'`` is largest. ``σ(λ)`` is integrated (DOP853), so ``σ``, ``σ_λ`` and ``σ_λλ`` agree.
+
+    Args:
+        path: ``q(σ)`` on ``[0, 1]`` with ``q' ≠ 0``.
+        vmax: joint speed limits ``(n,)`` [rad/s].
+    """
+
+    def __init__(self, path: Path, vmax: np.ndarray) -> None:
+        from scipy.integrate import solve_ivp
+        from scipy.interpolate import make_interp_spline
+
+        self._path, self._v = path, np.asarray(vmax, float)
+        s = np.linspace(path.s_start, path.s_end, 2001)
+        g = self._g(s)[0]
+        if np.any(g <= 0):
+            raise ValueError("the joint path stops (q' = 0): it cannot be re-parameterised by speed")
+        self.length = float(np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(s)))
+        sol = solve_ivp(lambda lam, sig: [self.length / self._g(np.clip(sig, 0, 1))[0][0]],
+                        (0.0, 1.0), [path.s_start], method="DOP853", rtol=1e-11, atol=1e-13,
+                        dense_output=True)
+        # a quintic spline through the accurate σ(λ): σ, σ_λ, σ_λλ consistent and fast
+        lam = np.linspace(0.0, 1.0, 801)
+        sig = np.clip(sol.sol(lam)[0], path.s_start, path.s_end)
+        self._spl = make_interp_spline(lam, sig, k=5)
+        self._d1, self._d2 = self._spl.derivative(1), self._spl.derivative(2)
+        self.s_start, self.s_end = 0.0, 1.0
+
+    def _g(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``g(σ)`` and ``g'(σ)`` at many ``σ``."""
+        _, q1, q2 = self._path.evaluate_many(np.atleast_1d(s))
+        r = q1 / self._v
+        p = SPEED_NORM_P
+        g = np.sum(np.abs(r) ** p, axis=1) ** (1 / p)
+        dg = g ** (1 - p) * np.sum(np.abs(r) ** (p - 1) * np.sign(r) * q2 / self._v, axis=1)
+        return g, dg
+
+    @property
+    def dim(self) -> int:
+        return self._path.dim
+
+    def sigma(self, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``σ(λ)``, ``σ_λ``, ``σ_λλ`` at many ``λ``."""
+        lam = np.clip(np.atleast_1d(np.asarray(lam, float)), 0.0, 1.0)
+        return (np.clip(self._spl(lam), self._path.s_start, self._path.s_end), self._d1(lam),
+                self._d2(lam))
+
+    def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        sig, s1, s2 = self.sigma(s)
+        q, q1, q2 = self._path.evaluate_many(sig)
+        return q, q1 * s1[:, None], q2 * (s1**2)[:, None] + q1 * s2[:, None]
+
+    def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return tuple(a[0] for a in self.evaluate_many(np.array([s])))  # type: ignore[return-value]
+
+
+class MappedTime(TimeLaw):
+    """``σ(t) = σ(λ(t))`` from a time law on ``λ`` and a :class:`SpeedParameterizedPath`."""
+
+    def __init__(self, law: TimeLaw, mapping: SpeedParameterizedPath) -> None:
+        self.law, self.mapping = law, mapping
+        self.duration = law.duration
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        return tuple(float(v) for v in self.evaluate_many(np.array([t]))[0])  # type: ignore[return-value]
+
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        lam = self.law.evaluate_many(ts)
+        sig, s1, s2 = self.mapping.sigma(lam[:, 0])
+        return np.c_[sig, s1 * lam[:, 1], s2 * lam[:, 1] ** 2 + s1 * lam[:, 2]]
+
+
+def retime_jerk_limited(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray) -> Timing:
+    """The jerk-limited timing: ruckig on the speed parameter ``λ``
+    (:class:`SpeedParameterizedPath`), falling back to ruckig on ``σ`` itself; the faster
+    of the two that passes the dense check."""
+    t0 = time.perf_counter()
+    candidates = []
+    try:
+        mapped = SpeedParameterizedPath(path, vmax)
+        on_lam = retime_ruckig(mapped, vmax, amax, jmax)
+        if on_lam.ok:
+            law = MappedTime(on_lam.time_law, mapped)
+            ratios = limit_ratios(path, law, vmax, amax, jmax)
+            if max(ratios.values()) <= 1 + LIMIT_SLACK:
+                candidates.append(Timing("ok", on_lam.reason.replace("ruckig on σ", "ruckig on the "
+                                         "speed parameter λ").replace("σ̇", "λ̇").replace("σ̈", "λ̈")
+                                         .replace("σ⃛", "λ⃛"), "ruckig", law, law.duration, ratios))
+    except ValueError:
+        pass
+    on_sigma = retime_ruckig(path, vmax, amax, jmax)
+    if on_sigma.ok:
+        candidates.append(on_sigma)
+    if not candidates:
+        return Timing("failed", on_sigma.reason, "ruckig", None, float("nan"), on_sigma.ratios,
+                      time.perf_counter() - t0)
+    best = min(candidates, key=lambda c: c.duration)
+    return Timing(best.status, best.reason, best.backend, best.time_law, best.duration, best.ratios,
+                  time.perf_counter() - t0)
