@@ -7,8 +7,15 @@ Robot in Singular Configuration" (CESA'96).
 import logging
 
 from .analysis import CASES, Feasibility, Singularity, analyze
-from .errors import (FeasplanError, InvalidFormula, InvalidInput, InvalidProblem,
-                     InvalidRobotSpec, NotSingular, PlanningError)
+from .errors import (
+                     FeasplanError,
+                     InvalidFormula,
+                     InvalidInput,
+                     InvalidProblem,
+                     InvalidRobotSpec,
+                     NotSingular,
+                     PlanningError,
+)
 from .planning import PlanLimits, PlanResult, plan_approach, plan_exit
 from .robots import JointLimits, Robot, catalog, make_robot
 

@@ -30,7 +30,7 @@ class FastCall:
             raise ValueError("FastCall needs a dense input")
         self._shapes = [fun.size_out(i) for i in range(fun.n_out())]
         self._res, self._index = [], []
-        for i, (r, c) in enumerate(self._shapes):
+        for i, (_r, _c) in enumerate(self._shapes):
             out = np.zeros(fun.nnz_out(i))
             self._buf.set_res(i, memoryview(out))
             self._res.append(out)

@@ -89,7 +89,7 @@ def test_waypoints_exit(robot):
     assert res.ok, res.message
     p = res.path_plan
     assert p.solver == "osqp" and np.allclose(p.start_velocity, 0)
-    assert np.sign(p.start_acceleration_n) == np.sign(res.analysis.a[0] * res.analysis.u_n[0]) * np.sign(res.analysis.u_n[0])
+    assert np.sign(p.start_acceleration_n) == np.sign(res.analysis.a[0])  # the feasible side
     xs = p.path.evaluate_many(np.linspace(0, 1, 2001))[0]
     assert np.min(np.linalg.norm(xs - [1.5, 0.5], axis=1)) < 1e-9  # passes through the waypoint
 

@@ -70,8 +70,7 @@ def test_speed_parameter_makes_the_velocity_bound_uniform():
     """In the speed parameter λ, ‖dq/dλ / v‖_p is the constant L; σ(λ) is consistent with
     its derivatives; a jerk-limited timing on it is valid and close to toppra for a large
     jerk limit."""
-    from feasplan.planning.retime import SPEED_NORM_P, MappedTime, SpeedParameterizedPath, \
-        retime_jerk_limited
+    from feasplan.planning.retime import SPEED_NORM_P, MappedTime, SpeedParameterizedPath, retime_jerk_limited
 
     robot = planar2r()
     s = analyze(robot, [0, 0])

@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from feasplan import InvalidFormula, InvalidInput
-from feasplan.trajectory import (IdentityTime, ReversedLaw, SplinePath, TabulatedTime, Trajectory,
-                                 formula_trajectory)
 from feasplan.planning.bezier import BezierPath
+from feasplan.trajectory import IdentityTime, ReversedLaw, SplinePath, TabulatedTime, Trajectory, formula_trajectory
 
 
 def test_formula_trajectory_derivatives():

@@ -398,7 +398,9 @@ def _optimum(spec: CaseSpec, info: dict, rows: list[dict]) -> dict[str, object] 
     t_star = float(ref["T"])
     fp = by.get("feasplan", {}).get("duration")
     ik = by.get("IK + toppra", {}).get("duration")
-    ratio = (lambda v: float(v) / t_star if v is not None and np.isfinite(v) else None)
+    def ratio(v):
+        return float(v) / t_star if v is not None and np.isfinite(v) else None
+
     return {"case": spec.name, "reference": how, "T_optimum": t_star, "T_feasplan": fp,
             "ratio_feasplan": ratio(fp), "T_ik_toppra": ik, "ratio_ik_toppra": ratio(ik)}
 
