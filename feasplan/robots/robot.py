@@ -219,7 +219,12 @@ class Robot:
         return self.recentre(self.check_q(q_ref, "q_ref"))
 
     def __repr__(self) -> str:
-        params = ",".join(f"{k}={v}" for k, v in self.params.items())
+        def short(v: object) -> str:
+            if isinstance(v, (list, tuple, np.ndarray)):
+                return "[" + " ".join(f"{float(x):.4g}" for x in np.ravel(v)) + "]"
+            return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+        params = ",".join(f"{k}={short(v)}" for k, v in self.params.items())
         return f"Robot({self.name}{':' + params if params else ''}, n={self.n_joints})"
 
 
