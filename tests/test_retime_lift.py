@@ -90,3 +90,18 @@ def test_speed_parameter_makes_the_velocity_bound_uniform():
     toppra = retime_toppra(lifted.path, v, a, path_grid())
     assert toppra.duration <= timing.duration < 1.02 * toppra.duration
     assert isinstance(timing.time_law, MappedTime)
+
+
+def test_toppra_from_a_given_path_speed():
+    """Starting at a given path speed ṡ(0) > 0 is honoured and shortens the motion."""
+    path = straight_joint_path(np.array([1.0, 0.5]))
+    v, a = np.full(2, 1.5), np.full(2, 10.0)
+    rest = retime_toppra(path, v, a, path_grid())
+    moving = retime_toppra(path, v, a, path_grid(), sd_start=1.0)
+    assert rest.ok and moving.ok
+    assert moving.time_law.evaluate(0.0)[1] == pytest.approx(1.0, rel=1e-6)
+    assert moving.duration < rest.duration
+    # closed form: the binding joint starts at 1 rad/s, accelerates to 1.5, cruises, brakes
+    d, v0 = 1.0, 1.0
+    T = (1.5 - v0) / 10 + 1.5 / 10 + (d - (1.5**2 - v0**2) / 20 - 1.5**2 / 20) / 1.5
+    assert moving.duration == pytest.approx(T, rel=3e-3)
