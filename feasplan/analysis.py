@@ -258,7 +258,7 @@ class Singularity:
                                       f"is {off:.3g} (must be 0)")
         ydd = float(u @ xdd)
         a, b, c = self.eq7(xd)
-        scale = self._scale(xd)
+        scale = self.a_tolerance / COEFF_RTOL  # ‖∂J/∂q‖: the natural size of a, B·σ₁, C·σ₁²
         if self.case == "a_nonzero":
             bound, side = self.acceleration_bound(xd)
             disc = b * b - 4 * a * (c - ydd)
@@ -288,13 +288,14 @@ class Singularity:
             return Feasibility(True, f"Proposition 3.1: ÿ_n(0) = {ydd:.6g} {side} ÿ* = {bound:.6g}; "
                                      "two branches", ydd, bound, side, roots, self._w0(xd, roots))
         # a = 0 (Proposition 3.2)
-        if abs(b) > COEFF_RTOL * scale * max(np.linalg.norm(xd), 1e-300):
+        if abs(b) > COEFF_RTOL * scale * max(np.linalg.norm(xd), 1e-300) / self.singular_values[0]:
             z = (ydd - c) / b
             roots = {1: z}
             return Feasibility(True, f"Proposition 3.2 (a = 0): eq. 7 is linear, ẋᵀB = {b:.4g} ≠ 0; "
                                      "one branch", ydd, roots=roots,
                                joint_velocities=self._w0(xd, roots))
-        if abs(ydd - c) > COEFF_RTOL * max(scale * (1 + np.linalg.norm(xd) ** 2), abs(c)):
+        if abs(ydd - c) > COEFF_RTOL * max(scale * (1 + (np.linalg.norm(xd) / self.singular_values[0]) ** 2),
+                                           abs(c)):
             if np.linalg.norm(xd) <= VELOCITY_RTOL:
                 why = (f"a = 0 (Proposition 3.2): no exit from rest with non-zero acceleration along "
                        f"u_n = {fmt_vec(u)} (requested ÿ_n(0) = {ydd:.6g})")
@@ -305,10 +306,6 @@ class Singularity:
         return Feasibility(False, f"a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.3g} "
                                   "is met but z is not determined at second order; the third "
                                   "derivative decides (not handled)", ydd)
-
-    def _scale(self, xd: np.ndarray) -> float:
-        """Natural scale of the eq. 7 terms (‖∂J‖ over σ₁ powers)."""
-        return self.a_tolerance / COEFF_RTOL
 
     def _w0(self, xd: np.ndarray, roots: dict[int, float]) -> dict[int, np.ndarray]:
         base = self.pinv @ xd

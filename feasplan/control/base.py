@@ -108,19 +108,18 @@ class Controller(ABC):
         return limit_velocity(self.robot, q, x_s, x_ss, branch, prev)
 
     @staticmethod
-    def clearly_regular(jac: np.ndarray) -> bool:
+    def clearly_regular(det: float, frobenius_sq: float, n: int) -> bool:
         """A sufficient test for ``σ_n > CLEAR_RTOL·σ₁`` without an SVD.
 
         ``|det J| = ∏σ_i ≤ σ_n σ₁^{n−1} ≤ σ_n ‖J‖_F^{n−1}``, so
         ``|det J| > CLEAR_RTOL ‖J‖_F^n`` implies ``σ_n > CLEAR_RTOL·σ₁``; there
         ``J⁻¹ξ̇`` is computed by LU (same result as the SVD basis, to rounding).
-        """
-        return Controller.clearly_regular_from(float(np.linalg.det(jac)), float(np.sum(jac * jac)),
-                                               jac.shape[0])
 
-    @staticmethod
-    def clearly_regular_from(det: float, frobenius_sq: float, n: int) -> bool:
-        """:meth:`clearly_regular` from ``det J`` and ``‖J‖_F²``."""
+        Args:
+            det: ``det J``.
+            frobenius_sq: ``‖J‖_F²``.
+            n: the size of ``J``.
+        """
         return abs(det) > CLEAR_RTOL * frobenius_sq ** (n / 2)
 
     @staticmethod

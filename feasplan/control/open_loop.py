@@ -36,7 +36,7 @@ class OpenLoop(Controller):
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
         jac, det, sq = self.robot.jacobian_det_unchecked(q)
-        if self.clearly_regular_from(det, sq, jac.shape[0]):  # cheap: no SVD, J⁻¹ by LU
+        if self.clearly_regular(det, sq, jac.shape[0]):  # cheap: no SVD, J⁻¹ by LU
             return np.linalg.solve(jac, ref.x_s)
         U, s, V = svd(jac)
         if self.numerically_singular(s):
