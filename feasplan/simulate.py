@@ -7,8 +7,9 @@ show is the law and not the integrator. Planned references have a time law whose
 jumps at toppra's grid times; an adaptive solver stalls on every jump (DOP853 at rtol
 1e-12 took 35 000 evaluations for 2e-9 on a 2R exit), so they are integrated with
 DOP853's 8th-order step at *fixed* sizes that land exactly on those breakpoints (one step
-per interval, :data:`SINGULAR_END_SUBSTEPS` near the singular end), with its dense output in
-between: ~3 000 evaluations for a task error ~1e-12.
+per interval, :data:`SINGULAR_END_SUBSTEPS` near the singular end): ~2 000 evaluations for
+a task error ~1e-13. Their time series are reported at the integration nodes (``t_eval``
+is ignored), with a cubic Hermite interpolant in between.
 
 Figures (on :class:`SimulationResult`): max and final task error ``‖ξ(t) − f(q(t))‖``,
 max joint speed per joint and against limits, the jump of the joint velocity at
@@ -27,7 +28,7 @@ from ._arrays import as_vector
 from .analysis import canonical_svd
 from .control.base import Controller
 from .robots.robot import Robot
-from .trajectory import Trajectory
+from .trajectory import ReferenceSample, Trajectory
 
 __all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate", "signed_sigma_n",
            "signed_sigma_n_many"]
@@ -166,32 +167,67 @@ class _Solution:
     sol: object
     success: bool = True
     message: str = ""
+    q: np.ndarray | None = None  # node values (fixed-step integration)
+    w: np.ndarray | None = None  # joint velocities at the nodes
 
 
-def _fixed_step_dop853(rhs, breaks: np.ndarray, T: float, q0: np.ndarray,
-                       singular_end: str | None) -> _Solution:
-    """DOP853's 8th-order steps of fixed size, landing on every breakpoint; dense output."""
-    from scipy.integrate import DOP853, OdeSolution
+def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: np.ndarray, T: float,
+                       q0: np.ndarray, singular_end: str | None) -> _Solution:
+    """DOP853's 8th-order steps of fixed size landing on every breakpoint.
+
+    The step sizes are known in advance, so the reference is sampled once, vectorised, at
+    every stage time. Returns the nodes, the joint velocities there (the first stage of
+    each step, ``w(t_i, q_i)``) and a cubic Hermite dense output between them.
+    """
+    from scipy.integrate._ivp import dop853_coefficients as rk
+    from scipy.interpolate import CubicHermiteSpline
 
     knots = np.unique(np.clip(np.concatenate([[0.0, T], breaks]), 0.0, T))
-    q = np.asarray(q0, float).copy()
-    ts, interps = [0.0], []
+    starts, steps = [], []
     for a, b in zip(knots[:-1], knots[1:]):
         k = max(1, int(np.ceil((b - a) / (FIXED_MAX_STEP * T))))
-        near = singular_end == "end" and b > (1 - SINGULAR_END_ZONE) * T
-        if near:
+        if singular_end == "end" and b > (1 - SINGULAR_END_ZONE) * T:
             k *= SINGULAR_END_SUBSTEPS
-        for aa, bb in zip(np.linspace(a, b, k + 1)[:-1], np.linspace(a, b, k + 1)[1:]):
-            solver = DOP853(rhs, aa, q, bb, first_step=bb - aa, rtol=1e3, atol=1e3)
-            while solver.status == "running":
-                solver.step()
-                if not np.all(np.isfinite(solver.y)):
-                    sol = OdeSolution(ts, interps) if interps else None
-                    return _Solution(np.array(ts), sol, False, f"non-finite state at t = {solver.t:.4g}")
-                interps.append(solver.dense_output())
-                ts.append(solver.t)
-            q = solver.y
-    return _Solution(np.array(ts), OdeSolution(np.array(ts), interps))
+        edges = np.linspace(a, b, k + 1)
+        starts.extend(edges[:-1])
+        steps.extend(np.diff(edges))
+    starts, steps = np.array(starts), np.array(steps)
+    ns = rk.N_STAGES
+    A, B, C = rk.A[:ns, :ns], rk.B, rk.C[:ns]
+    stage_t = np.concatenate([(starts[:, None] + C[None, :] * steps[:, None]).ravel(), [T]])
+    law = trajectory.time_law.evaluate_many(stage_t)
+    x, x_s, x_ss = trajectory.path.evaluate_many(law[:, 0])
+    refs = [ReferenceSample(float(t), float(l[0]), xa, xb, xc, float(l[1]), float(l[2]))
+            for t, l, xa, xb, xc in zip(stage_t, law, x, x_s, x_ss)]
+    n = q0.size
+    q = np.asarray(q0, float).copy()
+    nodes_t, nodes_q, nodes_w = [0.0], [q.copy()], []
+    K = np.empty((ns, n))
+    k0 = controller(0.0, q, refs[0])
+    for i, (t, h) in enumerate(zip(starts, steps)):
+        K[0] = k0
+        base = i * ns
+        for st in range(1, ns):
+            K[st] = controller(float(stage_t[base + st]), q + h * (A[st, :st] @ K[:st]), refs[base + st])
+        nodes_w.append(k0.copy())
+        q = q + h * (B @ K)
+        if not np.all(np.isfinite(q)):
+            ts = np.array(nodes_t)
+            dense = _dense(CubicHermiteSpline(ts, np.array(nodes_q), np.array(nodes_w))) if len(ts) > 1 else None
+            return _Solution(ts, dense, False, f"non-finite state at t = {t + h:.4g}",
+                             np.array(nodes_q), np.array(nodes_w))
+        ref_next = refs[base + ns] if i + 1 < len(starts) else refs[-1]
+        k0 = controller(float(t + h), q, ref_next)
+        nodes_t.append(float(t + h))
+        nodes_q.append(q.copy())
+    nodes_w.append(k0.copy())
+    ts, qs, ws = np.array(nodes_t), np.array(nodes_q), np.array(nodes_w)
+    return _Solution(ts, _dense(CubicHermiteSpline(ts, qs, ws)), True, "", qs, ws)
+
+
+def _dense(spline):
+    """Dense output with solve_ivp's shape convention: ``(n,)`` or ``(n, N)``."""
+    return lambda t: spline(t).T
 
 
 def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: object, *,
@@ -246,17 +282,21 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
                 sol = solve_ivp(rhs, (0.0, T), q_start, method="DOP853", rtol=rtol, atol=atol,
                                 dense_output=True, max_step=T / 50)
             else:
-                sol = _fixed_step_dop853(rhs, breaks, T, q_start, singular_end)
+                sol = _fixed_step_dop853(controller, trajectory, breaks, T, q_start, singular_end)
         success = bool(sol.success)
         message = "" if success else str(sol.message)
         t_end = float(sol.t[-1])
     except (FloatingPointError, np.linalg.LinAlgError, ValueError) as err:
         sol, success, message, t_end = None, False, f"integration failed: {err}", 0.0
-    ts = ts[ts <= t_end + 1e-15] if sol is not None else ts[:1]
-    qs = sol.sol(ts).T if sol is not None else q_start[None, :]
-    # joint velocities along the solution, evaluated in time order like the integration
-    controller.reset()
-    qds = np.array([controller(t, q, trajectory.sample(t)) for t, q in zip(ts, qs)]).reshape(len(ts), n)
+    if sol is not None and getattr(sol, "q", None) is not None:  # fixed steps: report at the nodes
+        ts, qs = sol.t, sol.q
+        qds = sol.w[:len(ts)]
+    else:
+        ts = ts[ts <= t_end + 1e-15] if sol is not None else ts[:1]
+        qs = sol.sol(ts).T if sol is not None else q_start[None, :]
+        # joint velocities along the solution, evaluated in time order like the integration
+        controller.reset()
+        qds = np.array([controller(t, q, trajectory.sample(t)) for t, q in zip(ts, qs)]).reshape(len(ts), n)
     xs = robot.fk_many(qs)
     xi, xid, _ = trajectory.sample_many(ts)
     sig = signed_sigma_n_many(robot.jacobian_many(qs), sign_ref)

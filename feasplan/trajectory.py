@@ -251,6 +251,11 @@ class ReversedLaw(TimeLaw):
         inner = self.law.breakpoints()
         return None if inner is None else (self.law.duration - inner)[::-1]
 
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        out = self.law.evaluate_many(self.law.duration - np.ravel(np.asarray(ts, float)))
+        out[:, 1] *= -1
+        return out
+
 
 @dataclass(frozen=True)
 class ReversedTime(TimeLaw):
