@@ -32,6 +32,9 @@ LIFT_TOLERANCE = 1e-8
 """Max ``‖f(q(σ)) − ξ(σ)‖`` of a joint path (at its samples and midpoints), relative to the
 path size."""
 
+LIFT_RTOL = 1e-11
+"""Relative tolerance of the lift's DOP853 integration in σ."""
+
 REFINE_TOLERANCE = 1e-10
 """The lift adds samples until its spline is within this of the integrator's dense output
 [rad] (relative to ``1 + ‖q‖``)."""
@@ -160,7 +163,7 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             sol = solve_ivp(rhs, (0.0, 1.0), np.asarray(q_singular, float), method="DOP853",
-                            rtol=1e-11, atol=1e-12, dense_output=True, max_step=0.05)
+                            rtol=LIFT_RTOL, atol=LIFT_RTOL * 0.1, dense_output=True, max_step=0.05)
     except (FloatingPointError, np.linalg.LinAlgError) as err:
         return JointPathPlan("failed", f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
