@@ -20,8 +20,9 @@ from .analysis import analyze
 from .control import ClosedLoop, OpenLoop
 from .errors import FeasplanError, InvalidInput
 from .planning import plan_approach, plan_exit
-from .planning.planner import CONTINUITY_RTOL, PlanResult
+from .planning.planner import PlanResult
 from .planning.retime import LIMIT_SLACK
+from .planning.verify import CONTINUITY_RTOL
 from .problem import Problem
 from .simulate import SimulationResult, simulate
 

@@ -6,10 +6,7 @@ Four stages, each a function with an inspectable result (:mod:`.path`, :mod:`.li
 1. **path** — ``ξ(σ)`` meeting Section 3 at the singular end ``σ = 0`` (osqp / ipopt);
 2. **lift** — ``q(σ)`` on a branch, smooth in ``σ``;
 3. **retime** — ``σ(t)`` under the joint limits (toppra; ruckig with jerk limits);
-4. **verify** — the paper's controller simulated on ``ξ(t) = ξ(σ(t))``; the plan is
-   *verified* only if the task error stays within ``tolerance × path size``, the joint
-   velocities within their limits (:data:`~.retime.LIMIT_SLACK`), the joint velocity is
-   continuous at the singular end, and an approach ends at ``q_s``.
+4. **verify** (:mod:`.verify`) — the paper's controller simulated on ``ξ(t) = ξ(σ(t))``.
 
 An approach is planned as the exit it reverses: from ``q_s`` to ``f(q_start)``, landing at
 ``q_start``, then played backwards in time (MATH.md §6). When no branch is given, both
@@ -27,38 +24,20 @@ from scipy.optimize import least_squares
 
 from .._arrays import as_vector, fmt_vec
 from ..analysis import Singularity, analyze, canonical_svd
-from ..control import ClosedLoop, OpenLoop
 from ..errors import InvalidInput, NotSingular
 from ..robots.robot import Robot
-from ..simulate import SimulationResult, signed_sigma_n, simulate
+from ..simulate import signed_sigma_n
 from ..trajectory import ReversedLaw, Trajectory
 from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
-from .retime import LIMIT_SLACK, Timing, retime_jerk_limited, retime_toppra
+from .retime import Timing, retime_jerk_limited, retime_toppra
+from .verify import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE, Verification, verify_trajectory
 
-__all__ = ["PlanLimits", "Verification", "PlanResult", "plan_exit", "plan_approach",
-           "VERIFY_TOLERANCE", "CONTINUITY_RTOL", "ARRIVAL_TOLERANCE"]
-
-VERIFY_TOLERANCE = 1e-6
-"""Default task-error tolerance of the verification, relative to the path size."""
-
-CONTINUITY_RTOL = 1e-4
-"""Max jump of the joint velocity at the singular end, relative to the largest speed limit."""
-
-VERIFY_SAMPLES = 301
-"""Evenly spaced samples of the verifying simulation (plus 30 graded at each end); the
-joint limits are also checked densely on the plan itself (stage 3)."""
+__all__ = ["PlanLimits", "Verification", "PlanResult", "plan_exit", "plan_approach", "GOAL_FAR"]
 
 GOAL_FAR = 1e3
 """Goals farther than ``GOAL_FAR·(1 + ‖f(q_s)‖ + σ₁)`` from the singular pose are out of reach
 without planning."""
-
-JOINT_REFERENCE_TOLERANCE = 1e-5
-"""Max ``‖q_sim(t) − q_plan(σ(t))‖`` [rad] between the simulated motion and the exported joint
-reference (near the fold a task error ε is a joint error ~√ε, hence not 1e-9)."""
-
-ARRIVAL_TOLERANCE = 1e-6
-"""An approach must end within this distance of ``q_s`` [rad]."""
 
 
 @dataclass(frozen=True)
@@ -87,37 +66,6 @@ class PlanLimits:
             acceleration, n, "limits.joint_acceleration", positive=True)
         j = None if jerk is None else as_vector(jerk, n, "limits.joint_jerk", positive=True)
         return cls(v, np.asarray(a, float), j)
-
-
-@dataclass(frozen=True)
-class Verification:
-    """Stage 4: the simulated controller against the plan.
-
-    Attributes:
-        passed: every check below holds.
-        checks: name → (passed, value, allowed) for each check.
-        simulation: the simulated motion.
-        message: the first failed check, or ``"verified"``.
-    """
-
-    passed: bool
-    checks: dict[str, tuple[bool, float, float]]
-    simulation: SimulationResult | None
-    message: str
-
-    def to_dict(self) -> dict[str, object]:
-        sim = self.simulation
-        return {
-            "controller": sim.controller if sim else None,
-            "passed": self.passed,
-            "message": self.message,
-            "max_task_error": sim.max_task_error if sim else None,
-            "final_task_error": sim.final_task_error if sim else None,
-            "max_joint_velocity_ratio": sim.max_velocity_ratio if sim else None,
-            "velocity_jump_at_singular_end": self.checks.get("continuity", (None, None))[1],
-            "checks": {k: {"passed": bool(p), "value": float(v), "allowed": float(a)}
-                       for k, (p, v, a) in self.checks.items()},
-        }
 
 
 @dataclass(frozen=True)
@@ -218,57 +166,6 @@ def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch
     return best
 
 
-def _verify(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray, limits: PlanLimits,
-            branch: int, task: str, controller: str, gains: Mapping[str, object] | None,
-            initial_error: object | None, tolerance: float, size: float,
-            joint_path=None) -> Verification:
-    if controller == "open_loop":
-        ctrl = OpenLoop(robot, branch)
-    elif controller == "closed_loop":
-        g = dict(gains or {})
-        ctrl = ClosedLoop(robot, s.q, k=g.get("k", 10.0), c=float(g.get("c", 50.0)),
-                          T=float(g.get("T", 0.2)), branch=branch,
-                          end_time=traj.duration if task == "approach" else None)
-    else:
-        raise InvalidInput(f"verify.controller must be open_loop or closed_loop, got {controller!r}")
-    T = traj.duration
-    graded = np.geomspace(1e-6 * T, 0.05 * T, 30)
-    t_eval = np.unique(np.concatenate([np.linspace(0, T, VERIFY_SAMPLES), graded, T - graded]))
-    sim = simulate(robot, traj, ctrl, q0, initial_error=initial_error, t_eval=t_eval,
-                   velocity_limits=limits.velocity, q_singular=s.q,
-                   singular_end="start" if task == "exit" else "end")
-    checks: dict[str, tuple[bool, float, float]] = {}
-    tol = tolerance * max(size, 1e-12)
-    checks["integration"] = (sim.success, float(sim.success), 1.0)
-    checks["task_error"] = (sim.max_task_error <= tol, sim.max_task_error, tol)
-    ratio = sim.max_velocity_ratio
-    checks["joint_velocity"] = (ratio <= 1 + LIMIT_SLACK, ratio, 1 + LIMIT_SLACK)
-    # continuity of q̇ at the singular end (t = 0 for an exit, t = T for an approach)
-    jump_allowed = CONTINUITY_RTOL * float(np.max(limits.velocity))
-    if task == "exit":
-        jump = sim.velocity_jump_at_start
-    else:
-        jump = sim.velocity_jump_at_end
-        arrival = float(np.linalg.norm(sim.q[-1] - s.q))
-        checks["arrival"] = (arrival <= ARRIVAL_TOLERANCE, arrival, ARRIVAL_TOLERANCE)
-    checks["continuity"] = (bool(jump <= jump_allowed), jump, jump_allowed)
-    if joint_path is not None and initial_error is None and sim.t.size:
-        law = np.array([traj.time_law.evaluate(t) for t in sim.t])
-        gap = float(np.max(np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)))
-        checks["joint_reference"] = (gap <= JOINT_REFERENCE_TOLERANCE, gap, JOINT_REFERENCE_TOLERANCE)
-    if initial_error is not None:
-        checks.pop("task_error")  # an initial error is not tracked away by the open loop
-        checks["final_task_error"] = (sim.final_task_error <= max(tol, 1e-6), sim.final_task_error,
-                                      max(tol, 1e-6))
-    failed = [k for k, (p, _, _) in checks.items() if not p]
-    if not failed:
-        return Verification(True, checks, sim, "verified")
-    k = failed[0]
-    _, val, allowed = checks[k]
-    msg = sim.message if k == "integration" else f"{k.replace('_', ' ')} {val:.6g} exceeds {allowed:.6g}"
-    return Verification(False, checks, sim, f"verification failed: {msg}")
-
-
 def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.ndarray,
                  waypoints: np.ndarray | None, q_start: np.ndarray | None, branch: int,
                  limits: PlanLimits, shared_path: TaskPathPlan | None) -> PlanResult:
@@ -336,8 +233,8 @@ def _verify_plan(robot: Robot, plan: PlanResult, q_start: np.ndarray | None, lim
     grid = plan.joint_plan.s
     size = float(np.max(np.linalg.norm(plan.path_plan.path.evaluate_many(grid)[0] - s.x, axis=1)))
     q0 = s.q if task == "exit" else q_start
-    ver = _verify(robot, s, plan.trajectory, q0, limits, plan.branch, task, controller, gains,
-                  initial_error, tolerance, size, plan.joint_plan.path)
+    ver = verify_trajectory(robot, s, plan.trajectory, q0, limits.velocity, plan.branch, task,
+                            controller, gains, initial_error, tolerance, size, plan.joint_plan.path)
     timings = dict(plan.timings)
     timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t3
     status = "ok" if ver.passed else "failed"
