@@ -32,8 +32,9 @@ import numpy as np
 from ..analysis import Singularity, analyze
 from ..control import Controller, DampedLeastSquares, OpenLoop, PseudoInverse
 from ..planning import plan_approach, plan_exit
-from ..planning.planner import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE, PlanResult
+from ..planning.planner import PlanResult
 from ..planning.retime import LIMIT_SLACK
+from ..planning.verify import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE
 from ..robots import make_robot
 from ..robots.robot import Robot
 from ..simulate import SimulationResult, simulate
