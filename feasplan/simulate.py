@@ -218,6 +218,11 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
                              np.array(nodes_q), np.array(nodes_w))
         ref_next = refs[base + ns] if i + 1 < len(starts) else refs[-1]
         k0 = controller(float(t + h), q, ref_next)
+        if not np.all(np.isfinite(k0)):
+            ts = np.array(nodes_t)
+            dense = _dense(CubicHermiteSpline(ts, np.array(nodes_q), np.array(nodes_w))) if len(ts) > 1 else None
+            return _Solution(ts, dense, False, f"non-finite joint velocity at t = {t + h:.4g}",
+                             np.array(nodes_q), np.array(nodes_w))
         nodes_t.append(float(t + h))
         nodes_q.append(q.copy())
     nodes_w.append(k0.copy())
@@ -301,7 +306,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     xi, xid, _ = trajectory.sample_many(ts)
     sig = signed_sigma_n_many(robot.jacobian_many(qs), sign_ref)
     jump = jump_end = float("nan")
-    if sol is not None:
+    if sol is not None and sol.sol is not None:
         d = START_PROBE * T
 
         def w(t: float) -> np.ndarray:

@@ -105,3 +105,41 @@ def test_toppra_from_a_given_path_speed():
     d, v0 = 1.0, 1.0
     T = (1.5 - v0) / 10 + 1.5 / 10 + (d - (1.5**2 - v0**2) / 20 - 1.5**2 / 20) / 1.5
     assert moving.duration == pytest.approx(T, rel=3e-3)
+
+
+def test_jerk_limited_timing_checked_at_its_switches():
+    """The jerk-limited 'ok' timings respect the joint jerk with the profile's exact σ⃛ on a
+    50 000-sample check including both sides of every jerk switch, and a looser jerk limit
+    is never slower (goal from the second review)."""
+    from feasplan.planning import plan_exit
+
+    robot = planar2r()
+    durations = []
+    for J in (30.0, 100.0, 1e3, 1e5):
+        res = plan_exit(robot, [0, 0], [0.5, 0.3], velocity=[1.5, 1.5], acceleration=[10, 10],
+                        jerk=[J, J], branch=1)
+        assert res.ok, res.message
+        r = limit_ratios(res.joint_plan.path, res.timing.time_law, np.full(2, 1.5), np.full(2, 10.0),
+                         np.full(2, J), n=50_000)
+        assert max(r.values()) <= 1 + 1e-3, (J, r)
+        durations.append(res.duration)
+    assert all(b <= a * 1.001 for a, b in zip(durations, durations[1:])), durations
+
+
+def test_simulation_failing_in_the_first_step_is_reported():
+    """A controller that returns NaN at once: success False with a message, no crash."""
+    from feasplan.control import Controller
+    from feasplan.simulate import simulate
+    from feasplan.trajectory import TabulatedTime, Trajectory
+
+    class Broken(Controller):
+        name = "broken"
+
+        def __call__(self, t, q, ref):
+            return np.array([np.nan, 0.0]) if t > 0.0 else np.zeros(2)
+
+    robot = planar2r()
+    path = BezierPath(np.array([[2.0, 0.0], [1.5, 0.0]]))
+    law = TabulatedTime(np.array([0.0, 0.5, 1.0]), np.array([0.0, 0.25, 1.0]), np.array([0.0, 1.0, 2.0]))
+    res = simulate(robot, Trajectory(path, law), Broken(robot), [0.0, 0.0])
+    assert not res.success and "non-finite" in res.message

@@ -15,8 +15,8 @@ acceleration and jerk limits. Two parameters are tried and the faster kept: ``σ
 and the *speed parameter* ``λ`` in which ``‖q'/v‖_p`` is constant
 (:class:`SpeedParameterizedPath`), so that one bound on ``λ̇`` meets the velocity limits
 all along the path. Scalar bounds cannot follow toppra's varying speed profile: measured
-on 2R exits the jerk-limited motion is 0.5 % (large jerk) to 40 % (jerk 100 rad/s³)
-longer than toppra's without jerk limits.
+on 2R exits the jerk-limited motion is 0.5–3.5 % (jerk 1e5 rad/s³) and 7–80 % (jerk
+100 rad/s³) longer than toppra's without jerk limits.
 
 Every timing is checked by dense sampling (:func:`limit_ratios`): ``q̇ = q'σ̇``,
 ``q̈ = q''σ̇² + q'σ̈``, ``q⃛ = q'''σ̇³ + 3q''σ̇σ̈ + q'σ⃛``.
@@ -39,11 +39,11 @@ LIMIT_SLACK = 1e-3
 """Relative slack allowed on the joint limits in the dense checks (discretisation)."""
 
 DENSE_SAMPLES = 3000
+"""Samples in time for the dense limit checks (plus both sides of every jerk switch)."""
 
 JERK_PHASE_FRACTION = 1 / 200
 """The ruckig search caps σ⃛ so that a jerk phase lasts at least this fraction of the
 cruise time ``1/σ̇_max``."""
-"""Samples in time for the dense limit checks."""
 
 
 @dataclass(frozen=True)
@@ -75,8 +75,17 @@ class Timing:
 
 def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | None = None,
                  jmax: np.ndarray | None = None, n: int = DENSE_SAMPLES) -> dict[str, float]:
-    """Max ratios of joint velocity, acceleration and jerk to their limits, densely sampled."""
+    """Max ratios of joint velocity, acceleration and jerk to their limits, densely sampled.
+
+    The samples are ``n`` even times plus both sides of every time where the law's ``s⃛``
+    switches (:meth:`jerk_switches`), where the joint jerk peaks; ``s⃛`` is the law's own
+    (:meth:`jerk_many`) when it has one, else a numerical derivative of ``s̈``.
+    """
     ts = np.linspace(0.0, law.duration, n)
+    switches = getattr(law, "jerk_switches", lambda: None)()
+    if switches is not None and switches.size:
+        eps = 1e-9 * max(law.duration, 1e-12)
+        ts = np.unique(np.clip(np.concatenate([ts, switches - eps, switches + eps]), 0.0, law.duration))
     law_vals = law.evaluate_many(ts)
     s, sd, sdd = law_vals[:, 0], law_vals[:, 1:2], law_vals[:, 2:3]
     _, q1, q2 = path.evaluate_many(s)
@@ -85,7 +94,8 @@ def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | 
         out["acceleration"] = float(np.max(np.abs(q2 * sd**2 + q1 * sdd) / amax))
     if jmax is not None:
         q3 = path.third_derivative_many(s)
-        sddd = np.gradient(sdd[:, 0], ts)[:, None]
+        exact = getattr(law, "jerk_many", None)
+        sddd = (exact(ts) if exact is not None else np.gradient(sdd[:, 0], ts))[:, None]
         jerk = q3 * sd**3 + 3 * q2 * sd * sdd + q1 * sddd
         out["jerk"] = float(np.max(np.abs(jerk) / jmax))
     return out
@@ -183,6 +193,18 @@ class RuckigTime(TimeLaw):
             np.concatenate([[0.0], np.cumsum(prof.t)]), np.array(prof.p), np.array(prof.v),
             np.array(prof.a), np.array(prof.j))
 
+    def jerk_switches(self) -> np.ndarray | None:
+        """The phase boundaries, where ``σ⃛`` switches."""
+        return None if self._phases is None else self._phases[0]
+
+    def jerk_many(self, ts: np.ndarray) -> np.ndarray:
+        """``σ⃛`` at many times: the phase's constant jerk (numerical if braking)."""
+        t = np.clip(np.ravel(np.asarray(ts, float)), 0.0, self.duration)
+        if self._phases is None:
+            return np.gradient(self.evaluate_many(t)[:, 2], t)
+        t0, j = self._phases[0], self._phases[4]
+        return j[np.clip(np.searchsorted(t0, t, side="right") - 1, 0, j.size - 1)]
+
     def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
         if self._phases is None:
             return super().evaluate_many(ts)
@@ -233,7 +255,7 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
     J0 = float(np.min(jmax / (m1 + np.max(np.abs(q3), axis=0) + np.max(np.abs(q2), axis=0))))
     margin = 1.0 - LIMIT_SLACK  # search with a margin so the denser final check passes
 
-    def trial(bounds):
+    def trial(bounds, use_jerk: bool = True):
         # jerk phases shorter than JERK_PHASE_FRACTION of the motion gain nothing and would
         # slip between the samples of the check: cap σ⃛ accordingly
         cap = bounds[1] * bounds[0] / (JERK_PHASE_FRACTION * path.s_end)
@@ -241,7 +263,7 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
         law = _ruckig_law(*bounds, path.s_end)
         if law is None:
             return None
-        r = limit_ratios(path, law, vmax, amax, jmax, n=search_samples)
+        r = limit_ratios(path, law, vmax, amax, jmax if use_jerk else None, n=search_samples)
         return (law, r) if max(r.values()) <= margin else None
 
     best, base = None, None
@@ -294,6 +316,21 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
                     (law_r, r), start = got
                     if law_r.duration < best[0].duration:
                         best, bounds = (law_r, r), list(start)
+    # (c) the fastest timing without a jerk limit, then the largest σ⃛ that fits, for a few
+    #     acceleration levels below it (a lower acceleration can admit a much higher jerk).
+    a_free, lo_m, hi_m = None, 1 / 64, 4096.0
+    for _ in range(14):
+        m = np.sqrt(lo_m * hi_m)
+        got = trial((V0, base[1] * m, np.inf), use_jerk=False)
+        if got is not None:
+            a_free, lo_m = base[1] * m, m
+        else:
+            hi_m = m
+    if a_free is not None:
+        for frac in (1.0, 0.7, 0.5, 0.35, 0.25, 0.15):
+            got = raise_bound([V0, a_free * frac, base[2] * 1e6], 2, 1e-9, 1.0)
+            if got is not None and got[0][0].duration < best[0].duration:
+                best, bounds = got[0], list(got[1])
     law, _ = best
     ratios = limit_ratios(path, law, vmax, amax, jmax)
     order = {"velocity": 0, "acceleration": 1, "jerk": 2}
@@ -352,7 +389,7 @@ class SpeedParameterizedPath(Path):
         lam = np.linspace(0.0, 1.0, 801)
         sig = np.clip(sol.sol(lam)[0], path.s_start, path.s_end)
         self._spl = make_interp_spline(lam, sig, k=5)
-        self._d1, self._d2 = self._spl.derivative(1), self._spl.derivative(2)
+        self._d1, self._d2, self._d3 = (self._spl.derivative(k) for k in (1, 2, 3))
         self.s_start, self.s_end = 0.0, 1.0
 
     def _g(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -373,6 +410,10 @@ class SpeedParameterizedPath(Path):
         lam = np.clip(np.atleast_1d(np.asarray(lam, float)), 0.0, 1.0)
         return (np.clip(self._spl(lam), self._path.s_start, self._path.s_end), self._d1(lam),
                 self._d2(lam))
+
+    def sigma_third(self, lam: np.ndarray) -> np.ndarray:
+        """``σ_λλλ`` at many ``λ``."""
+        return self._d3(np.clip(np.atleast_1d(np.asarray(lam, float)), 0.0, 1.0))
 
     def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         sig, s1, s2 = self.sigma(s)
@@ -397,6 +438,17 @@ class MappedTime(TimeLaw):
         lam = self.law.evaluate_many(ts)
         sig, s1, s2 = self.mapping.sigma(lam[:, 0])
         return np.c_[sig, s1 * lam[:, 1], s2 * lam[:, 1] ** 2 + s1 * lam[:, 2]]
+
+    def jerk_switches(self) -> np.ndarray | None:
+        return self.law.jerk_switches()
+
+    def jerk_many(self, ts: np.ndarray) -> np.ndarray:
+        """``σ⃛ = σ_λλλ λ̇³ + 3σ_λλ λ̇λ̈ + σ_λ λ⃛``."""
+        lam = self.law.evaluate_many(ts)
+        lam3 = self.law.jerk_many(ts)
+        _, s1, s2 = self.mapping.sigma(lam[:, 0])
+        s3 = self.mapping.sigma_third(lam[:, 0])
+        return s3 * lam[:, 1] ** 3 + 3 * s2 * lam[:, 1] * lam[:, 2] + s1 * lam3
 
 
 def retime_jerk_limited(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray) -> Timing:
