@@ -277,13 +277,13 @@ class TabulatedTime(TimeLaw):
     returns, exact for its output.
 
     Args:
-        t: grid times, increasing, shape ``(N,)`` [s].
+        t: grid times, increasing, shape ``(N,)`` [s] (shifted to start at 0).
         s: parameter at the grid times, shape ``(N,)``.
         sd: ``ṡ`` at the grid times, shape ``(N,)``.
     """
 
     def __init__(self, t: np.ndarray, s: np.ndarray, sd: np.ndarray) -> None:
-        self.t = np.asarray(t, dtype=float)
+        self.t = np.asarray(t, dtype=float) - float(np.asarray(t, dtype=float)[0])  # start at 0
         self.s = np.asarray(s, dtype=float)
         self.sd = np.asarray(sd, dtype=float)
         dt = np.diff(self.t)

@@ -172,6 +172,7 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
                              f"a singularity or out of the workspace ({sol.message})", branch, None, grid,
                              empty, np.inf, np.zeros(0), time.perf_counter() - t0)
     samples = np.asarray(grid, float)
+    converged = False
     for _ in range(REFINE_ROUNDS):
         spline = SplinePath(samples, sol.sol(samples).T, k=5)
         mid = 0.5 * (samples[:-1] + samples[1:])
@@ -179,12 +180,15 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         err = np.linalg.norm(spline.evaluate_many(mid)[0] - q_mid, axis=1)
         bad = err > REFINE_TOLERANCE * (1.0 + np.linalg.norm(q_mid, axis=1))
         if not bad.any():
+            converged = True
             break
         samples = np.sort(np.concatenate([samples, mid[bad]]))
     q = sol.sol(samples).T
     spline = SplinePath(samples, q, k=5)
     status, reason, residual, sig = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
                                                      sign_ref, scale, expected_sign)
+    if not converged:
+        reason += f"; the spline refinement stopped after {REFINE_ROUNDS} rounds ({samples.size} samples)"
     return JointPathPlan(status, reason, branch, spline if status == "ok" else None, samples, q, residual,
                          sig, time.perf_counter() - t0)
 
