@@ -316,9 +316,7 @@ class Singularity:
 
         Returns ``{branch: w0}`` with ``w0`` shape ``(n,)`` [rad/s]; empty where no real root.
         """
-        xdd = np.zeros_like(self.x) + 0.0
-        xdd = xdd + float(ydd_n) * self.u_n
-        verdict = self.check(xd0, xdd)
+        verdict = self.check(xd0, float(ydd_n) * self.u_n)  # only u_nᵀẍ(0) enters eq. 7
         return verdict.joint_velocities if verdict.feasible else {}
 
     # -- reports -------------------------------------------------------------------------
