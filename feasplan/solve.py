@@ -22,7 +22,7 @@ from .errors import FeasplanError, InvalidInput
 from .planning import plan_approach, plan_exit
 from .planning.planner import PlanResult
 from .planning.retime import LIMIT_SLACK
-from .planning.verify import CONTINUITY_RTOL
+from .planning.verify import CONTINUITY_RTOL, Verification
 from .problem import Problem
 from .simulate import SimulationResult, simulate
 
@@ -144,23 +144,15 @@ def _track(problem: Problem, started: float) -> Outcome:
     jump_allowed = CONTINUITY_RTOL * max(scale, 1e-12)
     checks["continuity"] = (sim.velocity_jump_at_start <= jump_allowed, sim.velocity_jump_at_start,
                             jump_allowed)
-    failed = [k for k, (p, _, _) in checks.items() if not p]
-    out.verification = {
-        "controller": sim.controller, "passed": not failed,
-        "message": "verified" if not failed else f"{failed[0]} check failed",
-        "max_task_error": sim.max_task_error, "final_task_error": sim.final_task_error,
-        "max_joint_velocity_ratio": sim.max_velocity_ratio,
-        "velocity_jump_at_singular_end": sim.velocity_jump_at_start,
-        "checks": {k: {"passed": bool(p), "value": float(val), "allowed": float(a)}
-                   for k, (p, val, a) in checks.items()},
-    }
+    ver = Verification.from_checks(checks, sim)
+    out.verification = ver.to_dict()
     out.trajectory = {"t": sim.t, "q": sim.q, "qd": sim.qd, "x": xi, "xd": sim.xid}
-    if not failed:
+    k = ver.failed_check
+    if k is None:
         out.status = "ok"
         out.message = (f"track with {sim.controller} on branch {b:+d}: max task error "
                        f"{sim.max_task_error:.3g}, final {sim.final_task_error:.3g}; {verdict.reason}")
     else:
-        k = failed[0]
         _, val, allowed = checks[k]
         hint = (" (the open loop keeps an initial error; closed_loop removes it)"
                 if k == "final_task_error" and v.controller == "open_loop" else "")

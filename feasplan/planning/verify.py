@@ -66,6 +66,23 @@ class Verification:
     simulation: SimulationResult | None
     message: str
 
+    @classmethod
+    def from_checks(cls, checks: dict[str, tuple[bool, float, float]],
+                    sim: SimulationResult) -> Verification:
+        """The verdict of ``checks`` (name → (passed, value, allowed)) on ``sim``."""
+        failed = [k for k, (p, _, _) in checks.items() if not p]
+        if not failed:
+            return cls(True, checks, sim, "verified")
+        k = failed[0]
+        _, val, allowed = checks[k]
+        msg = sim.message if k == "integration" else f"{k.replace('_', ' ')} {val:.6g} exceeds {allowed:.6g}"
+        return cls(False, checks, sim, f"verification failed: {msg}")
+
+    @property
+    def failed_check(self) -> str | None:
+        """The first check that failed, or ``None``."""
+        return next((k for k, (p, _, _) in self.checks.items() if not p), None)
+
     def to_dict(self) -> dict[str, object]:
         sim = self.simulation
         return {
@@ -140,10 +157,4 @@ def verify_trajectory(robot: Robot, s: Singularity, traj: Trajectory, q0: np.nda
         checks.pop("task_error")  # an initial error is not tracked away by the open loop
         checks["final_task_error"] = (sim.final_task_error <= max(tol, 1e-6), sim.final_task_error,
                                       max(tol, 1e-6))
-    failed = [k for k, (p, _, _) in checks.items() if not p]
-    if not failed:
-        return Verification(True, checks, sim, "verified")
-    k = failed[0]
-    _, val, allowed = checks[k]
-    msg = sim.message if k == "integration" else f"{k.replace('_', ' ')} {val:.6g} exceeds {allowed:.6g}"
-    return Verification(False, checks, sim, f"verification failed: {msg}")
+    return Verification.from_checks(checks, sim)
