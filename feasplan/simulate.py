@@ -203,6 +203,13 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     q = np.asarray(q0, float).copy()
     nodes_t, nodes_q, nodes_w = [0.0], [q.copy()], []
     K = np.empty((ns, n))
+
+    def stopped(message: str) -> _Solution:
+        """The nodes reached so far, when the integration breaks down."""
+        ts, qs, ws = np.array(nodes_t), np.array(nodes_q), np.array(nodes_w)
+        dense = _dense(CubicHermiteSpline(ts, qs, ws)) if ts.size > 1 else None
+        return _Solution(ts, dense, False, message, qs, ws)
+
     k0 = controller(0.0, q, refs[0])
     for i, (t, h) in enumerate(zip(starts, steps)):
         K[0] = k0
@@ -212,17 +219,11 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
         nodes_w.append(k0.copy())
         q = q + h * (B @ K)
         if not np.all(np.isfinite(q)):
-            ts = np.array(nodes_t)
-            dense = _dense(CubicHermiteSpline(ts, np.array(nodes_q), np.array(nodes_w))) if len(ts) > 1 else None
-            return _Solution(ts, dense, False, f"non-finite state at t = {t + h:.4g}",
-                             np.array(nodes_q), np.array(nodes_w))
+            return stopped(f"non-finite state at t = {t + h:.4g}")
         ref_next = refs[base + ns] if i + 1 < len(starts) else refs[-1]
         k0 = controller(float(t + h), q, ref_next)
         if not np.all(np.isfinite(k0)):
-            ts = np.array(nodes_t)
-            dense = _dense(CubicHermiteSpline(ts, np.array(nodes_q), np.array(nodes_w))) if len(ts) > 1 else None
-            return _Solution(ts, dense, False, f"non-finite joint velocity at t = {t + h:.4g}",
-                             np.array(nodes_q), np.array(nodes_w))
+            return stopped(f"non-finite joint velocity at t = {t + h:.4g}")
         nodes_t.append(float(t + h))
         nodes_q.append(q.copy())
     nodes_w.append(k0.copy())
