@@ -25,7 +25,7 @@ from ..robots.robot import Robot
 from ..simulate import signed_sigma_n_many
 from ..trajectory import Path, ReferenceSample, SplinePath
 
-__all__ = ["LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
+__all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
            "check_joint_path"]
 
 LIFT_TOLERANCE = 1e-8
@@ -133,6 +133,12 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
     return "ok", f"residual {residual:.2g}", residual, sig
 
 
+def path_size(task_path: Path, s: np.ndarray) -> float:
+    """``max_σ ‖ξ(σ) − ξ(0)‖`` over the samples ``s``: the scale of the path's tolerances."""
+    x = task_path.evaluate_many(s)[0]
+    return float(np.max(np.linalg.norm(x - task_path.evaluate(0.0)[0], axis=1)))
+
+
 def _with_midpoints(s: np.ndarray) -> np.ndarray:
     return np.sort(np.concatenate([s, 0.5 * (s[:-1] + s[1:])]))
 
@@ -150,8 +156,7 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
     law = OpenLoop(robot, branch)
-    x0 = task_path.evaluate(0.0)[0]
-    scale = float(np.max(np.linalg.norm(task_path.evaluate_many(grid)[0] - x0, axis=1)))
+    scale = path_size(task_path, grid)
 
     def rhs(s: float, q: np.ndarray) -> np.ndarray:
         x, x_s, x_ss = task_path.evaluate(s)
@@ -199,8 +204,7 @@ def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: in
     """Stage 2 for paths planned in joint space: sample and check ``q(σ)``."""
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
-    x0 = task_path.evaluate(0.0)[0]
-    scale = float(np.max(np.linalg.norm(task_path.evaluate_many(grid)[0] - x0, axis=1)))
+    scale = path_size(task_path, grid)
     status, reason, residual, sig = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
                                                      sign_ref, scale, expected_sign)
     q = curve.evaluate_many(grid)[0]

@@ -28,7 +28,7 @@ from ..errors import InvalidInput, NotSingular
 from ..robots.robot import Robot
 from ..simulate import signed_sigma_n
 from ..trajectory import ReversedLaw, Trajectory
-from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid
+from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid, path_size
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
 from .retime import Timing, retime_jerk_limited, retime_toppra
 from .verify import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE, Verification, verify_trajectory
@@ -231,7 +231,7 @@ def _verify_plan(robot: Robot, plan: PlanResult, q_start: np.ndarray | None, lim
     s, task = plan.analysis, plan.task
     t3 = time.perf_counter()
     grid = plan.joint_plan.s
-    size = float(np.max(np.linalg.norm(plan.path_plan.path.evaluate_many(grid)[0] - s.x, axis=1)))
+    size = path_size(plan.path_plan.path, grid)
     q0 = s.q if task == "exit" else q_start
     ver = verify_trajectory(robot, s, plan.trajectory, q0, limits.velocity, plan.branch, task,
                             controller, gains, initial_error, tolerance, size, plan.joint_plan.path)
