@@ -41,7 +41,8 @@ from .robots.robot import Robot
 
 __all__ = [
     "RANK_RTOL", "COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL",
-    "CASES", "Singularity", "Feasibility", "analyze", "canonical_svd",
+    "CASES", "Singularity", "Feasibility", "analyze", "canonical_svd", "signed_sigma_n",
+    "signed_sigma_n_many",
 ]
 
 RANK_RTOL = 1e-8
@@ -89,6 +90,28 @@ def canonical_svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             if i < u.shape[1]:
                 u[:, i] *= -1
     return u, s, v
+
+
+def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
+    """``σ_n`` with a sign that is continuous through zero: ``det J / ∏_{i<n} σ_i · sign_ref``.
+
+    ``sign_ref = det U0 · det V0`` of the canonical SVD at the singular reference
+    (:attr:`Singularity.sign_reference`) makes it equal to ``u_n(0)ᵀ J v_n(0)`` to first
+    order, so its sign tells the branch (docs/method.md §3).
+    """
+    s = np.linalg.svd(jac, compute_uv=False)
+    prod = float(np.prod(s[:-1])) if s.size > 1 else 1.0
+    if prod == 0:
+        return 0.0
+    return float(np.linalg.det(jac)) / prod * sign_ref
+
+
+def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0) -> np.ndarray:
+    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``."""
+    s = np.linalg.svd(jacs, compute_uv=False)
+    prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
+    det = np.linalg.det(jacs)
+    return np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
 
 
 @dataclass(frozen=True)
@@ -200,6 +223,17 @@ class Singularity:
         if self.case != "a_nonzero":
             return None
         return float(np.sign(self.a[0])) * self.u_n
+
+    @property
+    def sign_reference(self) -> float:
+        """``det U · det V`` of the canonical SVD: the factor that makes
+        :func:`signed_sigma_n` near this configuration equal ``u_nᵀ J v_n`` to first order."""
+        return float(np.sign(np.linalg.det(self.U) * np.linalg.det(self.V)))
+
+    def branch_side(self, branch: int) -> float:
+        """The sign of the signed ``σ_n`` just off the singularity on ``branch`` (``+1`` or
+        ``−1``): ``branch·sign(a)`` for case ``a_nonzero``, else 0 (no side is implied)."""
+        return float(branch * np.sign(self.a[0])) if self.case == "a_nonzero" else 0.0
 
     def _require_corank_one(self, what: str) -> None:
         if self.rank != self.n - 1:

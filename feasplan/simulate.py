@@ -25,13 +25,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ._arrays import as_vector
-from .analysis import canonical_svd
+from .analysis import analyze, signed_sigma_n_many
 from .control.base import Controller
 from .robots.robot import Robot
 from .trajectory import ReferenceSample, Trajectory
 
-__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate", "signed_sigma_n",
-           "signed_sigma_n_many"]
+__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate"]
 
 INTEGRATION_RTOL = 1e-12
 """Relative tolerance of the ODE solver."""
@@ -53,27 +52,6 @@ START_PROBE = 1e-7
 """The jump at ``t = 0⁺`` compares ``w(0)`` with the linear extrapolation to 0 of
 ``w(δ)`` and ``w(2δ)``, ``δ = START_PROBE·T`` (so a smooth acceleration is not a jump);
 likewise at ``t = T⁻``."""
-
-
-def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
-    """``σ_n`` with a sign that is continuous through zero: ``det J / ∏_{i<n} σ_i · sign_ref``.
-
-    ``sign_ref = det U0 · det V0`` of the canonical SVD at the singular reference makes
-    it equal to ``u_n(0)ᵀ J v_n(0)`` to first order, so its sign tells the branch.
-    """
-    s = np.linalg.svd(jac, compute_uv=False)
-    prod = float(np.prod(s[:-1])) if s.size > 1 else 1.0
-    if prod == 0:
-        return 0.0
-    return float(np.linalg.det(jac)) / prod * sign_ref
-
-
-def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0) -> np.ndarray:
-    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``."""
-    s = np.linalg.svd(jacs, compute_uv=False)
-    prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
-    det = np.linalg.det(jacs)
-    return np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
 
 
 @dataclass(frozen=True)
@@ -272,8 +250,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     ts = np.linspace(0.0, T, max(int(n_samples), 2)) if t_eval is None else np.asarray(t_eval, float)
     sign_ref = 1.0
     if q_singular is not None:
-        U0, _, V0 = canonical_svd(robot.jacobian(q_singular))
-        sign_ref = float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
+        sign_ref = analyze(robot, q_singular).sign_reference
 
     def rhs(t: float, q: np.ndarray) -> np.ndarray:
         return controller(t, q, trajectory.sample(t))

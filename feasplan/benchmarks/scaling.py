@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import yaml
 
-from ..analysis import analyze, canonical_svd
+from ..analysis import analyze
 from ..planning import plan_exit
 from ..planning.lift import lift_path, path_grid
 from ..planning.path import plan_line
@@ -62,8 +62,7 @@ def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
     robot = make_robot("planar2r")
     q = np.zeros(2)
     s = analyze(robot, q)
-    U0, _, V0 = canonical_svd(s.jacobian)
-    sign_ref = float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
+    sign_ref = s.sign_reference
     goal = np.array([1.2, 0.6])
     v, a = np.full(2, 2.0), np.full(2, 20.0)
     default = _default_grid()

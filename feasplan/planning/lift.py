@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..analysis import signed_sigma_n_many
 from ..control.open_loop import OpenLoop
 from ..robots.robot import Robot
-from ..simulate import signed_sigma_n_many
 from ..trajectory import Path, ReferenceSample, SplinePath
 
 __all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",

@@ -23,10 +23,9 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .._arrays import as_vector, fmt_vec
-from ..analysis import Singularity, analyze, canonical_svd
+from ..analysis import Singularity, analyze, signed_sigma_n
 from ..errors import InvalidInput, NotSingular
 from ..robots.robot import Robot
-from ..simulate import signed_sigma_n
 from ..trajectory import ReversedLaw, Trajectory
 from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid, path_size
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
@@ -134,22 +133,12 @@ def _singular_analysis(robot: Robot, q_singular: object) -> tuple[Robot, Singula
     return robot, s
 
 
-def _sign_ref(s: Singularity) -> float:
-    U0, _, V0 = canonical_svd(s.jacobian)
-    return float(np.sign(np.linalg.det(U0) * np.linalg.det(V0)))
-
-
-def _branch_sign(s: Singularity, branch: int) -> float:
-    """The sign of the signed ``σ_n`` just off the singularity on ``branch`` (0 if a = 0)."""
-    return float(branch * np.sign(s.a[0])) if s.case == "a_nonzero" else 0.0
-
-
 def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int) -> np.ndarray | None:
     """An IK solution for ``x_goal`` on the side of ``branch`` (the sign of ``σ_n``), nearest
     to ``q_s``; ``None`` if there is none from the seeds tried."""
     best = None
-    want = _branch_sign(s, branch)
-    sign_ref = _sign_ref(s)
+    want = s.branch_side(branch)
+    sign_ref = s.sign_reference
     rng = np.random.default_rng(0)
     seeds = [s.q + branch * step * s.v_n for step in (0.1, 0.3, 0.8, 1.5)]
     seeds += [s.q + branch * 0.5 * s.v_n + rng.normal(scale=0.5, size=s.n) for _ in range(4)]
@@ -195,10 +184,10 @@ def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.
     # -- stage 2: the joint path
     t1 = time.perf_counter()
     if pplan.joint_path is not None:
-        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, _sign_ref(s),
-                                      _branch_sign(s, branch))
+        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
+                                      s.branch_side(branch))
     else:
-        jplan = lift_path(robot, pplan.path, s.q, branch, grid, _sign_ref(s), _branch_sign(s, branch))
+        jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch))
     timings["lift"] = time.perf_counter() - t1
     if not jplan.ok:
         return PlanResult(task, jplan.status, f"branch {branch:+d}: {jplan.reason}", s, branch, pplan,

@@ -1,4 +1,4 @@
-"""Catalog models beyond the paper's planar 2R; importing this module registers them.
+"""The catalog's models (builders marked with :func:`~feasplan.robots.spec.catalog_model`).
 
 =========  ======  ==================  ===================================================
 model      joints  task                named configurations (each singular, rank n − 1)
@@ -25,13 +25,12 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InvalidRobotSpec
-from . import urdf as _urdf  # noqa: F401  (registers the "urdf" model)
-from .catalog import ModelParameter, register
 from .chains import DHLink, dh_chain
 from .orientation import check_task, task_robot
 from .robot import JointLimits, Robot, symbols
+from .spec import ModelParameter, catalog_model
 
-__all__ = ["planar3r", "elbow3", "puma560", "ur5", "dh", "PUMA560_DH", "UR5_DH"]
+__all__ = ["planar2r", "planar3r", "elbow3", "puma560", "ur5", "dh", "PUMA560_DH", "UR5_DH"]
 
 _REFERENCE = ModelParameter(None, "where the orientation chart is centred: a named "
                                   "configuration or n joint values [rad] (default q = 0)", "any")
@@ -46,12 +45,33 @@ def _names(n: int) -> tuple[str, ...]:
     return tuple(f"q{i + 1}" for i in range(n))
 
 
+# -- planar 2R (the paper's robot) -----------------------------------------------------
+
+@catalog_model("planar2r", {"l1": ModelParameter(1.0, "first link length [m]"),
+                            "l2": ModelParameter(1.0, "second link length [m]")},
+               "planar 2R arm, task (x, y); the paper's example (singular at q2 = 0 and q2 = π)")
+def planar2r(l1: float = 1.0, l2: float = 1.0) -> Robot:
+    """Planar 2R arm: ``x = (l1 cos q1 + l2 cos(q1+q2), l1 sin q1 + l2 sin(q1+q2))``.
+
+    Singular where ``sin q2 = 0``: stretched (``q2 = 0``, reach ``l1 + l2``) and folded
+    (``q2 = π``, reach ``|l1 − l2|``).
+    """
+    q = symbols(2)
+    x = ca.vertcat(l1 * ca.cos(q[0]) + l2 * ca.cos(q[0] + q[1]),
+                   l1 * ca.sin(q[0]) + l2 * ca.sin(q[0] + q[1]))
+    limits = JointLimits(np.full(2, -2 * np.pi), np.full(2, 2 * np.pi),
+                         np.full(2, 2.0), np.full(2, 20.0))
+    return Robot("planar2r", q, x, ("q1", "q2"), ("x [m]", "y [m]"), limits,
+                 params={"l1": l1, "l2": l2},
+                 named_configurations={"stretched": [0.0, 0.0], "folded": [0.0, np.pi]})
+
+
 # -- planar 3R ----------------------------------------------------------------------------
 
-@register("planar3r", {"l1": ModelParameter(1.0, "first link length [m]"),
-                       "l2": ModelParameter(1.0, "second link length [m]"),
-                       "l3": ModelParameter(0.5, "third link length [m]")},
-          "planar 3R arm, task (x, y, φ); singular where sin q2 = 0")
+@catalog_model("planar3r", {"l1": ModelParameter(1.0, "first link length [m]"),
+                            "l2": ModelParameter(1.0, "second link length [m]"),
+                            "l3": ModelParameter(0.5, "third link length [m]")},
+               "planar 3R arm, task (x, y, φ); singular where sin q2 = 0")
 def planar3r(l1: float = 1.0, l2: float = 1.0, l3: float = 0.5) -> Robot:
     """Planar 3R arm with task ``(x, y, φ)``, ``φ = q1 + q2 + q3`` [rad].
 
@@ -79,10 +99,10 @@ def planar3r(l1: float = 1.0, l2: float = 1.0, l3: float = 0.5) -> Robot:
 
 # -- anthropomorphic 3-DOF arm --------------------------------------------------------------
 
-@register("elbow3", {"d1": ModelParameter(0.5, "shoulder height above the base [m]", "real"),
-                     "l2": ModelParameter(1.0, "upper arm length [m]"),
-                     "l3": ModelParameter(0.8, "forearm length [m]")},
-          "3-DOF anthropomorphic arm (yaw, shoulder, elbow), task = tip position")
+@catalog_model("elbow3", {"d1": ModelParameter(0.5, "shoulder height above the base [m]", "real"),
+                          "l2": ModelParameter(1.0, "upper arm length [m]"),
+                          "l3": ModelParameter(0.8, "forearm length [m]")},
+               "3-DOF anthropomorphic arm (yaw, shoulder, elbow), task = tip position")
 def elbow3(d1: float = 0.5, l2: float = 1.0, l3: float = 0.8) -> Robot:
     """Anthropomorphic arm: base yaw ``q1`` about ``z``, shoulder ``q2`` and elbow ``q3``
     pitch joints; task = tip position ``(x, y, z)`` [m].
@@ -138,8 +158,8 @@ def _puma_named() -> dict[str, list[float]]:
     }
 
 
-@register("puma560", {"reference": _REFERENCE},
-          "Unimation PUMA 560 (standard DH, Corke), task = pose (position + centred chart)")
+@catalog_model("puma560", {"reference": _REFERENCE},
+               "Unimation PUMA 560 (standard DH, Corke), task = pose (position + centred chart)")
 def puma560(reference: object = None) -> Robot:
     """Unimation PUMA 560, standard DH (Corke's Robotics Toolbox model):
 
@@ -195,8 +215,8 @@ def _ur5_named() -> dict[str, list[float]]:
     }
 
 
-@register("ur5", {"reference": _REFERENCE},
-          "Universal Robots UR5 (standard DH), task = pose (position + centred chart)")
+@catalog_model("ur5", {"reference": _REFERENCE},
+               "Universal Robots UR5 (standard DH), task = pose (position + centred chart)")
 def ur5(reference: object = None) -> Robot:
     """Universal Robots UR5, standard DH:
 
@@ -228,18 +248,18 @@ def ur5(reference: object = None) -> Robot:
 
 # -- a DH table from the spec ----------------------------------------------------------------
 
-@register("dh", {"d": ModelParameter(None, "link offsets d_i [m] (n numbers)", "any"),
-                 "a": ModelParameter(None, "link lengths a_i [m] (n numbers)", "any"),
-                 "alpha": ModelParameter(None, "link twists α_i [rad] (n numbers)", "any"),
-                 "offset": ModelParameter(None, "joint offsets θ_i at q = 0 [rad] "
-                                                "(n numbers, default 0)", "any"),
-                 "joint_types": ModelParameter(None, "one letter a joint, R (revolute) or "
-                                                     "P (prismatic); default all R", "any"),
-                 "task": ModelParameter(None, "position (3 joints) or pose (6 joints); "
-                                              "default from the joint count", "any"),
-                 "reference": _REFERENCE},
-          "serial arm from a standard DH table given in the spec (3 joints + position "
-          "or 6 joints + pose)")
+@catalog_model("dh", {"d": ModelParameter(None, "link offsets d_i [m] (n numbers)", "any"),
+                      "a": ModelParameter(None, "link lengths a_i [m] (n numbers)", "any"),
+                      "alpha": ModelParameter(None, "link twists α_i [rad] (n numbers)", "any"),
+                      "offset": ModelParameter(None, "joint offsets θ_i at q = 0 [rad] "
+                                                     "(n numbers, default 0)", "any"),
+                      "joint_types": ModelParameter(None, "one letter a joint, R (revolute) or "
+                                                          "P (prismatic); default all R", "any"),
+                      "task": ModelParameter(None, "position (3 joints) or pose (6 joints); "
+                                                   "default from the joint count", "any"),
+                      "reference": _REFERENCE},
+               "serial arm from a standard DH table given in the spec (3 joints + position "
+               "or 6 joints + pose)")
 def dh(d: object = None, a: object = None, alpha: object = None, offset: object = None,
        joint_types: object = None, task: object = None, reference: object = None) -> Robot:
     """A serial arm from a standard DH table (see :mod:`feasplan.robots.chains`).

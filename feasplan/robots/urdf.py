@@ -28,10 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput, InvalidRobotSpec, did_you_mean
-from .catalog import ModelParameter, register
 from .chains import JOINT_KINDS, ChainJoint, joint_chain
 from .orientation import check_task, task_robot
 from .robot import JointLimits, Robot, symbols
+from .spec import ModelParameter, catalog_model
 
 __all__ = ["UrdfJoint", "UrdfModel", "parse_urdf", "load_urdf", "urdf_model",
            "DEFAULT_VELOCITY", "ACCELERATION_PER_VELOCITY"]
@@ -326,14 +326,14 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
                       params=params, reference=reference)
 
 
-@register("urdf", {"urdf": ModelParameter(None, "path of the URDF file", "any"),
-                   "base": ModelParameter(None, "base link (default: the root link)", "any"),
-                   "tip": ModelParameter(None, "tip link (default: the only leaf link)", "any"),
-                   "task": ModelParameter(None, "position (3 joints) or pose (6 joints); "
-                                                "default from the joint count", "any"),
-                   "reference": ModelParameter(None, "where the orientation chart is centred "
-                                                     "(n joint values, default q = 0)", "any")},
-          "serial chain between two links of a URDF file")
+@catalog_model("urdf", {"urdf": ModelParameter(None, "path of the URDF file", "any"),
+                        "base": ModelParameter(None, "base link (default: the root link)", "any"),
+                        "tip": ModelParameter(None, "tip link (default: the only leaf link)", "any"),
+                        "task": ModelParameter(None, "position (3 joints) or pose (6 joints); "
+                                                     "default from the joint count", "any"),
+                        "reference": ModelParameter(None, "where the orientation chart is centred "
+                                                          "(n joint values, default q = 0)", "any")},
+               "serial chain between two links of a URDF file")
 def urdf_model(urdf: object = None, base: object = None, tip: object = None,
                task: object = None, reference: object = None) -> Robot:
     """The catalog entry ``urdf``: see :func:`load_urdf`."""
