@@ -1,23 +1,43 @@
 """feasplan: plan Cartesian motions out of and into kinematic singularities.
 
 Built on Chevallereau & Rabah, "The Singular Value Decomposition and the Control of a
-Robot in Singular Configuration" (CESA'96).
+Robot in Singular Configuration" (CESA'96); the method is in ``docs/method.md``.
+
+The pipeline: build a request (:class:`TrackRequest`, :class:`ExitRequest`,
+:class:`ApproachRequest`; validated against the robot), then :func:`plan` it into a
+:class:`PlanResult` (status, stages, checks). :func:`plan_exit`, :func:`plan_approach` and
+:func:`plan_track` do both from plain arguments.
 """
 
 import logging
 
 from .analysis import CASES, Feasibility, Singularity, analyze
+from .checks import Check
 from .errors import (
-                     FeasplanError,
-                     InvalidFormula,
-                     InvalidInput,
-                     InvalidProblem,
-                     InvalidRobotSpec,
-                     NotSingular,
-                     PlanningError,
+    FeasplanError,
+    InvalidFormula,
+    InvalidInput,
+    InvalidProblem,
+    InvalidRobotSpec,
+    NotSingular,
+    PlanningError,
 )
-from .planning import PlanLimits, PlanResult, plan_approach, plan_exit
+from .planning import PlanResult, Verification, plan, plan_approach, plan_exit, plan_track
+from .request import (
+    ApproachRequest,
+    ExitRequest,
+    Gains,
+    Law,
+    PathKind,
+    PathSpec,
+    Request,
+    Task,
+    TrackRequest,
+    VerifySettings,
+)
 from .robots import JointLimits, Robot, catalog, make_robot
+from .status import Status
+from .trajectory import formula_trajectory
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
@@ -25,7 +45,9 @@ __version__ = "0.1.0"
 
 __all__ = [
     "analyze", "Singularity", "Feasibility", "CASES",
-    "plan_exit", "plan_approach", "PlanResult", "PlanLimits",
+    "Request", "TrackRequest", "ExitRequest", "ApproachRequest", "VerifySettings", "Gains", "PathSpec",
+    "Task", "PathKind", "Law", "formula_trajectory",
+    "plan", "plan_exit", "plan_approach", "plan_track", "PlanResult", "Verification", "Check", "Status",
     "Robot", "JointLimits", "make_robot", "catalog",
     "FeasplanError", "InvalidInput", "InvalidRobotSpec", "InvalidFormula", "InvalidProblem",
     "NotSingular", "PlanningError",

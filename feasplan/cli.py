@@ -1,7 +1,8 @@
 """The ``feasplan`` command: argument parsing only, over the public API.
 
-Sub-commands: ``analyze`` (Section 3 analysis of a configuration), ``plan`` (batch planning
-from YAML problems) and ``bench``. User mistakes give a one-line message on stderr and exit
+Sub-commands: ``analyze`` (Section 3 analysis of a configuration), ``plan`` (batch
+planning from YAML problems), ``schema`` (the JSON Schema of a problem file) and
+``bench``. User mistakes give a one-line message on stderr and exit
 code 2, never a traceback.
 """
 
@@ -41,14 +42,13 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     if args.problems:
         if args.robot or args.q:
             raise FeasplanError("give either problem files or --robot/--q, not both")
-        from .problem import load_problems
+        from .loader import load_problems
         for item in load_problems(args.problems):
-            if item.error is not None:
+            if item.request is None:
                 print(f"feasplan analyze: error: {item.error}", file=sys.stderr)
                 invalid += 1
                 continue
-            prob = item.problem
-            results.append((prob.name, analyze(prob.robot, prob.q_singular)))
+            results.append((item.name, item.request.analysis))
     else:
         if not args.robot or not args.q:
             raise FeasplanError("analyze needs --robot SPEC and --q Q1 Q2 … (or problem files)")
@@ -90,14 +90,14 @@ class _Progress:
         self.enabled = enabled and sys.stderr.isatty()
         self.started = time.perf_counter()
 
-    def __call__(self, done: int, total: int, outcome) -> None:
+    def __call__(self, done: int, total: int, summary) -> None:
         if not self.enabled:
             return
         width = 30
         filled = int(width * done / max(total, 1))
         elapsed = time.perf_counter() - self.started
         line = (f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
-                f"{elapsed:5.1f}s  {outcome.name[:30]}: {outcome.status}")
+                f"{elapsed:5.1f}s  {summary.name[:30]}: {summary.status}")
         sys.stderr.write(line.ljust(100)[:100])
         if done == total:
             sys.stderr.write("\n")
@@ -111,18 +111,25 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
                        progress=_Progress(not args.quiet))
     if not args.quiet:
-        print(format_table(result.outcomes))
+        print(format_table(result.summaries))
         counts: dict[str, int] = {}
-        for o in result.outcomes:
-            counts[o.status] = counts.get(o.status, 0) + 1
-        unexpected = [o.name for o in result.outcomes if not o.as_expected]
-        print(f"\n{len(result.outcomes)} problems: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+        for s in result.summaries:
+            counts[s.status.value] = counts.get(s.status.value, 0) + 1
+        unexpected = [s.name for s in result.summaries if not s.as_expected]
+        print(f"\n{len(result.summaries)} problems: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
               + (f"; not as expected: {', '.join(unexpected)}" if unexpected else "; all as expected")
               + f" ({result.elapsed:.1f} s). Results in {result.out_dir}/")
-    for o in result.outcomes:
-        if o.status == "invalid":
-            print(f"feasplan plan: invalid: {o.message}", file=sys.stderr)
+    for s in result.summaries:
+        if s.status.value == "invalid":
+            print(f"feasplan plan: invalid: {s.message}", file=sys.stderr)
     return result.exit_code
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from .problem import json_schema
+
+    print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
+    return EXIT_OK
 
 
 def _default_workers() -> int:
@@ -153,8 +160,8 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--json", action="store_true", help="print one JSON object")
     pa.set_defaults(func=_cmd_analyze)
 
-    from .problem import FIELD_HELP
-    fields = "\n".join(f"  {k:<26} {v}" for k, v in FIELD_HELP.items())
+    from .problem import field_help
+    fields = "\n".join(f"  {k:<26} {v}" for k, v in field_help().items())
     pp = sub.add_parser(
         "plan", help="plan every problem of YAML files or folders",
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -171,6 +178,14 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     pp.set_defaults(func=_cmd_plan)
+
+    ps = sub.add_parser("schema", help="print the JSON Schema of a problem file",
+                        description="Print the JSON Schema of a problem file (one problem, or a list "
+                                    "under problems:). Save it and point your editor at it, e.g. with "
+                                    "the first line '# yaml-language-server: $schema=feasplan.schema.json' "
+                                    "(VS Code's YAML extension, or any yaml-language-server client), "
+                                    "for completion and checking while typing.")
+    ps.set_defaults(func=_cmd_schema)
 
     from . import bench
     pb = sub.add_parser("bench", help="measure feasplan against the baselines and the optimum",

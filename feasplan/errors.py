@@ -28,7 +28,16 @@ class FeasplanError(Exception):
 
 
 class InvalidInput(FeasplanError, ValueError):
-    """An argument has the wrong shape, type or value."""
+    """An argument has the wrong shape, type or value.
+
+    Attributes:
+        field: the field path the message is about, as a problem file names it
+            (``"limits.joint_velocity"``, ``"trajectory.x[1]"``), or ``None``.
+    """
+
+    def __init__(self, message: str, *, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
 
 
 class InvalidRobotSpec(InvalidInput):
@@ -36,7 +45,24 @@ class InvalidRobotSpec(InvalidInput):
 
 
 class InvalidFormula(InvalidInput):
-    """A trajectory formula uses something outside the whitelist grammar."""
+    """A trajectory formula uses something outside the whitelist grammar.
+
+    Attributes (set by :mod:`feasplan.formula`): ``short`` (the first line of the message),
+    ``formula``, ``column`` (1-based or ``None``), ``token``.
+    """
+
+    short: str = ""
+    formula: str | None = None
+    column: int | None = None
+    token: str | None = None
+
+    def under(self, field: str) -> InvalidFormula:
+        """The same error, its message prefixed with the field path it belongs to."""
+        lines = str(self).split("\n")
+        err = InvalidFormula("\n".join([f"{field}: {lines[0]}", *lines[1:]]), field=field)
+        err.short = f"{field}: {self.short or lines[0]}"
+        err.formula, err.column, err.token = self.formula, self.column, self.token
+        return err
 
 
 class InvalidProblem(InvalidInput):

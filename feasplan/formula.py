@@ -55,13 +55,12 @@ from __future__ import annotations
 
 import keyword
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import NamedTuple, NoReturn
 
 import casadi as ca
-import numpy as np
 
 from .errors import InvalidFormula, InvalidInput, did_you_mean
 
@@ -72,8 +71,6 @@ __all__ = [
     "MAX_EXPONENT",
     "MAX_LENGTH",
     "AllowedFunction",
-    "FormulaVector",
-    "formula_function",
     "parse_formula",
 ]
 
@@ -578,131 +575,3 @@ def parse_formula(text: str, variable: str = "t", symbol: ca.SX | None = None) -
             f"excess starts at column {MAX_LENGTH + 1})",
         )
     return _Parser(text, variable, symbol).parse()
-
-
-def _output_name(k: int) -> str:
-    return "x" + "d" * k
-
-
-class FormulaVector:
-    """A vector of formulas :math:`x(t) \\in \\mathbb{R}^m` with exact time derivatives.
-
-    Each string is parsed by :func:`parse_formula` in the shared symbol ``t``; the
-    derivatives
-
-    .. math::
-
-        x^{(k)}(t) = \\frac{d^k x}{dt^k}(t), \\qquad k = 0, \\dots, \\text{order},
-
-    are built by casadi's automatic differentiation (``casadi.jacobian`` applied ``k``
-    times), not by finite differences.
-
-    Attributes:
-        texts: the formulas, as given.
-        variable: the variable name used in the formulas.
-        order: the highest derivative computed.
-        symbol: the ``casadi.SX`` scalar symbol of the variable.
-        expression: ``casadi.SX`` of shape ``(m, 1)``, the formulas.
-        derivatives: ``order + 1`` ``casadi.SX`` of shape ``(m, 1)``: ``x, ẋ, ẍ, ...``.
-        function: ``casadi.Function`` ``t -> (x, xd, xdd, ...)``, input ``"t"`` (1, 1),
-            outputs named ``"x"``, ``"xd"``, ``"xdd"``, ... each ``(m, 1)``.
-    """
-
-    def __init__(self, texts: Sequence[str], variable: str = "t", order: int = 3):
-        """Parse ``texts`` and differentiate them ``order`` times.
-
-        Args:
-            texts: ``m >= 1`` formula strings (a list or tuple, not a single str).
-            variable: the variable name in every formula (default ``"t"``).
-            order: the number of time derivatives to build, an int ``>= 0``.
-
-        Raises:
-            InvalidFormula: a formula breaks the grammar (the message starts with
-                ``texts[i]:``), or ``texts`` is not a non-empty sequence of str.
-            InvalidInput: ``order`` is not a non-negative int.
-        """
-        if isinstance(texts, (str, bytes)) or not isinstance(texts, Sequence) or not texts:
-            raise _plain_error(
-                f"texts must be a non-empty list of formula strings, got {_shorten(repr(texts))}"
-            )
-        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
-            raise InvalidInput(f"order must be an int >= 0, got {order!r}")
-        self.variable = _check_variable(variable)
-        self.texts: tuple[str, ...] = tuple(texts)
-        self.order = int(order)
-        self.symbol = ca.SX.sym(self.variable)
-        rows = []
-        for i, text in enumerate(self.texts):
-            try:
-                rows.append(parse_formula(text, self.variable, self.symbol))
-            except InvalidFormula as err:
-                raise _with_prefix(err, f"texts[{i}]: ") from None
-        self.expression: ca.SX = ca.vertcat(*rows)  # (m, 1)
-        derivatives = [self.expression]
-        for _ in range(self.order):
-            derivatives.append(ca.jacobian(derivatives[-1], self.symbol))  # (m, 1)
-        self.derivatives: tuple[ca.SX, ...] = tuple(derivatives)
-        names = [_output_name(k) for k in range(self.order + 1)]
-        self.function = ca.Function("formula", [self.symbol], derivatives, ["t"], names)
-
-    @property
-    def size(self) -> int:
-        """``m``, the number of formulas."""
-        return len(self.texts)
-
-    def evaluate(self, t: float | np.ndarray) -> tuple[np.ndarray, ...]:
-        """Evaluate the formulas and their derivatives.
-
-        Args:
-            t: a time [s] (a finite scalar), or a 1-D array of ``n`` times.
-
-        Returns:
-            ``order + 1`` arrays ``(x, xd, xdd, xddd, ...)``: each of shape ``(m,)`` for a
-            scalar ``t``, or ``(n, m)`` (row ``j`` at ``t[j]``) for an array. Values outside
-            a function's domain (``sqrt(-1)``) come out as nan, as in numpy.
-
-        Raises:
-            InvalidInput: ``t`` is not a finite number or a 1-D array of them.
-        """
-        try:
-            times = np.asarray(t, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidInput(f"t must be a number or a 1-D array of numbers, got {t!r}") from None
-        if times.ndim > 1:
-            raise InvalidInput(f"t must be a number or a 1-D array, got shape {times.shape}")
-        if not np.all(np.isfinite(times)):
-            raise InvalidInput(f"t must be finite, got {_shorten(repr(t))}")
-        m = self.size
-        if times.ndim == 0:
-            out = self.function.call([ca.DM(float(times))])
-            return tuple(np.asarray(o.full(), dtype=float).reshape(m) for o in out)
-        n = times.shape[0]
-        if n == 0:
-            return tuple(np.empty((0, m)) for _ in range(self.order + 1))
-        out = self.function.map(n).call([ca.DM(times.reshape(1, n))])  # each (m, n)
-        return tuple(np.asarray(o.full(), dtype=float).T.copy() for o in out)
-
-    __call__ = evaluate
-
-    def __repr__(self) -> str:
-        texts = list(self.texts)
-        return f"FormulaVector({texts!r}, variable={self.variable!r}, order={self.order})"
-
-
-def _with_prefix(err: InvalidFormula, prefix: str) -> InvalidFormula:
-    new = InvalidFormula(prefix + str(err))
-    for field in ("formula", "column", "token"):
-        setattr(new, field, getattr(err, field, None))
-    short = getattr(err, "short", str(err).splitlines()[0])
-    new.short = prefix + short  # type: ignore[attr-defined]
-    return new
-
-
-def formula_function(texts: Sequence[str], variable: str = "t", order: int = 3) -> ca.Function:
-    """The casadi Function ``t -> (x, xd, ..., x^(order))`` of a vector of formulas.
-
-    Shorthand for ``FormulaVector(texts, variable, order).function``: one input ``"t"``
-    of shape ``(1, 1)``, ``order + 1`` outputs named ``"x"``, ``"xd"``, ``"xdd"``, ...
-    of shape ``(m, 1)``, derivatives by automatic differentiation.
-    """
-    return FormulaVector(texts, variable, order).function

@@ -1,7 +1,7 @@
-"""Reports: per-problem JSON, the summary CSV, the table on stdout, and PNG plots.
+"""Reports: one JSON document per problem, the summary rows, ``summary.csv`` and the table.
 
 Files are written atomically (a temporary file in the same folder, then ``os.replace``),
-so a result file is whole or absent. Plotting (matplotlib) is imported only when asked.
+so a result file is whole or absent. PNG plots are in :mod:`feasplan.plots`.
 """
 
 from __future__ import annotations
@@ -13,13 +13,16 @@ import math
 import os
 import tempfile
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from .solve import Outcome
+from .errors import InvalidInput
+from .planning.result import PlanResult
+from .status import Status
 
-__all__ = ["outcome_to_dict", "write_atomic", "write_json", "summary_rows", "summary_csv",
-           "format_table", "plot_outcome", "SUMMARY_COLUMNS"]
+__all__ = ["Summary", "result_document", "invalid_document", "write_atomic", "write_json",
+           "summary_csv", "format_table", "SUMMARY_COLUMNS", "plain"]
 
 SUMMARY_COLUMNS = ("name", "task", "status", "expected", "duration_s", "max_task_error",
                    "final_task_error", "max_joint_velocity_ratio", "verified", "branch",
@@ -27,34 +30,118 @@ SUMMARY_COLUMNS = ("name", "task", "status", "expected", "duration_s", "max_task
 """Columns of ``summary.csv`` (and of the table)."""
 
 
-def _plain(value: object) -> object:
-    """numpy → lists/floats; NaN and inf → None (JSON has neither)."""
+def plain(value: object) -> object:
+    """numpy → lists and floats, enums → their strings; NaN and inf → None (JSON has neither)."""
+    if isinstance(value, Status):
+        return value.value
     if isinstance(value, np.ndarray):
-        return [_plain(v) for v in value.tolist()] if value.ndim else _plain(value.item())
+        return [plain(v) for v in value.tolist()] if value.ndim else plain(value.item())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
     if isinstance(value, (np.floating, float)):
         f = float(value)
         return f if math.isfinite(f) else None
-    if isinstance(value, (np.integer,)):
+    if isinstance(value, np.integer):
         return int(value)
-    if isinstance(value, (np.bool_,)):
-        return bool(value)
     if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     return value
 
 
-def outcome_to_dict(o: Outcome) -> dict[str, object]:
-    """The JSON document of one outcome."""
-    return _plain({
-        "name": o.name, "source": o.source, "task": o.task, "status": o.status,
-        "expect": o.expect, "as_expected": o.as_expected, "message": o.message,
-        "analysis": o.analysis, "duration": o.duration, "branch": o.branch,
-        "trajectory": o.trajectory, "verification": o.verification, "timing": o.timing,
-        "problem": o.problem,
-        **({"traceback": o.traceback} if o.traceback else {}),
+@dataclass(frozen=True)
+class Summary:
+    """One row of ``summary.csv``: what a batch keeps of each problem (small, picklable).
+
+    Attributes:
+        name, source: the problem's.
+        task: ``track``/``exit``/``approach``, or ``""`` for an invalid problem.
+        status: the :class:`~feasplan.status.Status`.
+        expect: the outcome the problem is meant to show.
+        message: one sentence.
+        duration: of the motion [s] (``nan`` if none).
+        branch: the branch taken, or ``None``.
+        max_task_error, final_task_error: of the verifying simulation (``nan`` if none).
+        max_joint_velocity_ratio: peak ``|q̇_i|/v_i`` of the simulation (``nan`` if none).
+        verified: the verification passed (``None`` if there was none).
+        time_taken: seconds spent on the problem.
+    """
+
+    name: str
+    source: str
+    task: str
+    status: Status
+    expect: str
+    message: str
+    duration: float = float("nan")
+    branch: int | None = None
+    max_task_error: float = float("nan")
+    final_task_error: float = float("nan")
+    max_joint_velocity_ratio: float = float("nan")
+    verified: bool | None = None
+    time_taken: float = float("nan")
+
+    @property
+    def as_expected(self) -> bool:
+        """The status is the one the problem is meant to show."""
+        return self.status.value == self.expect
+
+    @classmethod
+    def of(cls, result: PlanResult, source: str, expect: str) -> Summary:
+        """The row of a planned problem."""
+        ver = result.verification
+        sim = ver.simulation if ver is not None else None
+        return cls(result.request.name, source, result.task.value, result.status, expect, result.message,
+                   result.duration, result.branch,
+                   sim.max_task_error if sim else float("nan"), sim.final_task_error if sim else float("nan"),
+                   sim.max_velocity_ratio if sim else float("nan"), None if ver is None else ver.passed,
+                   result.timings.get("total", float("nan")))
+
+    @classmethod
+    def failure(cls, name: str, source: str, status: Status, message: str, expect: str,
+                task: str = "") -> Summary:
+        """The row of a problem that was not planned: invalid, or a stage that raised."""
+        return cls(name, source, task, Status(status), expect, message)
+
+    def row(self) -> dict[str, object]:
+        """The row under :data:`SUMMARY_COLUMNS`."""
+        return {"name": self.name, "task": self.task, "status": self.status.value,
+                "expected": "yes" if self.as_expected else f"no (expected {self.expect})",
+                "duration_s": self.duration, "max_task_error": self.max_task_error,
+                "final_task_error": self.final_task_error,
+                "max_joint_velocity_ratio": self.max_joint_velocity_ratio,
+                "verified": "" if self.verified is None else ("yes" if self.verified else "no"),
+                "branch": "" if self.branch is None else f"{self.branch:+d}",
+                "time_taken_s": self.time_taken, "message": self.message}
+
+
+def result_document(result: PlanResult, source: str, expect: str) -> dict[str, object]:
+    """The JSON document of a planned problem (see the README for its keys)."""
+    try:
+        trajectory = result.joint_reference()
+    except InvalidInput:  # nothing planned or simulated
+        trajectory = None
+    problem = {**result.request.to_dict(), "expect": expect}
+    return plain({
+        "name": result.request.name, "source": source, "task": result.task.value, "status": result.status,
+        "expect": expect, "as_expected": result.status.value == expect, "message": result.message,
+        "analysis": result.analysis.to_dict(), "duration": result.duration, "branch": result.branch,
+        "alternatives": list(result.alternatives), "trajectory": trajectory,
+        "verification": None if result.verification is None else result.verification.to_dict(),
+        "timing": dict(result.timings), "problem": problem,
     })
+
+
+def invalid_document(summary: Summary, traceback: str | None = None) -> dict[str, object]:
+    """The JSON document of a problem that was not planned."""
+    doc = {"name": summary.name, "source": summary.source, "task": summary.task or None,
+           "status": summary.status.value, "expect": summary.expect, "as_expected": summary.as_expected,
+           "message": summary.message, "analysis": None, "duration": None, "branch": None,
+           "alternatives": [], "trajectory": None, "verification": None, "timing": {}, "problem": None}
+    if traceback:
+        doc["traceback"] = traceback
+    return doc
 
 
 _UMASK = os.umask(0)
@@ -76,9 +163,9 @@ def write_atomic(path: str, data: bytes) -> None:
         raise
 
 
-def write_json(path: str, o: Outcome) -> None:
-    """``path`` ← the outcome's JSON document (atomically)."""
-    write_atomic(path, json.dumps(outcome_to_dict(o), indent=1, allow_nan=False).encode())
+def write_json(path: str, document: dict[str, object]) -> None:
+    """``path`` ← the document as strict JSON (no NaN), atomically."""
+    write_atomic(path, json.dumps(document, indent=1, allow_nan=False).encode())
 
 
 def _fmt(v: object, spec: str = ".3g") -> str:
@@ -89,43 +176,26 @@ def _fmt(v: object, spec: str = ".3g") -> str:
     return str(v)
 
 
-def summary_rows(outcomes: Sequence[Outcome]) -> list[dict[str, object]]:
-    """One row per outcome with :data:`SUMMARY_COLUMNS`."""
-    rows = []
-    for o in outcomes:
-        ver = o.verification or {}
-        rows.append({
-            "name": o.name, "task": o.task or "", "status": o.status,
-            "expected": "yes" if o.as_expected else f"no (expected {o.expect})",
-            "duration_s": o.duration, "max_task_error": ver.get("max_task_error"),
-            "final_task_error": ver.get("final_task_error"),
-            "max_joint_velocity_ratio": ver.get("max_joint_velocity_ratio"),
-            "verified": "" if not ver else ("yes" if ver.get("passed") else "no"),
-            "branch": "" if o.branch is None else f"{o.branch:+d}",
-            "time_taken_s": o.timing.get("total"), "message": o.message,
-        })
-    return rows
-
-
-def summary_csv(outcomes: Sequence[Outcome]) -> bytes:
+def summary_csv(summaries: Sequence[Summary]) -> bytes:
     """``summary.csv`` as bytes."""
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=SUMMARY_COLUMNS)
     w.writeheader()
-    for row in summary_rows(outcomes):
-        w.writerow({k: (_fmt(v, ".6g") if isinstance(v, float) else v) for k, v in row.items()})
+    for s in summaries:
+        w.writerow({k: (_fmt(v, ".6g") if isinstance(v, float) else v) for k, v in s.row().items()})
     return buf.getvalue().encode()
 
 
-def format_table(outcomes: Sequence[Outcome], width: int = 60) -> str:
+def format_table(summaries: Sequence[Summary], width: int = 60) -> str:
     """The human table: one row per problem, the message cut to ``width``."""
     head = ("problem", "task", "status", "expected", "T [s]", "max err", "final err", "|q̇|/lim",
             "verified", "time [s]", "message")
     rows = [head]
-    for r in summary_rows(outcomes):
+    for s in summaries:
+        r = s.row()
         msg = str(r["message"])
         rows.append((str(r["name"]), str(r["task"]), str(r["status"]),
-                     "yes" if r["expected"] == "yes" else "NO", _fmt(r["duration_s"], ".4g"),
+                     "yes" if s.as_expected else "NO", _fmt(r["duration_s"], ".4g"),
                      _fmt(r["max_task_error"], ".2e"), _fmt(r["final_task_error"], ".2e"),
                      _fmt(r["max_joint_velocity_ratio"], ".4f"), str(r["verified"]),
                      _fmt(r["time_taken_s"], ".2f"), msg if len(msg) <= width else msg[:width - 1] + "…"))
@@ -133,57 +203,3 @@ def format_table(outcomes: Sequence[Outcome], width: int = 60) -> str:
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
-
-
-def plot_outcome(o: Outcome, path: str) -> bool:
-    """``path`` ← PNG of the task path, joint velocities against limits, σ_n(t) and the
-    task error against time. Returns False when there is nothing to plot."""
-    sim = o.simulation
-    if sim is None or sim.t.size < 2:
-        return False
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    ax = axes[0, 0]
-    m = sim.xi.shape[1]
-    if m >= 2:
-        ax.plot(sim.xi[:, 0], sim.xi[:, 1], "k--", lw=2, label="planned ξ")
-        ax.plot(sim.x[:, 0], sim.x[:, 1], "C1", lw=1, label="simulated f(q)")
-        ax.plot(sim.xi[0, 0], sim.xi[0, 1], "ko", ms=4)
-        ax.set_xlabel("task coordinate 1")
-        ax.set_ylabel("task coordinate 2")
-        ax.set_aspect("equal", adjustable="datalim")
-    else:
-        ax.plot(sim.t, sim.xi[:, 0], "k--", label="planned ξ")
-        ax.plot(sim.t, sim.x[:, 0], "C1", label="simulated")
-    ax.set_title("task path")
-    ax.legend(fontsize=8)
-    ax = axes[0, 1]
-    for j in range(sim.qd.shape[1]):
-        ax.plot(sim.t, sim.qd[:, j], f"C{j}", label=f"q̇{j + 1}")
-        if o.limits_velocity is not None:
-            ax.axhline(o.limits_velocity[j], color=f"C{j}", ls=":", lw=1)
-            ax.axhline(-o.limits_velocity[j], color=f"C{j}", ls=":", lw=1)
-    ax.set_title("joint velocities [rad/s] (dotted: limits)")
-    ax.set_xlabel("t [s]")
-    ax.legend(fontsize=8, ncol=2)
-    ax = axes[1, 0]
-    ax.plot(sim.t, sim.sigma_n, "C3")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_title("σ_n(t) (signed: its sign tells the branch)")
-    ax.set_xlabel("t [s]")
-    ax = axes[1, 1]
-    ax.semilogy(sim.t, np.maximum(sim.task_error, 1e-17), "C2")
-    ax.set_title("task error ‖ξ(t) − f(q(t))‖")
-    ax.set_xlabel("t [s]")
-    ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle(f"{o.name}: {o.task}, {o.status} — {o.message[:110]}", fontsize=9)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
-    return True

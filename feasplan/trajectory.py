@@ -7,7 +7,7 @@ law ``s(t)`` with ``ṡ``, ``s̈``. Then
 .. math::  \dot ξ = P'(s)\,\dot s, \qquad \ddot ξ = P''(s)\,\dot s^2 + P'(s)\,\ddot s.
 
 A trajectory written as formulas in ``t`` is the special case ``s = t``. Keeping the two
-apart matters at a singularity (MATH.md §6): the controllers evaluate the law in the path
+apart matters at a singularity (docs/method.md §6): the controllers evaluate the law in the path
 parameter, ``w(t) = ṡ(t)·w_s(q, s(t))``, which stays regular when the robot starts from rest
 in joint space (``ṡ(0) = 0``).
 
@@ -24,8 +24,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ._arrays import as_scalar, is_number, short_repr
 from ._casadi import FastCall
-from .errors import InvalidInput
+from .errors import InvalidFormula, InvalidInput
 
 __all__ = [
     "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "TimeLaw",
@@ -144,21 +145,32 @@ class FormulaPath(CasadiPath):
         s_start, s_end: the interval.
     """
 
-    def __init__(self, formulas: Sequence[str], variable: str = "t", s_start: float = 0.0,
+    def __init__(self, formulas: Sequence[str | float], variable: str = "t", s_start: float = 0.0,
                  s_end: float = 1.0) -> None:
         from .formula import parse_formula
 
         if isinstance(formulas, str) or not isinstance(formulas, Sequence) or not formulas:
-            raise InvalidInput(f"trajectory formulas must be a list of strings, got {formulas!r}")
+            raise InvalidInput(f"trajectory.x: must be a list of formulas, got {short_repr(formulas)}",
+                               field="trajectory.x")
         sym = ca.SX.sym(variable)
-        exprs = []
+        exprs, texts = [], []
         for i, text in enumerate(formulas):
-            if isinstance(text, (int, float)) and not isinstance(text, bool):
-                text = repr(float(text))
+            field = f"trajectory.x[{i}]"
+            if is_number(text):
+                if not np.isfinite(float(text)):
+                    raise InvalidInput(f"{field}: must be finite, got {short_repr(text)}; allowed: a formula "
+                                       f"in {variable} or a finite number", field=field)
+                text = str(text) if isinstance(text, (int, np.integer)) else repr(float(text))
             if not isinstance(text, str):
-                raise InvalidInput(f"trajectory formula {i + 1} must be a string, got {text!r}")
-            exprs.append(parse_formula(text, variable=variable, symbol=sym))
-        self.formulas = tuple(str(f) for f in formulas)
+                raise InvalidInput(f"{field}: must be a formula (a string) or a number, got "
+                                   f"{short_repr(text)}; allowed: a formula in {variable} such as "
+                                   "'2 - t^2'", field=field)
+            try:
+                exprs.append(parse_formula(text, variable=variable, symbol=sym))
+            except InvalidFormula as err:
+                raise err.under(field) from None
+            texts.append(text)
+        self.formulas = tuple(texts)
         super().__init__(ca.vertcat(*exprs), sym, s_start, s_end)
 
 
@@ -359,9 +371,12 @@ class Trajectory:
         return Trajectory(self.path, ReversedTime(self.duration, self.duration))
 
 
-def formula_trajectory(formulas: Sequence[str], duration: float, variable: str = "t") -> Trajectory:
-    """``ξ(t)`` from formulas in ``t`` on ``[0, duration]`` (e.g. ``["2 - t^2", "0"]``)."""
-    duration = float(duration)
-    if not np.isfinite(duration) or duration <= 0:
-        raise InvalidInput(f"trajectory duration must be a positive number of seconds, got {duration}")
+def formula_trajectory(formulas: Sequence[str | float], duration: float, variable: str = "t") -> Trajectory:
+    """``ξ(t)`` from formulas in ``t`` on ``[0, duration]`` (e.g. ``["2 - t^2", "0"]``).
+
+    Raises:
+        InvalidFormula: a formula breaks the grammar (``err.field = "trajectory.x[i]"``).
+        InvalidInput: ``duration`` is not a positive number of seconds.
+    """
+    duration = as_scalar(duration, "trajectory.duration", positive=True, allowed="a positive number [s]")
     return Trajectory(FormulaPath(formulas, variable, 0.0, duration), IdentityTime(duration))

@@ -35,3 +35,12 @@ problems:
     goal: [0.8, 1.0]
     path: line
     limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20], joint_jerk: [200, 200]}
+  # The same line under velocity limits only (acceleration 1e4): the time-optimal duration
+  # is a quadrature of max_i |dq_i/ds|/v_i on the closed-form inverse kinematics (bench).
+  - name: exit-2r-line-vlimits
+    robot: planar2r
+    task: exit
+    q_singular: [0.0, 0.0]
+    goal: [1.2, 0.6]
+    path: line
+    limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [1.0e4, 1.0e4]}

@@ -14,11 +14,11 @@ import math
 import numpy as np
 import pytest
 
-from feasplan.bench import SUITES, TABLE_COLUMNS, add_arguments, run_bench, run_from_args
-from feasplan.benchmarks.cases import ROW_KEYS
-from feasplan.benchmarks.ik_retime import ik_then_toppra, polyline_distance
-from feasplan.benchmarks.optimum import radial_2r_optimum, velocity_limited_2r_line_optimum
-from feasplan.benchmarks.servo import ServoSingularityScaling
+from feasplan.bench import SUITES, TABLE_COLUMNS, add_arguments, load_cases, run_bench, run_from_args
+from feasplan.bench.cases import ROW_KEYS
+from feasplan.bench.ik_retime import ik_then_toppra, polyline_distance
+from feasplan.bench.optimum import radial_2r_optimum, velocity_limited_2r_line_optimum
+from feasplan.bench.servo import ServoSingularityScaling
 from feasplan.errors import InvalidInput
 from feasplan.planning import plan_exit
 from feasplan.robots import make_robot
@@ -95,11 +95,27 @@ def test_smoke_radial_exit_verdicts(smoke):
 
 
 def test_run_bench_rejects_bad_arguments(tmp_path):
-    """Unknown suite and non-positive repeat are InvalidInput naming the option."""
+    """Unknown suite, non-positive repeat and a folder without the cases are InvalidInput
+    naming the option or the case."""
     with pytest.raises(InvalidInput, match="--suite"):
         run_bench("nope", 1, str(tmp_path))
     with pytest.raises(InvalidInput, match="--repeat"):
         run_bench("smoke", 0, str(tmp_path))
+    with pytest.raises(InvalidInput, match="--problems"):
+        run_bench("smoke", 1, str(tmp_path / "out"), problems=tmp_path / "nope")
+    (tmp_path / "p.yaml").write_text("name: other\nrobot: planar2r\ntask: exit\nq_singular: [0, 0]\n"
+                                     "goal: [1.2, 0.6]\nlimits: {joint_velocity: [2, 2]}\n")
+    with pytest.raises(InvalidInput, match="bench case 'exit-2r-radial' is not there"):
+        run_bench("smoke", 1, str(tmp_path / "out"), problems=tmp_path)
+
+
+def test_every_suite_case_is_a_valid_shipped_problem():
+    """The bench's cases are written once, as problems in problems/; every suite finds them."""
+    for suite in SUITES.values():
+        names = [*suite.cases, suite.grid_case, *suite.dof_cases]
+        cases = load_cases(names)
+        assert set(cases) == set(names)
+        assert cases[suite.grid_case].task.value == "exit"
 
 
 # -- MoveIt Servo's rule ------------------------------------------------------------------
@@ -152,7 +168,7 @@ def test_servo_rejects_bad_parameters():
 # -- references and the IK baseline -----------------------------------------------------------
 
 def test_radial_optimum_closed_form():
-    """(2π/3)/1.5 + 1.5/10 for the paper-style radial exit (MATH.md §6)."""
+    """(2π/3)/1.5 + 1.5/10 for the paper-style radial exit (docs/method.md §6)."""
     t_star = radial_2r_optimum(1.0, 1.5, 10.0)["T"]
     assert t_star == pytest.approx(2 * math.pi / 3 / 1.5 + 0.15, rel=1e-12)
 

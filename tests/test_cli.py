@@ -1,4 +1,6 @@
-"""The real ``feasplan`` command, run as a subprocess on temporary problem files."""
+"""The ``feasplan`` command on temporary problem files: in-process through ``main(argv)``
+(what the console script calls), and a few real subprocess runs (the console entry point,
+worker processes, exit codes as the shell sees them)."""
 
 from __future__ import annotations
 
@@ -10,6 +12,8 @@ import sys
 import textwrap
 
 import pytest
+
+from feasplan.cli import main
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 GOOD_EXIT = """
@@ -24,8 +28,25 @@ limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20]}
 
 
 def feasplan(*args: str, cwd: str | None = None) -> subprocess.CompletedProcess:
+    """The real command in a subprocess."""
     return subprocess.run([sys.executable, "-m", "feasplan", *args], capture_output=True, text=True,
                           timeout=600, cwd=cwd, env={**os.environ, "MPLBACKEND": "Agg"})
+
+
+@pytest.fixture
+def run(capsys, monkeypatch):
+    """``run(*args, cwd=None)`` → CompletedProcess-like result of ``main(argv)`` in this process."""
+    def call(*args: str, cwd: str | None = None) -> subprocess.CompletedProcess:
+        if cwd:
+            monkeypatch.chdir(cwd)
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse
+            code = exc.code
+        out = capsys.readouterr()
+        return subprocess.CompletedProcess(list(args), code, out.out, out.err)
+
+    return call
 
 
 def write(folder, name: str, text: str) -> str:
@@ -35,9 +56,9 @@ def write(folder, name: str, text: str) -> str:
     return path
 
 
-def test_analyze_json():
+def test_analyze_json(run):
     """analyze --json prints one object with the documented keys."""
-    proc = feasplan("analyze", "--robot", "planar2r:l1=1,l2=0.6", "--q", "0", "0", "--json")
+    proc = run("analyze", "--robot", "planar2r:l1=1,l2=0.6", "--q", "0", "0", "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     for key in ("singular_values", "rank", "tolerance", "case", "degenerate_directions",
@@ -49,24 +70,31 @@ def test_analyze_json():
 
 @pytest.mark.parametrize("args,words", [
     (["analyze", "--robot", "planar2x", "--q", "0", "0"], "unknown robot model"),
-    (["analyze", "--robot", "planar2r", "--q", "0"], "2 entries"),
+    (["analyze", "--robot", "planar2r", "--q", "0"], "needs 2"),
     (["analyze", "--robot", "planar2r", "--q", "a", "b"], "not a number"),
     (["analyze", "--robot", "planar2r:l1=-2", "--q", "0", "0"], "positive"),
     (["analyze", "--bogus"], "unrecognized"),
     (["plan", "does-not-exist.yaml"], "does-not-exist.yaml"),
 ])
-def test_bad_arguments_one_line_exit_2(args, words):
+def test_bad_arguments_one_line_exit_2(run, args, words):
     """User mistakes: exit code 2, one line on stderr naming the problem, no traceback."""
-    proc = feasplan(*args)
+    proc = run(*args)
     assert proc.returncode == 2
     assert words in proc.stderr and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-def test_analyze_problem_file(tmp_path):
+def test_bad_arguments_in_a_real_process():
+    """The console entry point itself: a user mistake is exit code 2 and one line, no traceback."""
+    proc = feasplan("analyze", "--robot", "planar2x", "--q", "0", "0")
+    assert proc.returncode == 2 and "unknown robot model" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_analyze_problem_file(run, tmp_path):
     """analyze FILE.yaml analyses each problem's q_singular."""
     path = write(tmp_path, "p.yaml", GOOD_EXIT)
-    proc = feasplan("analyze", path, "--json")
+    proc = run("analyze", path, "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data[0]["name"] == "good-exit" and data[0]["case"] == "a_nonzero"
@@ -97,7 +125,7 @@ BAD = {
 }
 
 
-def test_bad_input_suite(tmp_path):
+def test_bad_input_suite(run, tmp_path):
     """Every bad problem gets a clear one-line message and an invalid JSON; the good one
     beside them is still planned and written; exit code 2; nothing executed."""
     probs = tmp_path / "probs"
@@ -106,7 +134,7 @@ def test_bad_input_suite(tmp_path):
     for name, (text, _) in BAD.items():
         write(probs, name, text)
     out = tmp_path / "out"
-    proc = feasplan("plan", str(probs), "--out", str(out), "--workers", "1", cwd=str(tmp_path))
+    proc = run("plan", str(probs), "--out", str(out), "--workers", "1", cwd=str(tmp_path))
     assert proc.returncode == 2, proc.stdout + proc.stderr
     assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
     errors = proc.stderr.strip().splitlines()
@@ -122,16 +150,16 @@ def test_bad_input_suite(tmp_path):
     assert len(rows) == len(BAD) + 1
 
 
-def test_unwritable_out(tmp_path):
+def test_unwritable_out(run, tmp_path):
     """--out that cannot be written: one line, exit 2."""
     path = write(tmp_path, "p.yaml", GOOD_EXIT)
     blocker = write(tmp_path, "file", "x")
-    proc = feasplan("plan", path, "--out", os.path.join(blocker, "sub"))
+    proc = run("plan", path, "--out", os.path.join(blocker, "sub"))
     assert proc.returncode == 2 and "not a writable folder" in proc.stderr
     assert "Traceback" not in proc.stderr
 
 
-def test_plan_outputs_and_workers_agree(tmp_path):
+def test_plan_outputs_and_workers_agree(run, tmp_path):
     """JSON with the documented keys, CSV, PNG with --plots; --workers 2 == --workers 1."""
     probs = tmp_path / "probs"
     probs.mkdir()
@@ -154,7 +182,8 @@ def test_plan_outputs_and_workers_agree(tmp_path):
     results = {}
     for workers in ("1", "2"):
         out = tmp_path / f"out{workers}"
-        proc = feasplan("plan", str(probs), "--out", str(out), "--workers", workers, "--plots")
+        plan = feasplan if workers == "2" else run  # worker processes: a real process
+        proc = plan("plan", str(probs), "--out", str(out), "--workers", workers, "--plots")
         assert proc.returncode == 1, proc.stderr  # one problem is (unexpectedly) infeasible
         results[workers] = {p.stem: json.loads(p.read_text()) for p in out.glob("*.json")}
     one = results["1"]

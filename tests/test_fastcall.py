@@ -2,6 +2,7 @@
 
 import casadi as ca
 import numpy as np
+import pytest
 
 from feasplan._casadi import FastCall
 from feasplan.robots import make_robot
@@ -24,3 +25,8 @@ def test_robot_fast_jacobian_matches():
         np.testing.assert_allclose(robot.jacobian_unchecked(q), robot.jacobian(q), atol=0)
         x, jac = robot.fk_jacobian_unchecked(q)
         np.testing.assert_allclose(x, robot.fk(q), atol=0)
+        np.testing.assert_allclose(jac, robot.jacobian(q), atol=0)
+        jac_d, det, sq = robot.jacobian_det_unchecked(q)
+        np.testing.assert_allclose(jac_d, robot.jacobian(q), atol=0)
+        assert det == pytest.approx(np.linalg.det(jac_d), rel=1e-9, abs=1e-15)
+        assert sq == pytest.approx(np.sum(jac_d**2), rel=1e-12)

@@ -6,10 +6,7 @@ never executes anything."""
 from __future__ import annotations
 
 import builtins
-import inspect
-import io
 import math
-import tokenize
 
 import casadi as ca
 import numpy as np
@@ -25,16 +22,15 @@ from feasplan.formula import (
     MAX_DEPTH,
     MAX_EXPONENT,
     MAX_LENGTH,
-    FormulaVector,
-    formula_function,
     parse_formula,
 )
+from feasplan.trajectory import FormulaPath
 
 TIMES = np.array([0.3, 0.8, 1.4])
 
 
 def value(text: str, t: float = 0.7, variable: str = "t") -> float:
-    """Evaluate a formula at ``t`` through a casadi Function (independent of FormulaVector)."""
+    """Evaluate a formula at ``t`` through a casadi Function of its own (not FormulaPath's)."""
     sym = ca.SX.sym(variable)
     expr = parse_formula(text, variable, sym)
     return float(ca.Function("f", [sym], [expr])(t))
@@ -105,9 +101,9 @@ CLOSED_FORMS = [
 def test_values_and_derivatives_match_closed_forms(case):
     """x, ẋ, ẍ and x⃛ from casadi AD equal the hand-derived closed forms at several t."""
     text, *forms = case
-    vec = FormulaVector([text], order=3)
+    path = FormulaPath([text])
     for t in TIMES:
-        outputs = vec.evaluate(t)
+        outputs = path.derivatives(t)
         assert len(outputs) == 4
         for k, (out, form) in enumerate(zip(outputs, forms, strict=True)):
             assert out.shape == (1,)
@@ -352,85 +348,49 @@ def test_parsing_executes_nothing(tmp_path):
     assert not sentinel.exists()
 
 
-def test_module_source_uses_no_code_execution():
-    """The parser's source names none of eval, exec, compile, __import__, ast, importlib,
-    globals, locals or vars (checked on Python tokens, not substrings)."""
-    banned = {"eval", "exec", "compile", "__import__", "ast", "importlib", "globals",
-              "locals", "vars", "__builtins__", "builtins"}
-    source = inspect.getsource(formula_module)
-    names = {tok.string for tok in tokenize.generate_tokens(io.StringIO(source).readline)
-             if tok.type == tokenize.NAME}
-    assert names & banned == set()
+# ---------------------------------------------------------------- FormulaPath
 
 
-# ---------------------------------------------------------------- FormulaVector
-
-
-def test_formula_vector_shapes_and_array_times():
-    """evaluate(t) gives (m,) arrays; evaluate(array of n) gives (n, m) arrays whose rows
-    equal the scalar evaluations; the casadi Function has named outputs."""
-    vec = FormulaVector(["2 - t^2", "sin(3*t)*exp(-t)", "pi"], order=3)
-    assert vec.size == 3 and vec.texts == ("2 - t^2", "sin(3*t)*exp(-t)", "pi")
-    assert vec.expression.shape == (3, 1) and len(vec.derivatives) == 4
-    scalar = vec.evaluate(0.5)
-    assert [a.shape for a in scalar] == [(3,)] * 4
-    batch = vec(TIMES)
-    assert [a.shape for a in batch] == [(3, 3)] * 4
+def test_formula_path_shapes_and_many_times():
+    """evaluate(s) gives (m,) arrays; evaluate_many(N times) gives (N, m) arrays whose rows
+    equal the scalar evaluations."""
+    path = FormulaPath(["2 - t^2", "sin(3*t)*exp(-t)", "pi"], s_end=2.0)
+    assert path.dim == 3 and path.formulas == ("2 - t^2", "sin(3*t)*exp(-t)", "pi")
+    assert [a.shape for a in path.evaluate(0.5)] == [(3,)] * 3
+    batch = path.evaluate_many(TIMES)
+    assert [a.shape for a in batch] == [(3, 3)] * 3
     for j, t in enumerate(TIMES):
-        for k in range(4):
-            np.testing.assert_allclose(batch[k][j], vec.evaluate(t)[k], rtol=1e-14)
-    assert vec.function.name_out() == ["x", "xd", "xdd", "xddd"]
-    assert vec.function.name_in() == ["t"]
-    assert [a.shape for a in vec.evaluate(np.array([]))] == [(0, 3)] * 4
-    assert [a.shape for a in vec.evaluate(np.float64(1.0))] == [(3,)] * 4
-
-
-def test_formula_function_and_orders():
-    """formula_function returns the Function; order 0 gives only x, order 5 gives five
-    derivatives (t^5 -> 5! at the fifth)."""
-    f = formula_function(["t^5", "t"], order=5)
-    assert isinstance(f, ca.Function) and f.n_out() == 6
-    out = f(2.0)
-    np.testing.assert_allclose(np.asarray(out[5]).ravel(), [120.0, 0.0])
-    np.testing.assert_allclose(np.asarray(out[1]).ravel(), [5 * 16.0, 1.0])
-    x_only = FormulaVector(["t^2"], order=0).evaluate(3.0)
-    assert len(x_only) == 1 and x_only[0][0] == pytest.approx(9.0)
-    s = FormulaVector(["s^2"], variable="s", order=1)
-    assert s.evaluate(3.0)[1][0] == pytest.approx(6.0)
+        for k in range(3):
+            np.testing.assert_allclose(batch[k][j], path.evaluate(t)[k], rtol=1e-14)
 
 
 def test_derivatives_agree_with_finite_differences():
     """AD derivatives of compound formulas agree with central differences of the values
     (an independent check beyond the closed forms)."""
-    vec = FormulaVector(["sqrt(1 + t^2)*cos(t)/(2 + sin(t))", "atan2(sin(t), 1 + t)*tanh(t)"],
-                        order=2)
+    path = FormulaPath(["sqrt(1 + t^2)*cos(t)/(2 + sin(t))", "atan2(sin(t), 1 + t)*tanh(t)"], s_end=2.0)
     h = 1e-5
     for t in TIMES:
-        _, xd, xdd = vec.evaluate(t)
-        xp, xdp, _ = vec.evaluate(t + h)
-        xm, xdm, _ = vec.evaluate(t - h)
+        _, xd, xdd = path.evaluate(t)
+        xp, xdp, _ = path.evaluate(t + h)
+        xm, xdm, _ = path.evaluate(t - h)
         np.testing.assert_allclose(xd, (xp - xm) / (2 * h), rtol=1e-7, atol=1e-8)
         np.testing.assert_allclose(xdd, (xdp - xdm) / (2 * h), rtol=1e-7, atol=1e-8)
 
 
-def test_formula_vector_errors():
-    """Bad entries are reported with their index; bad texts/order/t are rejected."""
+def test_formula_path_errors_name_the_coordinate():
+    """A bad formula is reported under its field path trajectory.x[i], with its column."""
     with pytest.raises(InvalidFormula) as info:
-        FormulaVector(["t", "2 + foo(t)"])
+        FormulaPath(["t", "2 + foo(t)"])
     err = info.value
-    assert str(err).startswith("texts[1]: formula '2 + foo(t)': unknown name 'foo' at column 5")
-    assert err.short.startswith("texts[1]: ") and "\n" not in err.short
-    assert err.column == 5 and err.token == "foo"
-    for texts in ("t", [], None, [1.0]):
-        with pytest.raises(InvalidFormula):
-            FormulaVector(texts)
-    for order in (-1, 1.5, True, "3"):
-        with pytest.raises(InvalidInput, match="order"):
-            FormulaVector(["t"], order=order)
-    vec = FormulaVector(["t"])
-    for t in (float("nan"), [[1.0]], "x", [1.0, float("inf")]):
-        with pytest.raises(InvalidInput, match="t must be"):
-            vec.evaluate(t)
+    assert str(err).startswith("trajectory.x[1]: formula '2 + foo(t)': unknown name 'foo' at column 5")
+    assert err.short.startswith("trajectory.x[1]: ") and "\n" not in err.short
+    assert err.column == 5 and err.token == "foo" and err.field == "trajectory.x[1]"
+    for texts in ("t", [], None):
+        with pytest.raises(InvalidInput, match="trajectory.x"):
+            FormulaPath(texts)
+    with pytest.raises(InvalidInput, match=r"trajectory.x\[0\]: must be a formula"):
+        FormulaPath([[1.0]])
+    assert FormulaPath([1.5, 2]).formulas == ("1.5", "2")  # numbers are constant formulas
 
 
 def test_tables_are_documented_and_read_only():

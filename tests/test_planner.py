@@ -236,12 +236,11 @@ def test_free_exit_stays_on_its_branch(robot, branch):
     keeps the sign of its branch along the verified motion."""
     res = plan_exit(robot, [0, 0], [-1.006, 0.472], path="free", velocity=V, acceleration=A,
                     branch=branch)
-    assert res.status in ("ok", "infeasible"), res.message
-    if res.ok:
-        sig = res.verification.simulation.sigma_n
-        want = branch * np.sign(res.analysis.a[0])
-        assert np.all(np.sign(sig[1:]) == want)
-        assert np.sign(res.joint_plan.q[-1][1]) == np.sign(res.joint_plan.q[1][1])
+    assert res.status == "ok", res.message
+    sig = res.verification.simulation.sigma_n
+    want = branch * np.sign(res.analysis.a[0])
+    assert np.all(np.sign(sig[1:]) == want)
+    assert np.sign(res.joint_plan.q[-1][1]) == np.sign(res.joint_plan.q[1][1])
 
 
 def test_nearly_tangent_line_is_planned():
@@ -277,32 +276,38 @@ def test_joint_reference_is_checked_near_another_singularity():
     q0 = robot.named_configurations["elbow"]
     goal = robot.fk(q0 + np.random.default_rng(5).uniform(-0.7, 0.7, 3))
     res = plan_exit(robot, q0, goal, velocity=[2, 2, 2], acceleration=[20, 20, 20])
-    if res.ok:
-        passed, gap, allowed = res.verification.checks["joint_reference"]
-        assert passed and gap <= allowed
+    assert res.status == "ok", res.message
+    check = res.verification.check("joint_reference")
+    assert check.passed and check.value <= check.bound == 1e-5 and check.unit == "rad"
+    ref = res.joint_reference(401)  # the exported reference, on a grid of its own
+    np.testing.assert_allclose(robot.fk_many(ref["q"]), ref["x"], atol=1e-9)
 
 
 def test_random_goals_never_give_a_wrong_plan():
     """Property over random goals and path kinds (fixed seed): the planner answers ok,
-    infeasible or failed, never raises, and every 'ok' holds up in an independent replay
-    (the open loop re-simulated on a finer output grid)."""
-    from feasplan.control import OpenLoop
-    from feasplan.simulate import simulate
-
-    robot = planar2r(1.0, 0.7)
+    infeasible or failed, never raises, and every 'ok' holds up in an independent replay:
+    the closed-form inverse kinematics of ξ(t) on the plan's elbow gives the exported joint
+    reference, and its finite-difference joint speeds stay within the limits."""
+    l1, l2 = 1.0, 0.7
+    robot = planar2r(l1, l2)
     rng = np.random.default_rng(11)
-    seen = set()
+    seen = []
     for _ in range(8):
         r = rng.uniform(0.4, 1.65)
         ang = rng.uniform(-np.pi, np.pi)
         goal = r * np.array([np.cos(ang), np.sin(ang)])
         kind = ["line", "free"][int(rng.integers(2))]
         res = plan_exit(robot, [0, 0], goal, path=kind, velocity=[2, 2], acceleration=[20, 20])
-        seen.add(res.status)
+        seen.append(res.status)
         assert res.status in ("ok", "infeasible", "failed"), res.message
-        if res.ok:
-            replay = simulate(robot, res.trajectory, OpenLoop(robot, res.branch), [0, 0],
-                              n_samples=997, velocity_limits=[2, 2])
-            assert replay.max_task_error < 1e-6 * np.linalg.norm(goal - [1.7, 0])
-            assert replay.max_velocity_ratio < 1.001
-    assert "ok" in seen
+        if res.status != "ok":
+            continue
+        ref = res.joint_reference(2001)
+        elbow = int(np.sign(ref["q"][-1][1]))
+        q_ik = np.array([ik_2r(x, elbow, l1, l2) for x in ref["x"]])
+        q_ik[:, 0] = np.unwrap(q_ik[:, 0])
+        assert np.max(np.abs(q_ik - ref["q"])) < 1e-6
+        np.testing.assert_allclose(ref["x"][-1], goal, atol=1e-9)
+        speed = np.abs(np.diff(q_ik, axis=0)) / np.diff(ref["t"])[:, None]
+        assert np.max(speed / 2.0) < 1.002
+    assert seen.count("ok") >= 4, seen

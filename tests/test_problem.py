@@ -1,4 +1,5 @@
-"""Problem files (feasplan.problem): the schema, its defaults, the loader and every rejection."""
+"""Problem files (feasplan.problem, feasplan.loader): the schema, its defaults, the loader
+and every rejection."""
 
 from __future__ import annotations
 
@@ -13,18 +14,19 @@ import pytest
 
 from feasplan.analysis import analyze
 from feasplan.errors import InvalidProblem
-from feasplan.problem import (
-    ALLOWED_KEYS,
+from feasplan.loader import LoadedProblem, load_problems
+from feasplan.problem import field_help, json_schema, problem_from_mapping, problem_keys
+from feasplan.request import (
     DEFAULT_GAIN_C,
     DEFAULT_GAIN_K,
     DEFAULT_GAIN_T,
     DEFAULT_TOLERANCE,
-    FIELD_HELP,
-    PROBLEM_KEYS,
-    LoadedProblem,
-    Problem,
-    load_problems,
-    problem_from_mapping,
+    ApproachRequest,
+    ExitRequest,
+    Law,
+    PathKind,
+    Request,
+    TrackRequest,
 )
 
 DATA = Path(__file__).parent / "data"
@@ -85,18 +87,18 @@ def load_one(tmp_path: Path, text: str, name: str = "p.yaml") -> LoadedProblem:
     return items[0]
 
 
-def valid(tmp_path: Path, text: str, name: str = "p.yaml") -> Problem:
-    """Load one problem that must be valid."""
+def valid(tmp_path: Path, text: str, name: str = "p.yaml") -> Request:
+    """Load one problem that must be valid; its request."""
     item = load_one(tmp_path, text, name)
     assert item.error is None, item.error
-    return item.problem
+    return item.request
 
 
 def error(tmp_path: Path, text: str, name: str = "p.yaml") -> str:
     """Load one problem that must be invalid; return its message (checked to be one line
     naming the file)."""
     item = load_one(tmp_path, text, name)
-    assert item.problem is None and item.error
+    assert item.request is None and item.error
     assert "\n" not in item.error and "Traceback" not in item.error
     assert name in item.error
     return item.error
@@ -121,60 +123,56 @@ def with_lines(base: str, *replace: tuple[str, str | None], add: str = "") -> st
 def test_track_paper_section6(tmp_path):
     """The paper's Section 6 track loads with its trajectory and every default applied."""
     p = valid(tmp_path, TRACK)
-    assert (p.name, p.task, p.source) == ("paper-section6", "track", str(tmp_path / "p.yaml"))
+    assert isinstance(p, TrackRequest) and p.name == "paper-section6"
     assert p.robot.name == "planar2r" and p.robot.n_joints == 2
-    assert p.robot_spec == {"model": "planar2r", "l1": 1.0, "l2": 1.0}
+    assert p.robot.spec == {"model": "planar2r", "l1": 1.0, "l2": 1.0}
     np.testing.assert_array_equal(p.q_singular, [0.0, 0.0])
-    assert p.trajectory_formulas == ("2 - t^2", "0") and p.duration == 1.0
-    assert p.trajectory.duration == 1.0
+    assert p.trajectory.path.formulas == ("2 - t^2", "0") and p.trajectory.duration == 1.0
     np.testing.assert_allclose(p.trajectory(0.0), [2.0, 0.0])
     np.testing.assert_allclose(p.trajectory(0.5), [1.75, 0.0])
     _, xd, xdd = p.trajectory.sample_many(np.array([0.3]))
     np.testing.assert_allclose(xd[0], [-0.6, 0.0])
     np.testing.assert_allclose(xdd[0], [-2.0, 0.0])
-    assert p.goal is None and p.q_start is None and p.waypoints is None
-    assert p.path_kind == "line" and p.branch is None
+    assert p.branch is None
     # defaults
     assert p.limits.velocity is None and p.limits.jerk is None
     np.testing.assert_array_equal(p.limits.acceleration, p.robot.limits.acceleration)
     v = p.verify
-    assert v.controller == "open_loop" and v.initial_error is None
-    np.testing.assert_array_equal(v.k, [DEFAULT_GAIN_K] * 2)
-    assert (v.c, v.T, v.tolerance) == (DEFAULT_GAIN_C, DEFAULT_GAIN_T, DEFAULT_TOLERANCE)
+    assert v.controller is Law.OPEN_LOOP and v.initial_error is None and v.gains is None
+    np.testing.assert_array_equal(p.gains_k, [DEFAULT_GAIN_K] * 2)
+    g = v.effective_gains
+    assert (g.c, g.T, v.tolerance) == (DEFAULT_GAIN_C, DEFAULT_GAIN_T, DEFAULT_TOLERANCE)
     assert (DEFAULT_GAIN_K, DEFAULT_GAIN_C, DEFAULT_GAIN_T) == (10, 50, 0.2)
     assert DEFAULT_TOLERANCE == 1e-6
-    assert analyze(p.robot, p.q_singular).is_singular
+    assert p.analysis.is_singular and analyze(p.robot, p.q_singular).is_singular
 
 
 def test_exit_problem(tmp_path):
     """An exit with a goal, velocity limits and a branch; path defaults to line."""
     p = valid(tmp_path, EXIT)
-    assert p.task == "exit" and p.robot_spec == "planar2r"
+    assert isinstance(p, ExitRequest) and p.robot.spec == {"model": "planar2r"}
     np.testing.assert_array_equal(p.goal, [1.2, 0.6])
-    assert p.path_kind == "line" and p.waypoints is None and p.branch == 1
+    assert p.path.kind is PathKind.LINE and p.path.waypoints is None and p.branch == 1
     np.testing.assert_array_equal(p.limits.velocity, [2.0, 2.0])
     np.testing.assert_array_equal(p.limits.acceleration, [20.0, 20.0])
-    assert p.trajectory is None and p.trajectory_formulas is None and p.duration is None
 
 
 def test_approach_problem_with_everything(tmp_path):
     """An approach with waypoints, all limits and closed-loop verification settings."""
     p = valid(tmp_path, APPROACH)
-    assert p.task == "approach" and p.branch == -1
+    assert isinstance(p, ApproachRequest) and p.branch == -1
     np.testing.assert_array_equal(p.q_start, [0.4, 1.2])
-    assert p.path_kind == "waypoints" and p.waypoints.shape == (2, 2)
-    np.testing.assert_array_equal(p.waypoints, [[1.6, 0.4], [1.8, 0.2]])
+    assert p.path.kind is PathKind.WAYPOINTS and p.path.waypoints.shape == (2, 2)
+    np.testing.assert_array_equal(p.path.waypoints, [[1.6, 0.4], [1.8, 0.2]])
     np.testing.assert_array_equal(p.limits.acceleration, [10, 12])
     np.testing.assert_array_equal(p.limits.jerk, [200, 200])
     v = p.verify
-    assert v.controller == "closed_loop" and (v.c, v.T) == (40, 0.3)
-    np.testing.assert_array_equal(v.k, [10, 20])
+    assert v.controller is Law.CLOSED_LOOP and (v.gains.c, v.gains.T) == (40, 0.3)
+    np.testing.assert_array_equal(p.gains_k, [10, 20])
     np.testing.assert_array_equal(v.initial_error, [0.0, 1e-3])
     assert v.tolerance == 1e-5  # "1e-5" without a dot is a number, as in YAML 1.2
     assert not analyze(p.robot, p.q_start).is_singular
-    joint = p.limits.joint_limits(p.robot)
-    np.testing.assert_array_equal(joint.velocity, [2.0, 2.0])
-    np.testing.assert_array_equal(joint.jerk, [200, 200])
+    np.testing.assert_array_equal(p.limits.velocity, [2.0, 2.0])
 
 
 @pytest.mark.parametrize("name, q, x", [("stretched", [0.0, 0.0], '["2 - t^2", "0"]'),
@@ -190,8 +188,8 @@ def test_named_q_singular(tmp_path, name, q, x):
 def test_gain_k_scalar_is_broadcast(tmp_path):
     """verify.gains.k may be one number for every joint; unspecified gains keep defaults."""
     p = valid(tmp_path, TRACK + "verify: {controller: closed_loop, gains: {k: 5}}\n")
-    np.testing.assert_array_equal(p.verify.k, [5.0, 5.0])
-    assert (p.verify.c, p.verify.T) == (DEFAULT_GAIN_C, DEFAULT_GAIN_T)
+    np.testing.assert_array_equal(p.gains_k, [5.0, 5.0])
+    assert (p.verify.gains.c, p.verify.gains.T) == (DEFAULT_GAIN_C, DEFAULT_GAIN_T)
 
 
 def test_ur5_is_centred_at_q_singular(tmp_path):
@@ -205,7 +203,7 @@ def test_ur5_is_centred_at_q_singular(tmp_path):
         path: free
         limits: {joint_velocity: [1, 1, 1, 1, 1, 1]}
         """)
-    assert p.robot.n_joints == 6 and p.path_kind == "free"
+    assert p.robot.n_joints == 6 and p.path.kind is PathKind.FREE
     np.testing.assert_allclose(p.q_singular, p.robot.named_configurations["elbow"])
     np.testing.assert_allclose(p.robot.params["reference"], p.q_singular)
     assert analyze(p.robot, p.q_singular).is_singular
@@ -226,24 +224,24 @@ def test_urdf_path_is_relative_to_the_problem_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (item,) = load_problems(["sub/p.yaml"])
     assert item.error is None, item.error
-    assert Path(item.problem.robot_spec["urdf"]).resolve() == (tmp_path / "sub/elbow3.urdf")
-    assert item.problem.robot.n_joints == 3
+    assert Path(item.request.robot.spec["urdf"]).resolve() == (tmp_path / "sub/elbow3.urdf")
+    assert item.request.robot.n_joints == 3
 
 
 def test_to_dict_is_json_and_round_trips(tmp_path):
-    """to_dict() is JSON-ready and is itself a valid problem giving the same values."""
+    """Request.to_dict() is JSON-ready and is itself a valid problem giving the same request."""
     for text in (TRACK, EXIT, APPROACH):
         p = valid(tmp_path, text)
         d = json.loads(json.dumps(p.to_dict()))
-        assert set(d) <= set(PROBLEM_KEYS)
-        q = problem_from_mapping(d, name="x", source="echo")
-        assert q.to_dict() == d
-        assert (q.name, q.task, q.path_kind, q.branch) == (p.name, p.task, p.path_kind, p.branch)
+        assert set(d) <= set(problem_keys())
+        q, expect = problem_from_mapping(d, name="x", source="echo")
+        assert q.to_dict() == d and expect == "ok"
+        assert (q.name, q.task, q.branch) == (p.name, p.task, p.branch)
         np.testing.assert_array_equal(q.q_singular, p.q_singular)
 
 
-def test_arrays_are_read_only(tmp_path):
-    """Problems are frozen: fields cannot be set and arrays cannot be written."""
+def test_requests_are_frozen(tmp_path):
+    """Requests are frozen: fields cannot be set and arrays cannot be written."""
     p = valid(tmp_path, EXIT)
     with pytest.raises(ValueError):
         p.goal[0] = 3.0
@@ -261,7 +259,7 @@ def test_list_file_names_and_sources(tmp_path):
     assert [i.name for i in items] == ["batch-1", "exit-a", "batch-3"]
     assert [i.source for i in items] == [f"{path}#1", f"{path}#2", f"{path}#3"]
     assert all(i.ok for i in items)
-    assert items[1].problem.source == f"{path}#2"
+    assert items[1].request.name == "exit-a"
 
 
 def test_folder_is_sorted_yaml_files(tmp_path):
@@ -299,11 +297,17 @@ def test_problem_from_mapping_raises_with_field():
     assert str(info.value).startswith("problem 'm' (memory): limits.joint_velocity:")
 
 
-def test_schema_constants_cover_field_help():
-    """Every allowed key has a help line (the CLI lists them)."""
-    for section, keys in ALLOWED_KEYS.items():
-        for key in keys:
-            assert (f"{section}.{key}" if section else key) in FIELD_HELP
+def test_field_help_covers_every_key_of_the_schema():
+    """Every key of every section has a help line (the CLI lists them), and the JSON Schema
+    names the same keys."""
+    help_ = field_help()
+    assert all(help_.values())
+    schema = json_schema()
+    for name, model in schema["$defs"].items():
+        for key in model.get("properties", {}):
+            prefix = {"LimitsModel": "limits.", "VerifyModel": "verify.", "GainsModel": "verify.gains.",
+                      "TrajectoryModel": "trajectory.", "WaypointsModel": "path."}.get(name, "")
+            assert prefix + key in help_, (name, key)
 
 
 # -- rejections -------------------------------------------------------------------------
@@ -371,7 +375,7 @@ BAD = [
     ("bool-not-number", with_lines(EXIT, ("goal", "goal: [true, 0.6]")),
      ["goal: entry 1 is not a number", "got [True, 0.6]"]),
     ("string-not-vector", with_lines(EXIT, ("goal", "goal: far")),
-     ["goal: must be a list of 2 numbers", "got 'far'"]),
+     ["goal: must be a list of numbers", "got 'far'"]),
     ("negative-limit", with_lines(EXIT, ("limits", "limits: {joint_velocity: [-1, 2]}")),
      ["limits.joint_velocity: entry 1 is not positive", "got [-1, 2]",
       "allowed: 2 positive finite numbers (q1, q2) [rad/s]"]),
@@ -440,7 +444,7 @@ BAD = [
     ("bad-name", with_lines(EXIT, ("name", "name: a/b")), ["name: must be a non-empty string"]),
     ("number-name", with_lines(EXIT, ("name", "name: 42")), ["name:", "got 42"]),
     ("limits-not-mapping", with_lines(EXIT, ("limits", "limits: [2, 2]")),
-     ["limits: must be a mapping"]),
+     ["limits: must be a mapping", "allowed: a mapping with keys joint_velocity, joint_acceleration"]),
 ]
 
 
@@ -499,7 +503,7 @@ def test_bad_problem_next_to_good_one(tmp_path):
     path = write(tmp_path, "mix.yaml", f"problems:\n  - {bad}  - {good}  - not a mapping\n")
     items = load_problems([path])
     assert [i.ok for i in items] == [False, True, False]
-    assert items[1].problem.name == "exit-a"
+    assert items[1].request.name == "exit-a"
     assert "is not singular" in items[0].error and items[0].name == "paper-section6"
     assert items[2].name == "mix-3" and "a problem must be a mapping" in items[2].error
 
@@ -533,5 +537,5 @@ def test_anchors_and_merge_keys(tmp_path):
             "  - {<<: *base, name: m3, goal: *x7}\n")
     items = load_problems([write(tmp_path, "m.yaml", text)])
     assert [i.ok for i in items[:2]] == [True, True]
-    np.testing.assert_array_equal(items[1].problem.goal, [1.0, 0.5])
-    assert "goal: has 10 entries, needs 2" in items[-1].error and len(items[-1].error) < 400
+    np.testing.assert_array_equal(items[1].request.goal, [1.0, 0.5])
+    assert "goal: entry 1 is not a number" in items[-1].error and len(items[-1].error) < 400

@@ -9,9 +9,10 @@ import os
 
 import pytest
 
+from feasplan import make_robot, plan_exit
 from feasplan.batch import exit_code, run_batch
-from feasplan.report import SUMMARY_COLUMNS, outcome_to_dict, summary_csv, write_atomic
-from feasplan.solve import Outcome
+from feasplan.report import SUMMARY_COLUMNS, Summary, result_document, summary_csv, write_atomic
+from feasplan.status import Status
 
 PROBLEM = """
 problems:
@@ -61,7 +62,7 @@ def test_run_batch_in_process(tmp_path):
     seen = []
     result = run_batch([str(path)], out_dir=str(tmp_path / "out"), workers=1,
                        progress=lambda done, total, o: seen.append((done, total, o.status)))
-    by_name = {o.name: o for o in result.outcomes}
+    by_name = {o.name: o for o in result.summaries}
     assert by_name["radial"].status == "ok"
     assert by_name["outward"].status == "infeasible" and by_name["outward"].as_expected
     assert by_name["broken"].status == "invalid" and "σ_min" in by_name["broken"].message
@@ -75,19 +76,21 @@ def test_run_batch_in_process(tmp_path):
 
 
 def test_exit_codes():
-    ok = Outcome("a", "f", "exit", "ok", "")
-    exp = Outcome("b", "f", "exit", "infeasible", "", expect="infeasible")
-    bad = Outcome("c", "f", "exit", "failed", "")
-    inv = Outcome("d", "f", None, "invalid", "")
+    ok = Summary("a", "f", "exit", Status.OK, "ok", "")
+    exp = Summary("b", "f", "exit", Status.INFEASIBLE, "infeasible", "")
+    bad = Summary("c", "f", "exit", Status.FAILED, "ok", "")
+    inv = Summary.failure("d", "f", Status.INVALID, "bad", "ok")
     assert exit_code([ok, exp]) == 0
     assert exit_code([ok, bad]) == 1
     assert exit_code([ok, bad, inv]) == 2
 
 
 def test_nan_becomes_null():
-    """JSON has no NaN: missing figures are null."""
-    doc = outcome_to_dict(Outcome("a", "f", "exit", "infeasible", "why"))
-    assert doc["duration"] is None
+    """JSON has no NaN: the figures of an infeasible plan are null; the summary row is blank."""
+    res = plan_exit(make_robot("planar2r"), [0, 0], [2.5, 0.0], velocity=[2, 2], name="a")
+    assert res.status is Status.INFEASIBLE
+    doc = result_document(res, "f", "ok")
+    assert doc["duration"] is None and doc["verification"] is None and doc["status"] == "infeasible"
     json.dumps(doc, allow_nan=False)
-    assert b"name" in summary_csv([Outcome("a", "f", "exit", "ok", "")])
-    assert os.sep not in doc["name"]
+    row = next(csv.DictReader(io.StringIO(summary_csv([Summary.of(res, "f", "ok")]).decode())))
+    assert row["duration_s"] == "" and row["status"] == "infeasible" and row["name"] == "a"

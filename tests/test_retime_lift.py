@@ -63,7 +63,11 @@ def test_lift_reports_leaving_the_workspace():
     line = plan_line(s, np.array([0.0, 2.5]))
     assert line.ok
     lifted = lift_path(robot, line.path, s.q, 1)
-    assert not lifted.ok and ("workspace" in lifted.reason or "singular" in lifted.reason)
+    assert lifted.status == "infeasible"
+    assert "the lift stops at σ = 0.85" in lifted.reason and "out of the workspace" in lifted.reason
+    # the line leaves the reachable disc (radius 2) at σ where ‖ξ(σ)‖ = 2
+    sigma = float(lifted.reason.split("σ = ")[1].split(":")[0])
+    assert np.linalg.norm(line.path.evaluate(sigma)[0]) == pytest.approx(2.0, abs=2e-3)
 
 
 def test_speed_parameter_makes_the_velocity_bound_uniform():

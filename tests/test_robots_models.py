@@ -20,6 +20,7 @@ from scipy.spatial.transform import Rotation
 from feasplan.errors import InvalidInput, InvalidRobotSpec
 from feasplan.robots import make_robot
 from feasplan.robots.chains import ChainJoint, DHLink, dh_chain, joint_chain
+from feasplan.robots.limits import JointLimits
 from feasplan.robots.models import UR5_DH
 from feasplan.robots.orientation import (
     chart_coordinates,
@@ -27,7 +28,7 @@ from feasplan.robots.orientation import (
     orientation_chart,
     task_robot,
 )
-from feasplan.robots.robot import JointLimits, symbols
+from feasplan.robots.robot import symbols
 
 FAST = settings(max_examples=25, deadline=None)
 PI = math.pi

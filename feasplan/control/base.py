@@ -3,7 +3,7 @@ r"""The controller interface and the SVD pieces the laws share.
 A controller maps ``(t, q, reference sample)`` to a joint velocity ``w = q̇`` [rad/s].
 Laws are evaluated in the reference's path parameter ``s`` and scaled by ``ṡ``
 (``w = ṡ·w_s``), so a plan that starts from rest in joint space (``ṡ(0) = 0``) keeps a
-regular limit (MATH.md §6).
+regular limit (docs/method.md §6).
 
 *Numerically singular* means ``σ_n ≤ RANK_RTOL·σ₁`` (:data:`feasplan.analysis.RANK_RTOL`):
 there the ratio ``u_nᵀξ̇/σ_n`` is 0/0 to working precision and the laws use their limit

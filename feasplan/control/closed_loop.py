@@ -5,7 +5,7 @@ r"""The closed-loop SVD law of Section 5.
 
 with constant ``k_i`` and ``k_n(t) = c·min(t, T)``: the gain along the degenerate
 direction ``u_n(0)`` vanishes at the singularity. Where ``σ_n`` is numerically zero the
-law uses its limit (MATH.md §4): the root of eq. 7 with ``ẋ`` the corrected velocity
+law uses its limit (docs/method.md §4): the root of eq. 7 with ``ẋ`` the corrected velocity
 ``ξ̇ + K e`` and ``ÿ_n = u_nᵀ ξ̈ + c·u_n(0)ᵀ e`` (the derivative of ``k_n(t) u_n(0)ᵀe``).
 """
 

@@ -4,7 +4,7 @@ Away from the singularity, ``w = J(q)⁻¹ ξ̇`` computed in the SVD basis:
 ``w = V ω`` with ``ω_i = u_i(q)ᵀ ξ̇ / σ_i``. Where ``σ_n`` is numerically zero the last
 ratio is 0/0; the law then uses its limit
 ``ω_n(0) = (α(0) + ū_n(0)ᵀ ξ̇(0)) / β(0)``, evaluated as the root of eq. 7 on the chosen
-branch (:func:`feasplan.control.base.limit_velocity`): the two agree (MATH.md §3) and the
+branch (:func:`feasplan.control.base.limit_velocity`): the two agree (docs/method.md §3) and the
 root form needs no time derivatives of the SVD.
 """
 

@@ -1,5 +1,7 @@
 """The planner: task path (optimised), joint path (lifted), time law (retimed), verification."""
 
-from .planner import PlanLimits, PlanResult, Verification, plan_approach, plan_exit
+from .planner import plan, plan_approach, plan_exit, plan_track
+from .result import PlanResult
+from .verify import Verification
 
-__all__ = ["plan_exit", "plan_approach", "PlanResult", "PlanLimits", "Verification"]
+__all__ = ["plan", "plan_exit", "plan_approach", "plan_track", "PlanResult", "Verification"]

@@ -6,7 +6,7 @@ The lift integrates the open-loop law in the path parameter,
 
 from ``q_s`` at ``σ = 0``, where the law takes its limit form (the root of eq. 7 on the
 branch). Because ``y_n(σ) ~ σ²`` near the singular end, ``q(σ)`` is smooth in ``σ`` with
-``q'(0) = J0⁺ξ'(0) + z v_n`` (MATH.md §6) — unlike an arc-length parameterisation, whose
+``q'(0) = J0⁺ξ'(0) + z v_n`` (docs/method.md §6) — unlike an arc-length parameterisation, whose
 ``q'(s)`` is unbounded there. The result is checked: ``f(q(σ)) = ξ(σ)`` to
 :data:`LIFT_TOLERANCE` (relative to the path size), no other singularity crossed, joint
 position limits respected.
@@ -23,6 +23,7 @@ from scipy.integrate import solve_ivp
 from ..analysis import signed_sigma_n_many
 from ..control.open_loop import OpenLoop
 from ..robots.robot import Robot
+from ..status import Status
 from ..trajectory import Path, ReferenceSample, SplinePath
 
 __all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
@@ -63,8 +64,8 @@ class JointPathPlan:
     """The result of stage 2.
 
     Attributes:
-        status: ``"ok"``, ``"infeasible"`` (crosses a singularity, leaves the joint limits,
-            lands elsewhere) or ``"failed"`` (the integration broke down).
+        status: ``OK``, ``INFEASIBLE`` (crosses a singularity, leaves the joint limits,
+            lands elsewhere) or ``FAILED`` (the integration broke down).
         reason: why, or a summary.
         branch: the branch it leaves the singular end on.
         path: ``q(σ)`` (a quintic spline through the samples, or the optimised curve).
@@ -75,7 +76,7 @@ class JointPathPlan:
         elapsed: seconds.
     """
 
-    status: str
+    status: Status
     reason: str
     branch: int
     path: Path | None
@@ -87,11 +88,11 @@ class JointPathPlan:
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status is Status.OK
 
 
 def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, sign_ref: float,
-                     scale: float, expected_sign: float = 0.0) -> tuple[str, str, float, np.ndarray]:
+                     scale: float, expected_sign: float = 0.0) -> tuple[Status, str, float, np.ndarray]:
     """Check the joint path ``q(σ)`` at the parameters ``s`` (sorted, shape ``(N,)``).
 
     Checks ``‖f(q(σ)) − ξ(σ)‖ ≤ LIFT_TOLERANCE·scale``; that the signed ``σ_n`` keeps one sign
@@ -111,26 +112,26 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
     s1 = np.linalg.norm(jacs, ord=2, axis=(1, 2))
     if residual > LIFT_TOLERANCE * max(scale, 1e-12):
         k = int(np.argmax(np.linalg.norm(x - xi, axis=1)))
-        return "failed", f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig
+        return Status.FAILED, f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig
     moving = s > 0
     signs = np.sign(sig[moving])
     first = signs[signs != 0][:1]
     if expected_sign and first.size and first[0] != np.sign(expected_sign):
-        return ("failed", "the joint path leaves on the other branch than requested", residual, sig)
+        return (Status.FAILED, "the joint path leaves on the other branch than requested", residual, sig)
     flips = np.nonzero(signs[1:] != signs[:-1])[0]
     near_zero = (s > 0.02) & (np.abs(sig) <= CROSSING_RTOL * s1)
     if near_zero.any() or flips.size:
         k = int(np.argmax(near_zero)) if near_zero.any() else int(np.nonzero(moving)[0][flips[0] + 1])
-        return ("infeasible", f"the path crosses another singular configuration at σ = {s[k]:.4f} "
+        return (Status.INFEASIBLE, f"the path crosses another singular configuration at σ = {s[k]:.4f} "
                               f"(q = {np.round(q[k], 4).tolist()})", residual, sig)
     lo, hi = robot.limits.position_lower, robot.limits.position_upper
     bad = np.nonzero(np.any((q < lo - 1e-9) | (q > hi + 1e-9), axis=1))[0]
     if bad.size:
         k = int(bad[0])
         j = int(np.argmax((q[k] < lo - 1e-9) | (q[k] > hi + 1e-9)))
-        return ("infeasible", f"joint {robot.joint_names[j]} leaves its limits [{lo[j]:.4g}, {hi[j]:.4g}] "
+        return (Status.INFEASIBLE, f"joint {robot.joint_names[j]} leaves its limits [{lo[j]:.4g}, {hi[j]:.4g}] "
                               f"at σ = {s[k]:.3f} (q = {q[k, j]:.4g})", residual, sig)
-    return "ok", f"residual {residual:.2g}", residual, sig
+    return Status.OK, f"residual {residual:.2g}", residual, sig
 
 
 def path_size(task_path: Path, s: np.ndarray) -> float:
@@ -170,10 +171,10 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
             sol = solve_ivp(rhs, (0.0, 1.0), np.asarray(q_singular, float), method="DOP853",
                             rtol=LIFT_RTOL, atol=LIFT_RTOL * 0.1, dense_output=True, max_step=0.05)
     except (FloatingPointError, np.linalg.LinAlgError) as err:
-        return JointPathPlan("failed", f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
+        return JointPathPlan(Status.FAILED, f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
     if not sol.success:
-        return JointPathPlan("infeasible", f"the lift stops at σ = {sol.t[-1]:.3f}: the path runs into "
+        return JointPathPlan(Status.INFEASIBLE, f"the lift stops at σ = {sol.t[-1]:.3f}: the path runs into "
                              f"a singularity or out of the workspace ({sol.message})", branch, None, grid,
                              empty, np.inf, np.zeros(0), time.perf_counter() - t0)
     samples = np.asarray(grid, float)
@@ -194,7 +195,7 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
                                                      sign_ref, scale, expected_sign)
     if not converged:
         reason += f"; the spline refinement stopped after {REFINE_ROUNDS} rounds ({samples.size} samples)"
-    return JointPathPlan(status, reason, branch, spline if status == "ok" else None, samples, q, residual,
+    return JointPathPlan(status, reason, branch, spline if status is Status.OK else None, samples, q, residual,
                          sig, time.perf_counter() - t0)
 
 
@@ -208,5 +209,5 @@ def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: in
     status, reason, residual, sig = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
                                                      sign_ref, scale, expected_sign)
     q = curve.evaluate_many(grid)[0]
-    return JointPathPlan(status, reason, branch, curve if status == "ok" else None, grid, q, residual,
+    return JointPathPlan(status, reason, branch, curve if status is Status.OK else None, grid, q, residual,
                          sig, time.perf_counter() - t0)

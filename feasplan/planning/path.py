@@ -1,7 +1,7 @@
 r"""Stage 1: the task-space path ``ξ(σ)``, ``σ ∈ [0, 1]``, as the solution of an optimisation.
 
 ``σ = 0`` is always the *singular end* (the start of an exit, the end of an approach: an
-approach is planned as the exit it reverses, MATH.md §6). The Section 3 conditions are
+approach is planned as the exit it reverses, docs/method.md §6). The Section 3 conditions are
 imposed in the path parameter (eq. 7 holds in any parameter in which ``y_n ~ σ²``):
 
 - ``u_nᵀ ξ'(0) = 0`` — the start velocity lies in ``Im J0``;
@@ -42,6 +42,7 @@ import numpy as np
 from .._arrays import fmt_vec
 from ..analysis import Singularity
 from ..robots.robot import Robot
+from ..status import Status
 from ..trajectory import CasadiPath, Path
 from .bezier import BezierPath, basis, casadi_bezier, derivative_operator, gram
 from .qp import solve_qp
@@ -68,7 +69,7 @@ class TaskPathPlan:
     """The result of stage 1.
 
     Attributes:
-        status: ``"ok"`` or ``"infeasible"``.
+        status: ``OK`` or ``INFEASIBLE``.
         reason: why (in the paper's terms) or a summary of the solution.
         kind: ``line``, ``waypoints`` or ``free``.
         solver: ``osqp``, ``ipopt`` or ``none``.
@@ -81,7 +82,7 @@ class TaskPathPlan:
         solve_time: seconds spent in the solver.
     """
 
-    status: str
+    status: Status
     reason: str
     kind: str
     solver: str = "none"
@@ -96,11 +97,11 @@ class TaskPathPlan:
     @property
     def ok(self) -> bool:
         """True when a path was found."""
-        return self.status == "ok"
+        return self.status is Status.OK
 
 
 def _infeasible(kind: str, reason: str) -> TaskPathPlan:
-    return TaskPathPlan("infeasible", reason, kind)
+    return TaskPathPlan(Status.INFEASIBLE, reason, kind)
 
 
 def _prop32_reason(s: Singularity) -> str:
@@ -115,7 +116,7 @@ def _finish(kind: str, solver: str, s: Singularity, path: Path, objective: float
     verdict = s.check(d1, d2)
     if not verdict.feasible:
         return _infeasible(kind, f"the optimised path fails Section 3 at the singularity: {verdict.reason}")
-    return TaskPathPlan("ok", f"{kind} path ({solver}); {verdict.reason}", kind, solver, path,
+    return TaskPathPlan(Status.OK, f"{kind} path ({solver}); {verdict.reason}", kind, solver, path,
                         joint_path, branch, d1, float(s.u_n @ d2), objective, time.perf_counter() - t0)
 
 

@@ -1,136 +1,136 @@
-r"""The planner: exit from a singularity and approach into one, verified.
+r"""The planner: one entry point, :func:`plan`, for every request.
 
-Four stages, each a function with an inspectable result (:mod:`.path`, :mod:`.lift`,
-:mod:`.retime`, and the verification here):
+An **exit** or an **approach** runs four stages, each a function with an inspectable
+result (docs/method.md §8):
 
-1. **path** — ``ξ(σ)`` meeting Section 3 at the singular end ``σ = 0`` (osqp / ipopt);
-2. **lift** — ``q(σ)`` on a branch, smooth in ``σ``;
-3. **retime** — ``σ(t)`` under the joint limits (toppra; ruckig with jerk limits);
-4. **verify** (:mod:`.verify`) — the paper's controller simulated on ``ξ(t) = ξ(σ(t))``.
+1. **path** (:mod:`.path`) — ``ξ(σ)`` meeting Section 3 at the singular end ``σ = 0``;
+2. **lift** (:mod:`.lift`) — ``q(σ)`` on a branch, smooth in ``σ``;
+3. **retime** (:mod:`.retime`) — ``σ(t)`` under the joint limits (toppra; ruckig with jerk);
+4. **verify** (:mod:`.verify`) — the request's control law simulated on ``ξ(σ(t))``.
 
-An approach is planned as the exit it reverses: from ``q_s`` to ``f(q_start)``, landing at
-``q_start``, then played backwards in time (MATH.md §6). When no branch is given, both
-are tried and the shorter verified plan wins.
+An approach is planned as the exit it reverses: from ``q_s`` towards ``f(q_start)``,
+landing at ``q_start``, then played backwards in time (docs/method.md §6). When no branch
+is given both are planned; they are verified shortest first and the first that passes
+wins.
+
+A **track** enters at stage 4: its trajectory is given. It is first checked against
+Section 3 at ``t = 0`` (:meth:`~feasplan.analysis.Singularity.check`), then verified like a
+plan, on each feasible branch; the verified branch with the lowest peak joint speed wins.
+
+:func:`plan_exit`, :func:`plan_approach` and :func:`plan_track` build the request from
+plain arguments and plan it.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from .._arrays import as_vector, fmt_vec
-from ..analysis import Singularity, analyze, signed_sigma_n
-from ..errors import InvalidInput, NotSingular
+from .._arrays import fmt_vec
+from ..analysis import Singularity, signed_sigma_n
+from ..request import (
+    TRAJECTORY_CHECK_SAMPLES,
+    ApproachRequest,
+    ExitRequest,
+    Gains,
+    PathKind,
+    Request,
+    TrackRequest,
+    VerifySettings,
+    limits_from,
+)
 from ..robots.robot import Robot
+from ..status import Status
 from ..trajectory import ReversedLaw, Trajectory
 from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid, path_size
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
+from .result import PlanResult
 from .retime import Timing, retime_jerk_limited, retime_toppra
-from .verify import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE, Verification, verify_trajectory
+from .verify import ARRIVAL_TOLERANCE, Verification, verify
 
-__all__ = ["PlanLimits", "Verification", "PlanResult", "plan_exit", "plan_approach", "GOAL_FAR"]
+__all__ = ["plan", "plan_exit", "plan_approach", "plan_track", "GOAL_FAR"]
 
 GOAL_FAR = 1e3
 """Goals farther than ``GOAL_FAR·(1 + ‖f(q_s)‖ + σ₁)`` from the singular pose are out of reach
 without planning."""
 
 
-@dataclass(frozen=True)
-class PlanLimits:
-    """Joint limits for planning: velocity required, acceleration and jerk optional.
+def plan(request: Request) -> PlanResult:
+    """Plan and verify ``request``.
 
-    Attributes:
-        velocity: ``(n,)`` [rad/s].
-        acceleration: ``(n,)`` [rad/s²].
-        jerk: ``(n,)`` [rad/s³] or ``None``.
+    Args:
+        request: a :class:`~feasplan.request.TrackRequest`,
+            :class:`~feasplan.request.ExitRequest` or :class:`~feasplan.request.ApproachRequest`
+            (validated when it was built).
+
+    Returns:
+        A :class:`~feasplan.planning.result.PlanResult` with status ``ok`` (planned and
+        verified), ``infeasible`` (the reason in the paper's terms) or ``failed``; never an
+        exception for an expected outcome.
     """
+    started = time.perf_counter()
+    if isinstance(request, TrackRequest):
+        return _plan_track(request, started)
+    if isinstance(request, (ExitRequest, ApproachRequest)):
+        return _plan_motion(request, started)
+    raise TypeError(f"plan() needs a TrackRequest, ExitRequest or ApproachRequest, got {type(request).__name__}")
 
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    jerk: np.ndarray | None = None
 
-    @classmethod
-    def build(cls, robot: Robot, velocity: object, acceleration: object | None = None,
-              jerk: object | None = None) -> PlanLimits:
-        """Checked limits; acceleration defaults to the robot's."""
-        n = robot.n_joints
-        if velocity is None:
-            raise InvalidInput("limits.joint_velocity is required for exit and approach planning")
-        v = as_vector(velocity, n, "limits.joint_velocity", positive=True)
-        a = robot.limits.acceleration if acceleration is None else as_vector(
-            acceleration, n, "limits.joint_acceleration", positive=True)
-        j = None if jerk is None else as_vector(jerk, n, "limits.joint_jerk", positive=True)
-        return cls(v, np.asarray(a, float), j)
+# -- tracks ------------------------------------------------------------------------------
 
+def _plan_track(request: TrackRequest, started: float) -> PlanResult:
+    s, traj = request.analysis, request.trajectory
+    ref = traj.sample(0.0)
+    verdict = s.check(ref.xd, ref.xdd)
+    timings = {"check": time.perf_counter() - started}
+    if not verdict.feasible:
+        timings["total"] = time.perf_counter() - started
+        return PlanResult(request, Status.INFEASIBLE, f"the trajectory fails Section 3 at t = 0: "
+                          f"{verdict.reason}", trajectory=traj, timings=timings)
+    branches = [request.branch] if request.branch is not None else [1, -1]
+    if len(verdict.roots) == 1:  # eq. 7 is linear (a = 0): one branch
+        branches = branches[:1]
+    x = traj.sample_many(np.linspace(0.0, traj.duration, TRAJECTORY_CHECK_SAMPLES))[0]
+    size = float(np.max(np.linalg.norm(x - x[0], axis=1)))
+    t1 = time.perf_counter()
+    tried = [(b, verify(request, traj, b, path_size=size)) for b in branches]
+    timings["verify"] = time.perf_counter() - t1
+    b, ver = min(tried, key=lambda bv: (not bv[1].passed, float(np.max(bv[1].simulation.max_joint_speed))))
+    sim = ver.simulation
+    others = tuple(f"branch {ob:+d}: {'ok' if ov.passed else 'failed'}: {ov.message}"
+                   for ob, ov in tried if ob != b)
+    timings["total"] = time.perf_counter() - started
+    if ver.passed:
+        return PlanResult(request, Status.OK, f"track with {sim.controller} on branch {b:+d}: max task "
+                          f"error {sim.max_task_error:.3g}, final {sim.final_task_error:.3g}; "
+                          f"{verdict.reason}", b, trajectory=traj, verification=ver, timings=timings,
+                          alternatives=others)
+    return PlanResult(request, Status.FAILED, f"branch {b:+d}: {ver.message}", b, trajectory=traj,
+                      verification=ver, timings=timings, alternatives=others)
+
+
+# -- exits and approaches ------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class PlanResult:
-    """Everything about one plan.
+class _Candidate:
+    """Stages 1–3 on one branch: planned (``status`` OK, not yet verified) or stopped."""
 
-    Attributes:
-        task: ``"exit"`` or ``"approach"``.
-        status: ``"ok"`` (planned and verified), ``"infeasible"`` (the request cannot be met,
-            reason in the paper's terms), or ``"failed"`` (planned but not verified, or a
-            stage broke down).
-        message: one sentence.
-        analysis: the Section 3 analysis at ``q_s``.
-        branch: the branch the plan leaves (exit) or arrives (approach) on.
-        path_plan, joint_plan, timing: the stage results.
-        trajectory: ``ξ(t)`` (with ``σ(t)``), or ``None``.
-        verification: stage 4, or ``None``.
-        timings: seconds per stage (``path``, ``lift``, ``retime``, ``verify``, ``total``).
-        alternatives: messages of the branches that were tried and not chosen.
-    """
-
-    task: str
-    status: str
+    branch: int
+    status: Status
     message: str
-    analysis: Singularity
-    branch: int | None = None
     path_plan: TaskPathPlan | None = None
     joint_plan: JointPathPlan | None = None
     timing: Timing | None = None
     trajectory: Trajectory | None = None
-    verification: Verification | None = None
     timings: dict[str, float] = field(default_factory=dict)
-    alternatives: tuple[str, ...] = ()
-
-    @property
-    def ok(self) -> bool:
-        """Planned and verified."""
-        return self.status == "ok"
 
     @property
     def duration(self) -> float:
-        """Duration of the motion [s] (``nan`` without a timing)."""
-        return self.timing.duration if self.timing and self.timing.ok else float("nan")
-
-    def joint_reference(self, n_samples: int = 201) -> dict[str, np.ndarray]:
-        """The joint reference ``q(t)``, ``q̇(t)`` and task ``ξ(t)``, ``ξ̇(t)`` on a uniform grid.
-
-        Returns arrays ``t`` (N,), ``q`` (N, n), ``qd`` (N, n), ``x`` (N, m), ``xd`` (N, m).
-        """
-        if self.trajectory is None or self.joint_plan is None or self.joint_plan.path is None:
-            raise InvalidInput(f"no trajectory: the plan is {self.status}")
-        ts = np.linspace(0.0, self.trajectory.duration, n_samples)
-        law = np.array([self.trajectory.time_law.evaluate(t) for t in ts])
-        q, q1, _ = self.joint_plan.path.evaluate_many(law[:, 0])
-        x, xd, _ = self.trajectory.sample_many(ts)
-        return {"t": ts, "q": q, "qd": q1 * law[:, 1:2], "x": x, "xd": xd}
-
-
-def _singular_analysis(robot: Robot, q_singular: object) -> tuple[Robot, Singularity]:
-    q = robot.configuration(q_singular, "q_singular")
-    robot = robot.centred_at(q)
-    s = analyze(robot, q)
-    if not s.is_singular:
-        raise NotSingular(f"q_singular {fmt_vec(q)} is not singular: σ_min = {s.sigma_min:.3g} > "
-                          f"tolerance {s.tolerance:.3g}")
-    return robot, s
+        return self.timing.duration if self.timing is not None and self.timing.ok else float("inf")
 
 
 def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int) -> np.ndarray | None:
@@ -138,7 +138,6 @@ def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch
     to ``q_s``; ``None`` if there is none from the seeds tried."""
     best = None
     want = s.branch_side(branch)
-    sign_ref = s.sign_reference
     rng = np.random.default_rng(0)
     seeds = [s.q + branch * step * s.v_n for step in (0.1, 0.3, 0.8, 1.5)]
     seeds += [s.q + branch * 0.5 * s.v_n + rng.normal(scale=0.5, size=s.n) for _ in range(4)]
@@ -148,39 +147,37 @@ def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch
         if np.linalg.norm(sol.fun) >= 1e-9 * max(1.0, np.linalg.norm(x_goal)):
             continue
         cand = sol.x
-        if want and np.sign(signed_sigma_n(robot.jacobian(cand), sign_ref)) != want:
+        if want and np.sign(signed_sigma_n(robot.jacobian(cand), s.sign_reference)) != want:
             continue  # the other branch: reaching it means crossing the singularity again
         if best is None or np.linalg.norm(cand - s.q) < np.linalg.norm(best - s.q):
             best = cand
     return best
 
 
-def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.ndarray,
-                 waypoints: np.ndarray | None, q_start: np.ndarray | None, branch: int,
-                 limits: PlanLimits, shared_path: TaskPathPlan | None) -> PlanResult:
-    """Stages 1–3 on one branch; status ``planned`` (not yet verified) or a failure."""
+def _plan_branch(request: ExitRequest | ApproachRequest, target: np.ndarray, waypoints: np.ndarray | None,
+                 branch: int, shared_path: TaskPathPlan | None) -> _Candidate:
+    """Stages 1–3 on one branch (the task path may be shared by both branches)."""
+    robot, s, limits = request.robot, request.analysis, request.limits
+    approach = isinstance(request, ApproachRequest)
+    kind = request.path.kind
     timings: dict[str, float] = {}
-    t0 = time.perf_counter()
     grid = path_grid()
-    # -- stage 1: the task path
+    # -- stage 1: the task path (free paths depend on the branch)
+    t0 = time.perf_counter()
     if shared_path is not None:
         pplan = shared_path
-    elif kind == "line":
-        pplan = plan_line(s, target)
-    elif kind == "waypoints":
-        pplan = plan_waypoints(s, waypoints, target)
-    elif task == "exit":
+    elif not approach:
         q_goal = _inverse_kinematics(robot, s, target, branch)
         if q_goal is None:
-            return PlanResult(task, "infeasible", f"the goal {fmt_vec(target)} is out of reach on "
-                              f"branch {branch:+d} (no inverse-kinematics solution on that side of "
-                              "the singularity)", s, branch)
+            return _Candidate(branch, Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach on "
+                              f"branch {branch:+d} (no inverse-kinematics solution on that side of the "
+                              "singularity)")
         pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
     else:
-        pplan = plan_free_approach(robot, s, q_start, branch, limits.velocity)
-    timings["path"] = time.perf_counter() - t0 if shared_path is None else 0.0
+        pplan = plan_free_approach(robot, s, request.q_start, branch, limits.velocity)
+    timings["path"] = 0.0 if shared_path is not None else time.perf_counter() - t0
     if not pplan.ok:
-        return PlanResult(task, "infeasible", pplan.reason, s, branch, pplan, timings=timings)
+        return _Candidate(branch, Status.INFEASIBLE, pplan.reason, pplan, timings=timings)
     # -- stage 2: the joint path
     t1 = time.perf_counter()
     if pplan.joint_path is not None:
@@ -190,15 +187,15 @@ def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.
         jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch))
     timings["lift"] = time.perf_counter() - t1
     if not jplan.ok:
-        return PlanResult(task, jplan.status, f"branch {branch:+d}: {jplan.reason}", s, branch, pplan,
-                          jplan, timings=timings)
-    if task == "approach":
+        return _Candidate(branch, jplan.status, f"branch {branch:+d}: {jplan.reason}", pplan, jplan,
+                          timings=timings)
+    if approach:
         end = jplan.q[-1]
-        gap = float(np.linalg.norm(end - q_start))
+        gap = float(np.linalg.norm(end - request.q_start))
         if gap > ARRIVAL_TOLERANCE:
-            return PlanResult(task, "infeasible", f"branch {branch:+d}: the {kind} path from q_start "
+            return _Candidate(branch, Status.INFEASIBLE, f"branch {branch:+d}: the {kind} path from q_start "
                               f"does not arrive on this branch (its lift ends at {fmt_vec(end)}, "
-                              f"{gap:.3g} from q_start)", s, branch, pplan, jplan, timings=timings)
+                              f"{gap:.3g} from q_start)", pplan, jplan, timings=timings)
     # -- stage 3: the time law
     t2 = time.perf_counter()
     if limits.jerk is not None:
@@ -207,169 +204,176 @@ def _plan_branch(robot: Robot, s: Singularity, task: str, kind: str, target: np.
         timing = retime_toppra(jplan.path, limits.velocity, limits.acceleration, grid)
     timings["retime"] = time.perf_counter() - t2
     if not timing.ok:
-        return PlanResult(task, "failed", timing.reason, s, branch, pplan, jplan, timing, timings=timings)
-    law = timing.time_law if task == "exit" else ReversedLaw(timing.time_law)
-    traj = Trajectory(pplan.path, law)
-    return PlanResult(task, "planned", f"{task} along a {kind} path on branch {branch:+d}: "
-                      f"{timing.duration:.4g} s", s, branch, pplan, jplan, timing, traj, None, timings)
+        return _Candidate(branch, Status.FAILED, timing.reason, pplan, jplan, timing, timings=timings)
+    law = ReversedLaw(timing.time_law) if approach else timing.time_law
+    return _Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}: "
+                      f"{timing.duration:.4g} s", pplan, jplan, timing, Trajectory(pplan.path, law), timings)
 
 
-def _verify_plan(robot: Robot, plan: PlanResult, q_start: np.ndarray | None, limits: PlanLimits,
-                 controller: str, gains, initial_error, tolerance: float) -> PlanResult:
-    """Stage 4 on a planned (not yet verified) result."""
-    s, task = plan.analysis, plan.task
-    t3 = time.perf_counter()
-    grid = plan.joint_plan.s
-    size = path_size(plan.path_plan.path, grid)
-    q0 = s.q if task == "exit" else q_start
-    ver = verify_trajectory(robot, s, plan.trajectory, q0, limits.velocity, plan.branch, task,
-                            controller, gains, initial_error, tolerance, size, plan.joint_plan.path)
-    timings = dict(plan.timings)
-    timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t3
-    status = "ok" if ver.passed else "failed"
-    msg = f"{plan.message}, verified" if ver.passed else f"branch {plan.branch:+d}: {ver.message}"
-    return replace(plan, status=status, message=msg, verification=ver, timings=timings)
+def _result(request: Request, c: _Candidate, status: Status, message: str,
+            verification: Verification | None, timings: dict[str, float],
+            alternatives: tuple[str, ...] = ()) -> PlanResult:
+    return PlanResult(request, status, message, c.branch, c.path_plan, c.joint_plan, c.timing, c.trajectory,
+                      verification, timings, alternatives)
 
 
-def _choose(results: list[PlanResult], started: float, verify) -> PlanResult:
-    """Verify the planned branches, shortest first, until one passes; keep the best."""
-    planned = sorted((r for r in results if r.status == "planned"), key=lambda r: r.duration)
-    results = [r for r in results if r.status != "planned"]
-    for plan in planned:
-        checked = verify(plan)
-        results.append(checked)
-        if checked.ok:
-            results.extend(planned[planned.index(plan) + 1:])
-            break
-    ok = [r for r in results if r.ok]
-    pool = ok or [r for r in results if r.status == "failed"] or results
-    best = min(pool, key=lambda r: (r.duration if np.isfinite(r.duration) else np.inf))
-    others = tuple(f"branch {r.branch:+d}: {'planned, longer (not verified)' if r.status == 'planned' else r.status}: "
-                   f"{r.message}" for r in results if r is not best)
-    if len(results) > 1 and not ok and all(r.status == "infeasible" for r in results):
-        reasons = {r.message.split(": ", 1)[-1] for r in results}
-        if len(reasons) == 1:
-            others = ()
-    total = time.perf_counter() - started
-    timings = dict(best.timings)
-    for r in results:
-        if r is not best:
-            for k, v in r.timings.items():
-                timings[k] = timings.get(k, 0.0) + v
-    timings["total"] = total
-    return PlanResult(best.task, best.status, best.message, best.analysis, best.branch, best.path_plan,
-                      best.joint_plan, best.timing, best.trajectory, best.verification, timings, others)
+def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> PlanResult:
+    s = request.analysis
+    approach = isinstance(request, ApproachRequest)
 
+    def stop(status: Status, message: str, timings: dict[str, float] | None = None,
+             path_plan: TaskPathPlan | None = None) -> PlanResult:
+        timings = {**(timings or {}), "total": time.perf_counter() - started}
+        return PlanResult(request, status, message, path_plan=path_plan, timings=timings)
 
-def _branches(branch: int | None) -> list[int]:
-    if branch is None:
-        return [1, -1]
-    if branch not in (1, -1):
-        raise InvalidInput(f"branch must be +1, -1 or None, got {branch!r}")
-    return [int(branch)]
-
-
-def _path_kind(path: object, m: int) -> tuple[str, np.ndarray | None]:
-    if isinstance(path, str):
-        if path not in ("line", "free"):
-            raise InvalidInput(f"path must be 'line', 'free' or {{'waypoints': [...]}}, got {path!r}")
-        return path, None
-    if isinstance(path, Mapping) and set(path) == {"waypoints"}:
-        wp = np.asarray(path["waypoints"], dtype=float)
-        if wp.ndim != 2 or wp.shape[1] != m or wp.shape[0] < 1 or not np.all(np.isfinite(wp)):
-            raise InvalidInput(f"path.waypoints must be a non-empty list of points with {m} finite "
-                               f"coordinates, got shape {wp.shape}")
-        return "waypoints", wp
-    raise InvalidInput(f"path must be 'line', 'free' or {{'waypoints': [...]}}, got {path!r}")
-
-
-def _plan(task: str, robot: Robot, q_singular: object, target_kw: dict, path: object,
-          limits: PlanLimits | None, velocity, acceleration, jerk, branch, controller, gains,
-          initial_error, tolerance) -> PlanResult:
-    started = time.perf_counter()
-    robot, s = _singular_analysis(robot, q_singular)
-    if limits is None:
-        limits = PlanLimits.build(robot, velocity, acceleration, jerk)
-    kind, waypoints = _path_kind(path, robot.n_task)
-    if not (np.isfinite(tolerance) and tolerance > 0):
-        raise InvalidInput(f"verify.tolerance must be a positive number, got {tolerance}")
     if s.case == "rank_deficient_by_more_than_one":
-        return PlanResult(task, "infeasible", f"rank {s.rank} < n − 1: several degenerate directions, "
-                          "outside Propositions 3.1/3.2", s, timings={"total": time.perf_counter() - started})
-    q_start = None
-    if task == "exit":
-        target = as_vector(target_kw["goal"], robot.n_task, "goal")
+        return stop(Status.INFEASIBLE, f"rank {s.rank} < n − 1: several degenerate directions, outside "
+                    "Propositions 3.1/3.2")
+    waypoints = request.path.waypoints
+    if approach:
+        target = request.robot.fk(request.q_start)
+        if waypoints is not None:
+            waypoints = waypoints[::-1]  # planned from the singular end
+    else:
+        target = request.goal
         with np.errstate(over="ignore"):
             reach = float(np.linalg.norm(target - s.x))
         if reach > GOAL_FAR * (1.0 + float(np.linalg.norm(s.x)) + s.singular_values[0]):
-            return PlanResult(task, "infeasible", f"the goal {fmt_vec(target)} is out of reach (it is "
-                              f"{reach:.3g} from the singular pose)", s,
-                              timings={"total": time.perf_counter() - started})
-    else:
-        q_start = robot.configuration(target_kw["q_start"], "q_start")
-        if analyze(robot, q_start).is_singular:
-            raise InvalidInput(f"q_start {fmt_vec(q_start)} is itself singular; an approach starts "
-                               "from a regular configuration")
-        target = robot.fk(q_start)
-        if waypoints is not None:
-            waypoints = waypoints[::-1]  # planned from the singular end
+            return stop(Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach (it is {reach:.3g} "
+                        "from the singular pose)")
     shared = None
-    if kind in ("line", "waypoints"):
-        shared = plan_line(s, target) if kind == "line" else plan_waypoints(s, waypoints, target)
+    path_time = 0.0
+    if request.path.kind is not PathKind.FREE:  # a task-space path does not depend on the branch
+        shared = plan_line(s, target) if waypoints is None else plan_waypoints(s, waypoints, target)
+        path_time = shared.solve_time
         if not shared.ok:
-            return PlanResult(task, "infeasible", shared.reason, s, None, shared,
-                              timings={"path": shared.solve_time, "total": time.perf_counter() - started})
-    results = [_plan_branch(robot, s, task, kind, target, waypoints, q_start, b, limits, shared)
-               for b in _branches(branch)]
-    if shared is not None:
-        results[0].timings["path"] = shared.solve_time
-    return _choose(results, started, lambda plan: _verify_plan(
-        robot, plan, q_start, limits, controller, gains, initial_error, tolerance))
+            return stop(Status.INFEASIBLE, shared.reason, {"path": path_time}, shared)
+    branches = [request.branch] if request.branch is not None else [1, -1]
+    candidates = [_plan_branch(request, target, waypoints, b, shared) for b in branches]
+    timings: dict[str, float] = {"path": path_time}
+    for c in candidates:
+        for key, value in c.timings.items():
+            timings[key] = timings.get(key, 0.0) + value
+    # verify the planned branches, shortest first, until one passes
+    planned = sorted((c for c in candidates if c.status is Status.OK), key=lambda c: c.duration)
+    verdicts: dict[int, Verification] = {}
+    size = None
+    for c in planned:
+        size = path_size(c.path_plan.path, c.joint_plan.s) if size is None or shared is None else size
+        t3 = time.perf_counter()
+        verdicts[c.branch] = verify(request, c.trajectory, c.branch, path_size=size,
+                                    joint_path=c.joint_plan.path)
+        timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t3
+        if verdicts[c.branch].passed:
+            break
+
+    def outcome(c: _Candidate) -> tuple[Status, str]:
+        if c.status is not Status.OK:
+            return c.status, c.message
+        ver = verdicts.get(c.branch)
+        if ver is None:
+            return Status.OK, "planned, longer (not verified)"
+        return (Status.OK, f"{c.message}, verified") if ver.passed else (
+            Status.FAILED, f"branch {c.branch:+d}: {ver.message}")
+
+    outcomes = {c.branch: outcome(c) for c in candidates}
+    verified = [c for c in candidates if c.branch in verdicts and verdicts[c.branch].passed]
+    failed = [c for c in candidates if outcomes[c.branch][0] is Status.FAILED]
+    pool = verified or failed or candidates
+    best = min(pool, key=lambda c: c.duration if np.isfinite(c.duration) else np.inf)
+    others = tuple(f"branch {c.branch:+d}: {_label(c, outcomes[c.branch])}" for c in candidates if c is not best)
+    if not verified and len(candidates) > 1 and all(c.status is Status.INFEASIBLE for c in candidates):
+        if len({c.message.split(": ", 1)[-1] for c in candidates}) == 1:
+            others = ()  # both branches refused for the same reason: say it once
+    status, message = outcomes[best.branch]
+    if status is Status.OK and best.branch not in verdicts:  # cannot happen: the best is verified
+        status, message = Status.FAILED, "no branch was verified"
+    timings["total"] = time.perf_counter() - started
+    return _result(request, best, status, message, verdicts.get(best.branch), timings, others)
+
+
+def _label(c: _Candidate, outcome: tuple[Status, str]) -> str:
+    status, message = outcome
+    if status is Status.OK and message.startswith("planned, longer"):
+        return f"{message}: {c.message}"
+    return f"{status}: {message}"
+
+
+# -- conveniences --------------------------------------------------------------------------
+
+def _verify_settings(controller: str, gains: Mapping[str, object] | Gains | None, initial_error: object,
+                     tolerance: float) -> VerifySettings:
+    if isinstance(gains, Mapping):
+        gains = Gains(**dict(gains))
+    return VerifySettings(controller, initial_error, gains, tolerance)
 
 
 def plan_exit(robot: Robot, q_singular: object, goal: object, *, path: object = "line",
               velocity: object = None, acceleration: object = None, jerk: object = None,
-              limits: PlanLimits | None = None, branch: int | None = None,
-              controller: str = "open_loop", gains: Mapping[str, object] | None = None,
-              initial_error: object | None = None, tolerance: float = VERIFY_TOLERANCE) -> PlanResult:
+              branch: int | None = None, controller: str = "open_loop",
+              gains: Mapping[str, object] | Gains | None = None, initial_error: object | None = None,
+              tolerance: float = VerifySettings.tolerance, name: str = "") -> PlanResult:
     """Plan, retime and verify an exit from the singular configuration ``q_singular``.
+
+    Builds an :class:`~feasplan.request.ExitRequest` and calls :func:`plan`.
 
     Args:
         robot: the robot (6-DOF charts are centred at ``q_singular``).
-        q_singular: the singular configuration, shape ``(n,)``, or its name.
+        q_singular: the singular configuration, shape ``(n,)`` [rad], or its name.
         goal: task-space goal ``x_g``, shape ``(m,)``.
         path: ``"line"``, ``"free"`` or ``{"waypoints": [[...], ...]}``.
-        velocity: joint speed limits, shape ``(n,)`` [rad/s] (required unless ``limits``).
+        velocity: joint speed limits, shape ``(n,)`` [rad/s] (required).
         acceleration: joint acceleration limits [rad/s²] (default: the robot's).
         jerk: joint jerk limits [rad/s³] (optional; selects the ruckig timing).
-        limits: a :class:`PlanLimits` instead of the three above.
         branch: ``+1``/``−1`` (the root of eq. 7) or ``None`` for the shorter.
         controller: ``"open_loop"`` or ``"closed_loop"`` for the verification.
-        gains: closed-loop gains ``{"k": …, "c": …, "T": …}``.
-        initial_error: joint offset added to the start in the verification.
+        gains: closed-loop gains ``{"k": …, "c": …, "T": …}`` (closed loop only).
+        initial_error: joint offset added to the start in the verification [rad].
         tolerance: task-error tolerance relative to the path size.
-
-    Returns:
-        A :class:`PlanResult` (``status`` ``ok`` / ``infeasible`` / ``failed``).
+        name: a label for reports.
 
     Raises:
         NotSingular: ``q_singular`` is regular.
-        InvalidInput: bad shapes or values.
+        InvalidInput: a bad value (the message names the field).
     """
-    return _plan("exit", robot, q_singular, {"goal": goal}, path, limits, velocity, acceleration, jerk,
-                 branch, controller, gains, initial_error, tolerance)
+    return plan(ExitRequest(robot=robot, q_singular=q_singular, goal=goal, path=path,
+                            limits=limits_from(robot, velocity, acceleration, jerk),
+                            verify=_verify_settings(controller, gains, initial_error, tolerance),
+                            branch=branch, name=name))
 
 
 def plan_approach(robot: Robot, q_singular: object, q_start: object, *, path: object = "line",
                   velocity: object = None, acceleration: object = None, jerk: object = None,
-                  limits: PlanLimits | None = None, branch: int | None = None,
-                  controller: str = "open_loop", gains: Mapping[str, object] | None = None,
-                  initial_error: object | None = None,
-                  tolerance: float = VERIFY_TOLERANCE) -> PlanResult:
-    """Plan, retime and verify an approach from regular ``q_start`` into ``q_singular``.
+                  branch: int | None = None, controller: str = "open_loop",
+                  gains: Mapping[str, object] | Gains | None = None, initial_error: object | None = None,
+                  tolerance: float = VerifySettings.tolerance, name: str = "") -> PlanResult:
+    """Plan, retime and verify an approach from the regular ``q_start`` into ``q_singular``.
 
     Same arguments as :func:`plan_exit`, with ``q_start`` (shape ``(n,)`` or a name) instead
     of the goal; the motion ends at rest exactly at ``q_singular``.
     """
-    return _plan("approach", robot, q_singular, {"q_start": q_start}, path, limits, velocity,
-                 acceleration, jerk, branch, controller, gains, initial_error, tolerance)
+    return plan(ApproachRequest(robot=robot, q_singular=q_singular, q_start=q_start, path=path,
+                                limits=limits_from(robot, velocity, acceleration, jerk),
+                                verify=_verify_settings(controller, gains, initial_error, tolerance),
+                                branch=branch, name=name))
+
+
+def plan_track(robot: Robot, q_singular: object, trajectory: Trajectory, *, velocity: object = None,
+               branch: int | None = None, controller: str = "open_loop",
+               gains: Mapping[str, object] | Gains | None = None, initial_error: object | None = None,
+               tolerance: float = VerifySettings.tolerance, name: str = "") -> PlanResult:
+    """Check a prescribed trajectory against Section 3 and verify the control law on it.
+
+    Builds a :class:`~feasplan.request.TrackRequest` and calls :func:`plan`.
+
+    Args:
+        robot: the robot.
+        q_singular: where ``trajectory`` starts (singular), shape ``(n,)`` or a name.
+        trajectory: ``ξ(t)`` (e.g. :func:`~feasplan.trajectory.formula_trajectory`).
+        velocity: joint speed limits [rad/s] to check the motion against (default: none).
+        branch, controller, gains, initial_error, tolerance, name: as for :func:`plan_exit`.
+    """
+    return plan(TrackRequest(robot=robot, q_singular=q_singular, trajectory=trajectory,
+                             limits=limits_from(robot, velocity),
+                             verify=_verify_settings(controller, gains, initial_error, tolerance),
+                             branch=branch, name=name))

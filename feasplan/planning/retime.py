@@ -30,13 +30,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import LIMIT_SLACK
+from ..status import Status
 from ..trajectory import Path, TabulatedTime, TimeLaw
 
 __all__ = ["Timing", "RuckigTime", "retime_toppra", "retime_ruckig", "retime_jerk_limited",
-           "SpeedParameterizedPath", "MappedTime", "limit_ratios", "LIMIT_SLACK"]
-
-LIMIT_SLACK = 1e-3
-"""Relative slack allowed on the joint limits in the dense checks (discretisation)."""
+           "SpeedParameterizedPath", "MappedTime", "limit_ratios"]
 
 DENSE_SAMPLES = 3000
 """Samples in time for the dense limit checks (plus both sides of every jerk switch)."""
@@ -51,7 +50,7 @@ class Timing:
     """The result of stage 3.
 
     Attributes:
-        status: ``"ok"`` or ``"failed"``.
+        status: ``OK`` or ``FAILED``.
         reason: why, or a summary.
         backend: ``"toppra"`` or ``"ruckig"``.
         time_law: ``σ(t)``, or ``None``.
@@ -60,7 +59,7 @@ class Timing:
         elapsed: seconds.
     """
 
-    status: str
+    status: Status
     reason: str
     backend: str
     time_law: TimeLaw | None
@@ -70,7 +69,7 @@ class Timing:
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status is Status.OK
 
 
 def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | None = None,
@@ -161,7 +160,7 @@ def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarr
         sdd, sd, _ = algo.compute_parameterization(sd_start, sd_end)
         if sd is None:
             code = algo.problem_data.return_code
-            return Timing("failed", f"toppra found no parameterisation ({code})", "toppra", None,
+            return Timing(Status.FAILED, f"toppra found no parameterisation ({code})", "toppra", None,
                           float("nan"), {}, time.perf_counter() - t0)
         sd = np.maximum(np.asarray(sd, float), 0.0)
         dt = 2 * np.diff(grid) / np.maximum(sd[1:] + sd[:-1], 1e-300)
@@ -169,15 +168,15 @@ def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarr
         law = TabulatedTime(ts, np.asarray(grid, float), sd)
         check = ParametrizeConstAccel(tpath, grid, sd).duration
         if abs(check - law.duration) > 1e-9 * max(law.duration, 1.0):
-            return Timing("failed", f"time law mismatch with toppra ({law.duration} vs {check})",
+            return Timing(Status.FAILED, f"time law mismatch with toppra ({law.duration} vs {check})",
                           "toppra", None, float("nan"), {}, time.perf_counter() - t0)
         ratios = limit_ratios(path, law, vmax, amax)
         worst = max(ratios.values())
         if worst <= 1 + LIMIT_SLACK:
-            return Timing("ok", f"toppra on {len(grid)} grid points", "toppra", law, law.duration,
+            return Timing(Status.OK, f"toppra on {len(grid)} grid points", "toppra", law, law.duration,
                           ratios, time.perf_counter() - t0)
         scale *= 0.999 / worst
-    return Timing("failed", f"toppra's timing exceeds the limits between grid points (×{worst:.4f})",
+    return Timing(Status.FAILED, f"toppra's timing exceeds the limits between grid points (×{worst:.4f})",
                   "toppra", None, float("nan"), ratios, time.perf_counter() - t0)
 
 
@@ -280,7 +279,7 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
         else:
             hi = k
     if best is None:
-        return Timing("failed", "no jerk-limited timing within the joint limits was found", "ruckig",
+        return Timing(Status.FAILED, "no jerk-limited timing within the joint limits was found", "ruckig",
                       None, float("nan"), {}, time.perf_counter() - t0)
     def raise_bound(bounds: list[float], i: int, lo_m: float, hi_m: float, steps: int = 12):
         """Largest multiplier of bound ``i`` in ``[lo_m, hi_m]`` (log bisection) that stays
@@ -349,9 +348,9 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
             break
         ratios = limit_ratios(path, law, vmax, amax, jmax)
     if law is None or max(ratios.values()) > 1 + LIMIT_SLACK:
-        return Timing("failed", f"the jerk-limited timing exceeds the limits (×{max(ratios.values()):.4f})",
+        return Timing(Status.FAILED, f"the jerk-limited timing exceeds the limits (×{max(ratios.values()):.4f})",
                       "ruckig", None, float("nan"), ratios, time.perf_counter() - t0)
-    return Timing("ok", f"ruckig on σ with σ̇ ≤ {bounds[0]:.4g}, σ̈ ≤ {bounds[1]:.4g}, σ⃛ ≤ {bounds[2]:.4g}",
+    return Timing(Status.OK, f"ruckig on σ with σ̇ ≤ {bounds[0]:.4g}, σ̈ ≤ {bounds[1]:.4g}, σ⃛ ≤ {bounds[2]:.4g}",
                   "ruckig", law, law.duration, ratios, time.perf_counter() - t0)
 
 
@@ -464,7 +463,7 @@ def retime_jerk_limited(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np
             law = MappedTime(on_lam.time_law, mapped)
             ratios = limit_ratios(path, law, vmax, amax, jmax)
             if max(ratios.values()) <= 1 + LIMIT_SLACK:
-                candidates.append(Timing("ok", on_lam.reason.replace("ruckig on σ", "ruckig on the "
+                candidates.append(Timing(Status.OK, on_lam.reason.replace("ruckig on σ", "ruckig on the "
                                          "speed parameter λ").replace("σ̇", "λ̇").replace("σ̈", "λ̈")
                                          .replace("σ⃛", "λ⃛"), "ruckig", law, law.duration, ratios))
     except ValueError:
@@ -473,7 +472,7 @@ def retime_jerk_limited(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np
     if on_sigma.ok:
         candidates.append(on_sigma)
     if not candidates:
-        return Timing("failed", on_sigma.reason, "ruckig", None, float("nan"), on_sigma.ratios,
+        return Timing(Status.FAILED, on_sigma.reason, "ruckig", None, float("nan"), on_sigma.ratios,
                       time.perf_counter() - t0)
     best = min(candidates, key=lambda c: c.duration)
     return Timing(best.status, best.reason, best.backend, best.time_law, best.duration, best.ratios,

@@ -1,160 +1,183 @@
-"""Stage 4: verify a plan by simulating the paper's controller on it.
+r"""Stage 4: verify a plan by simulating the paper's control law on it — for every task.
 
-The plan is *verified* only if, in a simulation of the open-loop SVD law (Theorem 4.1; or
-the closed loop of Section 5) on ``ξ(t) = ξ(σ(t))`` from the start configuration:
+The reference ``ξ(t)`` (a planned exit or approach, or a track's prescribed trajectory) is
+followed by the law the request names — the open loop of Theorem 4.1 or the closed loop
+of Section 5 (:func:`controller_for`) — integrated from the request's start (plus its
+``initial_error``), and the motion is measured (docs/method.md §8). The plan is verified
+when every :class:`~feasplan.checks.Check` passes:
 
-- the task error stays within ``tolerance × path size`` (:data:`VERIFY_TOLERANCE`);
-- the joint velocities stay within their limits (:data:`~.retime.LIMIT_SLACK`);
-- the joint velocity is continuous at the singular end (:data:`CONTINUITY_RTOL`);
-- an approach ends at ``q_s`` (:data:`ARRIVAL_TOLERANCE`);
-- the simulated joints follow the exported joint reference (:data:`JOINT_REFERENCE_TOLERANCE`).
-
-With an initial joint error the final task error is checked instead of the maximum.
+=================  =========================================================================
+``integration``    the simulation reached ``t = T`` (value: the time reached [s])
+``task_error``     ``max_t ‖ξ(t) − f(q(t))‖ ≤ tolerance × path size``
+``final_task_error`` instead of ``task_error`` with an initial error: the error at ``T``
+``joint_velocity`` ``max |q̇_i|/v_i ≤ 1 + LIMIT_SLACK`` (when a speed limit is given)
+``continuity``     the jump of ``q̇`` at the singular end ``≤ CONTINUITY_RTOL·max v_i``
+``arrival``        an approach ends within :data:`ARRIVAL_TOLERANCE` of ``q_s`` [rad]
+``joint_reference`` the simulated joints follow the exported joint path within
+                   :data:`JOINT_REFERENCE_TOLERANCE` [rad] (planned paths, no initial error)
+=================  =========================================================================
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import Singularity
-from ..control import ClosedLoop, OpenLoop
-from ..errors import InvalidInput
+from ..checks import LIMIT_SLACK, Check
+from ..control import ClosedLoop, Controller, OpenLoop
+from ..request import ApproachRequest, Law, Request
 from ..robots.robot import Robot
 from ..simulate import SimulationResult, simulate
 from ..trajectory import Path, Trajectory
-from .retime import LIMIT_SLACK
 
-__all__ = ["Verification", "verify_trajectory", "VERIFY_TOLERANCE", "CONTINUITY_RTOL",
+__all__ = ["Verification", "verify", "controller_for", "task_unit", "CONTINUITY_RTOL",
            "ARRIVAL_TOLERANCE", "JOINT_REFERENCE_TOLERANCE", "VERIFY_SAMPLES"]
 
-VERIFY_TOLERANCE = 1e-6
-"""Default task-error tolerance of the verification, relative to the path size."""
-
 CONTINUITY_RTOL = 1e-4
-"""Max jump of the joint velocity at the singular end, relative to the largest speed limit."""
+"""Max jump of the joint velocity at the singular end, relative to the largest speed limit
+(to the largest simulated joint speed when there is no limit)."""
 
 VERIFY_SAMPLES = 301
-"""Evenly spaced samples of a verifying simulation with a smooth time law (plus 30 graded
-at each end; planned toppra time laws are sampled at the integration nodes); the joint
-limits are also checked densely on the plan itself (stage 3)."""
+"""Evenly spaced output times of a verifying simulation with a smooth time law (plus 30
+graded at each end); planned (toppra, ruckig) time laws are reported at the integration
+nodes instead. The joint limits are also checked densely on the plan itself (stage 3)."""
 
 JOINT_REFERENCE_TOLERANCE = 1e-5
 """Max ``‖q_sim(t) − q_plan(σ(t))‖`` [rad] between the simulated motion and the exported joint
-reference (near the fold a task error ε is a joint error ~√ε, hence not 1e-9)."""
+reference (near the fold a task error ε is a joint error ~√(ε/|a|), hence not 1e−9)."""
 
 ARRIVAL_TOLERANCE = 1e-6
 """An approach must end within this distance of ``q_s`` [rad]."""
 
+OPEN_LOOP_HINT = " (the open loop keeps an initial error; closed_loop removes it)"
+"""Added to a failed final-task-error check of the open loop."""
+
+
+def task_unit(robot: Robot) -> str:
+    """The unit of the task error: ``"m"``, ``"rad"``, or ``"m or rad"`` for poses."""
+    units = sorted({name.rsplit("[", 1)[-1].rstrip("]") for name in robot.task_names if "[" in name})
+    return " or ".join(units)
 
 
 @dataclass(frozen=True)
 class Verification:
-    """Stage 4: the simulated controller against the plan.
+    """Stage 4: the simulated control law against the plan.
 
     Attributes:
-        passed: every check below holds.
-        checks: name → (passed, value, allowed) for each check.
+        checks: every :class:`~feasplan.checks.Check`, in the order of the module table.
         simulation: the simulated motion.
-        message: the first failed check, or ``"verified"``.
     """
 
-    passed: bool
-    checks: dict[str, tuple[bool, float, float]]
-    simulation: SimulationResult | None
-    message: str
-
-    @classmethod
-    def from_checks(cls, checks: dict[str, tuple[bool, float, float]],
-                    sim: SimulationResult) -> Verification:
-        """The verdict of ``checks`` (name → (passed, value, allowed)) on ``sim``."""
-        failed = [k for k, (p, _, _) in checks.items() if not p]
-        if not failed:
-            return cls(True, checks, sim, "verified")
-        k = failed[0]
-        _, val, allowed = checks[k]
-        msg = sim.message if k == "integration" else f"{k.replace('_', ' ')} {val:.6g} exceeds {allowed:.6g}"
-        return cls(False, checks, sim, f"verification failed: {msg}")
+    checks: tuple[Check, ...]
+    simulation: SimulationResult
 
     @property
-    def failed_check(self) -> str | None:
+    def passed(self) -> bool:
+        """Every check passed."""
+        return all(c.passed for c in self.checks)
+
+    @property
+    def failed_check(self) -> Check | None:
         """The first check that failed, or ``None``."""
-        return next((k for k, (p, _, _) in self.checks.items() if not p), None)
+        return next((c for c in self.checks if not c.passed), None)
+
+    def check(self, name: str) -> Check:
+        """The check called ``name`` (KeyError if it was not made)."""
+        for c in self.checks:
+            if c.name == name:
+                return c
+        raise KeyError(f"no check {name!r}; made: {', '.join(c.name for c in self.checks)}")
+
+    @property
+    def message(self) -> str:
+        """``"verified"``, or ``"verification failed: <the first failed check>"``."""
+        failed = self.failed_check
+        if failed is None:
+            return "verified"
+        hint = OPEN_LOOP_HINT if (failed.name == "final_task_error"
+                                  and self.simulation.controller == Law.OPEN_LOOP.value) else ""
+        return f"verification failed: {failed.describe()}{hint}"
 
     def to_dict(self) -> dict[str, object]:
+        """JSON-ready figures and every check."""
         sim = self.simulation
+        jump = next((c.value for c in self.checks if c.name == "continuity"), None)
         return {
-            "controller": sim.controller if sim else None,
+            "controller": sim.controller,
             "passed": self.passed,
             "message": self.message,
-            "max_task_error": sim.max_task_error if sim else None,
-            "final_task_error": sim.final_task_error if sim else None,
-            "max_joint_velocity_ratio": sim.max_velocity_ratio if sim else None,
-            "velocity_jump_at_singular_end": self.checks.get("continuity", (None, None))[1],
-            "checks": {k: {"passed": bool(p), "value": float(v), "allowed": float(a)}
-                       for k, (p, v, a) in self.checks.items()},
+            "max_task_error": sim.max_task_error,
+            "final_task_error": sim.final_task_error,
+            "max_joint_velocity_ratio": sim.max_velocity_ratio,
+            "velocity_jump_at_singular_end": jump,
+            "checks": {c.name: c.to_dict() for c in self.checks},
         }
 
 
+def controller_for(request: Request, branch: int, duration: float) -> Controller:
+    """The control law that verifies ``request`` on ``branch``.
 
-def verify_trajectory(robot: Robot, s: Singularity, traj: Trajectory, q0: np.ndarray,
-                      velocity_limits: np.ndarray, branch: int, task: str, controller: str = "open_loop",
-                      gains: Mapping[str, object] | None = None, initial_error: object | None = None,
-                      tolerance: float = VERIFY_TOLERANCE, size: float = 1.0,
-                      joint_path: Path | None = None) -> Verification:
-    """Simulate ``controller`` on ``traj`` from ``q0`` and check the plan.
+    The closed loop's degenerate gain ``k_n`` grows from the singular end: from ``t = 0``
+    for a track or an exit, towards ``t = duration`` for an approach (docs/method.md §4).
+    """
+    v = request.verify
+    if v.controller is Law.OPEN_LOOP:
+        return OpenLoop(request.robot, branch)
+    g = v.effective_gains
+    end = duration if isinstance(request, ApproachRequest) else None
+    return ClosedLoop(request.robot, request.q_singular, k=request.gains_k, c=g.c, T=g.T,
+                      branch=branch, end_time=end)
+
+
+def _output_times(T: float) -> np.ndarray:
+    graded = np.geomspace(1e-6 * T, 0.05 * T, 30)
+    return np.unique(np.concatenate([np.linspace(0, T, VERIFY_SAMPLES), graded, T - graded]))
+
+
+def verify(request: Request, trajectory: Trajectory, branch: int, *, path_size: float,
+           joint_path: Path | None = None) -> Verification:
+    """Simulate the request's control law on ``trajectory`` and check the motion.
 
     Args:
-        robot: the robot (chart centred at the singularity).
-        s: the analysis at the singular configuration.
-        traj: the planned ``ξ(t)``.
-        q0: start configuration: ``q_s`` for an exit, ``q_start`` for an approach.
-        velocity_limits: joint speed limits ``(n,)`` [rad/s].
-        branch: the branch the plan leaves / arrives on.
-        task: ``"exit"`` or ``"approach"`` (where the singular end is).
-        controller: ``"open_loop"`` or ``"closed_loop"`` (with ``gains`` ``{k, c, T}``).
-        initial_error: joint offset added to ``q0``.
-        tolerance: task error tolerance relative to ``size`` (the path size).
-        joint_path: the exported joint reference ``q(σ)``, compared with the simulation.
+        request: what was planned (robot, start, limits, verification settings).
+        trajectory: the reference ``ξ(t)``: the plan, or a track's prescribed trajectory.
+        branch: the branch the motion leaves (or, for an approach, arrives) on.
+        path_size: ``max ‖ξ − ξ(0)‖`` over the path: the scale of the task-error tolerance.
+        joint_path: the exported joint reference ``q(σ)`` of a plan, compared with the
+            simulation (``None`` for a track).
+
+    Returns:
+        The :class:`Verification`.
     """
-    if controller == "open_loop":
-        ctrl = OpenLoop(robot, branch)
-    elif controller == "closed_loop":
-        g = dict(gains or {})
-        ctrl = ClosedLoop(robot, s.q, k=g.get("k", 10.0), c=float(g.get("c", 50.0)),
-                          T=float(g.get("T", 0.2)), branch=branch,
-                          end_time=traj.duration if task == "approach" else None)
-    else:
-        raise InvalidInput(f"verify.controller must be open_loop or closed_loop, got {controller!r}")
-    T = traj.duration
-    graded = np.geomspace(1e-6 * T, 0.05 * T, 30)
-    t_eval = np.unique(np.concatenate([np.linspace(0, T, VERIFY_SAMPLES), graded, T - graded]))
-    sim = simulate(robot, traj, ctrl, q0, initial_error=initial_error, t_eval=t_eval,
-                   velocity_limits=velocity_limits, q_singular=s.q,
-                   singular_end="start" if task == "exit" else "end")
-    checks: dict[str, tuple[bool, float, float]] = {}
-    tol = tolerance * max(size, 1e-12)
-    checks["integration"] = (sim.success, float(sim.success), 1.0)
-    checks["task_error"] = (sim.max_task_error <= tol, sim.max_task_error, tol)
-    ratio = sim.max_velocity_ratio
-    checks["joint_velocity"] = (ratio <= 1 + LIMIT_SLACK, ratio, 1 + LIMIT_SLACK)
-    # continuity of q̇ at the singular end (t = 0 for an exit, t = T for an approach)
-    jump_allowed = CONTINUITY_RTOL * float(np.max(velocity_limits))
-    if task == "exit":
-        jump = sim.velocity_jump_at_start
-    else:
-        jump = sim.velocity_jump_at_end
-        arrival = float(np.linalg.norm(sim.q[-1] - s.q))
-        checks["arrival"] = (arrival <= ARRIVAL_TOLERANCE, arrival, ARRIVAL_TOLERANCE)
-    checks["continuity"] = (bool(jump <= jump_allowed), jump, jump_allowed)
-    if joint_path is not None and initial_error is None and sim.t.size:
-        law = traj.time_law.evaluate_many(sim.t)
+    robot, v = request.robot, request.verify
+    approach = isinstance(request, ApproachRequest)
+    T = trajectory.duration
+    limits = request.limits.velocity
+    sim = simulate(robot, trajectory, controller_for(request, branch, T), request.start,
+                   initial_error=v.initial_error, t_eval=_output_times(T), velocity_limits=limits,
+                   q_singular=request.q_singular, singular_end="end" if approach else "start")
+    unit = task_unit(robot)
+    tol = v.tolerance * max(path_size, 1e-12)
+    t_reached = float(sim.t[-1]) if sim.t.size else 0.0
+    sigma = abs(sim.sigma_n[-1]) if sim.sigma_n.size else float("nan")
+    stopped = (f"the simulation stopped at t = {t_reached:.4g} s of {T:.4g} s (|σ_n| = {sigma:.3g}): the "
+               f"reference runs into a singularity or out of the workspace ({sim.message})")
+    checks = [Check("integration", t_reached, T, "s", sim.success, "" if sim.success else stopped)]
+    if v.initial_error is None:
+        checks.append(Check.at_most("task_error", sim.max_task_error, tol, unit))
+    else:  # the open loop keeps an initial error: only its end is judged
+        checks.append(Check.at_most("final_task_error", sim.final_task_error, tol, unit))
+    if limits is not None:
+        checks.append(Check.at_most("joint_velocity", sim.max_velocity_ratio, 1 + LIMIT_SLACK, "×limit"))
+    scale = float(np.max(limits)) if limits is not None else float(np.max(sim.max_joint_speed, initial=0.0))
+    jump = sim.velocity_jump_at_end if approach else sim.velocity_jump_at_start
+    checks.append(Check.at_most("continuity", jump, CONTINUITY_RTOL * max(scale, 1e-12), "rad/s"))
+    if approach:
+        arrival = float(np.linalg.norm(sim.q[-1] - request.q_singular))
+        checks.append(Check.at_most("arrival", arrival, ARRIVAL_TOLERANCE, "rad"))
+    if joint_path is not None and v.initial_error is None and sim.t.size:
+        law = trajectory.time_law.evaluate_many(sim.t)
         gap = float(np.max(np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)))
-        checks["joint_reference"] = (gap <= JOINT_REFERENCE_TOLERANCE, gap, JOINT_REFERENCE_TOLERANCE)
-    if initial_error is not None:
-        checks.pop("task_error")  # an initial error is not tracked away by the open loop
-        checks["final_task_error"] = (sim.final_task_error <= max(tol, 1e-6), sim.final_task_error,
-                                      max(tol, 1e-6))
-    return Verification.from_checks(checks, sim)
+        checks.append(Check.at_most("joint_reference", gap, JOINT_REFERENCE_TOLERANCE, "rad"))
+    return Verification(tuple(checks), sim)

@@ -79,4 +79,6 @@ def make_robot(spec: object, **overrides: object) -> Robot:
         values[key] = check_parameter(name, key, value, entry.parameters[key])
     for key, p in entry.parameters.items():
         values.setdefault(key, p.default)
-    return entry.build(**values)
+    robot = entry.build(**values)
+    robot.spec = {"model": name, **{k: values[k] for k in params}}
+    return robot

@@ -26,8 +26,9 @@ import numpy as np
 
 from ..errors import InvalidRobotSpec
 from .chains import DHLink, dh_chain
+from .limits import JointLimits
 from .orientation import check_task, task_robot
-from .robot import JointLimits, Robot, symbols
+from .robot import Robot, symbols
 from .spec import ModelParameter, catalog_model
 
 __all__ = ["planar2r", "planar3r", "elbow3", "puma560", "ur5", "dh", "PUMA560_DH", "UR5_DH"]

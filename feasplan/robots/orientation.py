@@ -2,7 +2,7 @@
 
 A non-redundant 6-DOF arm needs 6 task coordinates. feasplan uses the position ``p(q)``
 [m] and three orientation coordinates ``φ(q)`` of a chart **centred** on a reference
-rotation ``R0`` (MATH.md §1). With ``A = R0ᵀ R(q)`` (the rotation relative to ``R0``,
+rotation ``R0`` (docs/method.md §1). With ``A = R0ᵀ R(q)`` (the rotation relative to ``R0``,
 expressed in the ``R0`` frame), ``θ`` its angle and ``k`` its unit axis:
 
 - ``chart="quaternion"`` (the default):
@@ -45,7 +45,8 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InvalidInput, InvalidRobotSpec
-from .robot import JointLimits, Robot
+from .limits import JointLimits
+from .robot import Robot
 
 __all__ = ["CHARTS", "TASKS", "POSITION_NAMES", "ORIENTATION_NAMES", "vee",
            "orientation_chart", "chart_coordinates", "chart_rotation", "check_task",

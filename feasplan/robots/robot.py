@@ -20,56 +20,10 @@ import numpy as np
 
 from .._arrays import as_vector
 from .._casadi import FastCall
-from ..errors import InvalidInput
+from ..errors import InvalidInput, did_you_mean
+from .limits import JointLimits
 
-__all__ = ["JointLimits", "Robot"]
-
-
-@dataclass(frozen=True)
-class JointLimits:
-    """Joint limits of a robot, one entry per joint.
-
-    Attributes:
-        position_lower: lowest joint position, shape ``(n,)`` [rad] or [m]; ``-inf`` if none.
-        position_upper: highest joint position, shape ``(n,)``; ``+inf`` if none.
-        velocity: symmetric joint speed limit ``|q̇_i| ≤ velocity_i``, shape ``(n,)`` [rad/s].
-        acceleration: symmetric limit ``|q̈_i| ≤ acceleration_i``, shape ``(n,)`` [rad/s²].
-        jerk: symmetric jerk limit, shape ``(n,)`` [rad/s³], or ``None``.
-    """
-
-    position_lower: np.ndarray
-    position_upper: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    jerk: np.ndarray | None = None
-
-    @classmethod
-    def uniform(cls, n: int, velocity: float, acceleration: float,
-                position: tuple[float, float] = (-np.inf, np.inf)) -> JointLimits:
-        """The same limits on every joint."""
-        return cls(np.full(n, position[0]), np.full(n, position[1]),
-                   np.full(n, float(velocity)), np.full(n, float(acceleration)))
-
-    def replace(self, **changes: object) -> JointLimits:
-        """A copy with some fields replaced (values are checked)."""
-        n = self.velocity.shape[0]
-        data = {"position_lower": self.position_lower, "position_upper": self.position_upper,
-                "velocity": self.velocity, "acceleration": self.acceleration, "jerk": self.jerk}
-        for key, value in changes.items():
-            if key not in data:
-                raise InvalidInput(f"unknown joint limit {key!r}; allowed: {sorted(data)}")
-            if value is None:
-                data[key] = None if key == "jerk" else data[key]
-            elif key.startswith("position"):
-                data[key] = np.asarray(value, dtype=float).reshape(n)
-            else:
-                data[key] = as_vector(value, n, f"limits.{key}", positive=True)
-        return JointLimits(**data)  # type: ignore[arg-type]
-
-    def within_position(self, q: np.ndarray, slack: float = 0.0) -> bool:
-        """True if every joint of ``q`` (shape ``(..., n)``) lies within the position limits."""
-        q = np.asarray(q)
-        return bool(np.all(q >= self.position_lower - slack) and np.all(q <= self.position_upper + slack))
+__all__ = ["Robot", "symbols"]
 
 
 @dataclass(eq=False)
@@ -88,6 +42,9 @@ class Robot:
         recentre: for robots whose task chart has a centre (orientation charts of 6-DOF
             arms), a function ``q_ref -> Robot`` that rebuilds the robot with the chart
             centred at the pose of ``q_ref``; ``None`` when the chart has no centre.
+        spec: the robot spec that rebuilds it with :func:`~feasplan.robots.make_robot`
+            (a JSON-ready mapping ``{"model": name, param: value, …}``; set by
+            ``make_robot``, ``None`` for robots built by hand).
     """
 
     name: str
@@ -99,6 +56,7 @@ class Robot:
     params: Mapping[str, object] = field(default_factory=dict)
     named_configurations: Mapping[str, np.ndarray] = field(default_factory=dict)
     recentre: Callable[[np.ndarray], Robot] | None = None
+    spec: Mapping[str, object] | None = None
 
     def __post_init__(self) -> None:
         n, m = self.q.shape[0], self.x.shape[0]
@@ -111,7 +69,6 @@ class Robot:
         self._fj = ca.Function("fJ", [self.q], [self.x, jac])
         self._j = ca.Function("J", [self.q], [jac])
         self._all = ca.Function("kin", [self.q], [self.x, jac, djac])
-        self._jac_sym = jac
         self._j_fast = FastCall(self._j)
         if self.n_task == self.n_joints:
             self._jd_fast = FastCall(ca.Function("Jdet", [self.q], [jac, ca.det(jac), ca.sumsqr(jac)]))
@@ -129,11 +86,6 @@ class Robot:
     def n_task(self) -> int:
         """Number of task coordinates ``m``."""
         return int(self.x.shape[0])
-
-    @property
-    def jacobian_expression(self) -> ca.SX:
-        """The symbolic Jacobian ``J(q)``, shape ``(m, n)`` (for building casadi problems)."""
-        return self._jac_sym
 
     def casadi_functions(self) -> tuple[ca.Function, ca.Function]:
         """``(f, J)`` as casadi Functions of ``q`` (usable on ``MX`` inside an NLP)."""
@@ -202,21 +154,30 @@ class Robot:
         return flat.reshape(m, M, n).transpose(1, 0, 2)
 
     def configuration(self, value: object, name: str = "q") -> np.ndarray:
-        """A joint vector from numbers or from the name of a named configuration."""
+        """A joint vector ``(n,)`` [rad] from ``n`` numbers or the name of a named configuration.
+
+        Raises:
+            InvalidInput: naming ``name``, the value and what is allowed (the named
+                configurations, with the closest one to a misspelt name).
+        """
+        names = ", ".join(sorted(self.named_configurations)) or "none"
+        allowed = (f"{self.n_joints} finite numbers ({', '.join(self.joint_names)}) [rad] or a "
+                   f"named configuration of {self.name} ({names})")
         if isinstance(value, str):
             if value in self.named_configurations:
                 return self.named_configurations[value].copy()
-            from ..errors import did_you_mean
-            allowed = ", ".join(sorted(self.named_configurations)) or "none"
             raise InvalidInput(f"{name}: {self.name} has no named configuration {value!r}"
-                               f"{did_you_mean(value, self.named_configurations)}; named: {allowed}")
-        return self.check_q(value, name)
+                               f"{did_you_mean(value, self.named_configurations)}; allowed: {allowed}",
+                               field=name)
+        return as_vector(value, self.n_joints, name, allowed=allowed)
 
     def centred_at(self, q_ref: object) -> Robot:
         """This robot with its task chart centred at the pose of ``q_ref`` (or itself)."""
         if self.recentre is None:
             return self
-        return self.recentre(self.check_q(q_ref, "q_ref"))
+        robot = self.recentre(self.check_q(q_ref, "q_ref"))
+        robot.spec = self.spec
+        return robot
 
     def __repr__(self) -> str:
         def short(v: object) -> str:

@@ -29,8 +29,9 @@ import numpy as np
 
 from ..errors import InvalidInput, InvalidRobotSpec, did_you_mean
 from .chains import JOINT_KINDS, ChainJoint, joint_chain
+from .limits import JointLimits
 from .orientation import check_task, task_robot
-from .robot import JointLimits, Robot, symbols
+from .robot import Robot, symbols
 from .spec import ModelParameter, catalog_model
 
 __all__ = ["UrdfJoint", "UrdfModel", "parse_urdf", "load_urdf", "urdf_model",

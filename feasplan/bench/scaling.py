@@ -1,10 +1,10 @@
 r"""How feasplan's planning time scales: grid size, degrees of freedom, batch throughput.
 
 - :func:`grid_scaling`: stages 1–3 timed directly (``plan_line`` + ``lift_path`` +
-  ``retime_toppra``) on grids ``path_grid(n_uniform, n_graded)`` of growing size, with the
-  resulting duration (it converges as the grid refines).
-- :func:`dof_scaling`: the whole ``plan_exit`` (both branches tried, verification
-  included) on robots with 2, 3 and 6 joints.
+  ``retime_toppra``) on a shipped 2R line exit, on grids ``path_grid(n_uniform, n_graded)``
+  of growing size, with the resulting duration (it converges as the grid refines).
+- :func:`dof_scaling`: the whole :func:`feasplan.plan` (both branches tried, verification
+  included) on shipped line exits of robots with 2, 3 and 6 joints.
 - :func:`batch_throughput`: ``run_batch`` (what ``feasplan plan`` runs) over generated
   planar-2R problems — line exits from full extension to random reachable goals on the
   feasible side, and line approaches into it from random bent-elbow configurations
@@ -21,27 +21,18 @@ import statistics
 import tempfile
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 
 import numpy as np
 import yaml
 
-from ..analysis import analyze
-from ..planning import plan_exit
+from ..planning import plan
 from ..planning.lift import lift_path, path_grid
 from ..planning.path import plan_line
 from ..planning.retime import retime_toppra
-from ..robots import make_robot
+from ..request import ExitRequest, Request
 
-__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "DOF_CASES"]
-
-DOF_CASES = (
-    ("planar2r", (0.0, 0.0), "goal", (1.2, 0.6), 2.0, 20.0),
-    ("planar3r", "stretched", "offsets", (0.5, 0.3), 2.0, 20.0),
-    ("elbow3", "elbow", "offsets", (0.4, 0.2), 2.0, 20.0),
-    ("ur5", "elbow", "goal", (-0.5847, -0.0414, 0.626, 0.0419, 0.0014, 0.1988), 3.14, 15.0),
-)
-"""``(robot, q_singular, goal kind, goal or (d, lateral), v, a)`` for the DOF table."""
-
+__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput"]
 
 def _median(values: Sequence[float]) -> float:
     return float(statistics.median(values))
@@ -53,18 +44,14 @@ def _default_grid() -> tuple[int, int]:
     return int(params["n_uniform"].default), int(params["n_graded"].default)
 
 
-def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
+def grid_scaling(request: ExitRequest, sizes: Sequence[tuple[int, int]], repeat: int = 3,
                  progress: Callable[[str], None] = lambda msg: None) -> list[dict[str, object]]:
-    """Stages 1–3 on the planar 2R line exit to ``(1.2, 0.6)`` (branch +1, 2 rad/s, 20 rad/s²).
+    """Stages 1–3 of a line exit on its branch (``request.branch``, default +1) on each grid.
 
     The planner's own grid (the defaults of ``path_grid``) is always added to ``sizes``.
     """
-    robot = make_robot("planar2r")
-    q = np.zeros(2)
-    s = analyze(robot, q)
-    sign_ref = s.sign_reference
-    goal = np.array([1.2, 0.6])
-    v, a = np.full(2, 2.0), np.full(2, 20.0)
+    s, limits = request.analysis, request.limits
+    branch = request.branch or 1
     default = _default_grid()
     sizes = sorted(set(map(tuple, sizes)) | {default}, key=lambda g: path_grid(*g).size)
     rows = []
@@ -75,11 +62,11 @@ def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
         duration, status = float("nan"), "ok"
         for _ in range(repeat):
             t0 = time.perf_counter()
-            pplan = plan_line(s, goal)
+            pplan = plan_line(s, request.goal)
             t1 = time.perf_counter()
-            jplan = lift_path(robot, pplan.path, q, 1, grid, sign_ref)
+            jplan = lift_path(request.robot, pplan.path, s.q, branch, grid, s.sign_reference)
             t2 = time.perf_counter()
-            timing = retime_toppra(jplan.path, v, a, grid) if jplan.ok else None
+            timing = retime_toppra(jplan.path, limits.velocity, limits.acceleration, grid) if jplan.ok else None
             t3 = time.perf_counter()
             for key, val in (("path", t1 - t0), ("lift", t2 - t1), ("retime", t3 - t2),
                              ("total", t3 - t0)):
@@ -95,31 +82,22 @@ def grid_scaling(sizes: Sequence[tuple[int, int]], repeat: int = 3,
     return rows
 
 
-def dof_scaling(names: Sequence[str], repeat: int = 3,
+def dof_scaling(requests: Sequence[tuple[str, Request]], repeat: int = 3,
                 progress: Callable[[str], None] = lambda msg: None) -> list[dict[str, object]]:
-    """``plan_exit`` (line path, both branches, verified) on the robots of :data:`DOF_CASES`."""
+    """:func:`feasplan.plan` on each ``(name, request)`` with both branches tried."""
     rows = []
-    for name, q_name, kind, value, v, a in DOF_CASES:
-        if name not in names:
-            continue
+    for name, given in requests:
         progress(f"  dof: {name}")
-        robot = make_robot(name)
-        q = robot.configuration(q_name if isinstance(q_name, str) else list(q_name))
-        n = robot.n_joints
-        if kind == "goal":
-            goal = np.asarray(value, float)
-        else:
-            s = analyze(robot.centred_at(q), q)
-            goal = s.x + value[0] * s.feasible_acceleration_direction + value[1] * s.U[:, 0]
-        runs = [plan_exit(robot, q, goal, path="line", velocity=np.full(n, v),
-                          acceleration=np.full(n, a)) for _ in range(repeat)]
+        request = replace(given, branch=None)
+        runs = [plan(request) for _ in range(repeat)]
         res = runs[-1]
+        robot = request.robot
         stage = {f"{k}_s": _median([r.timings.get(k, float("nan")) for r in runs])
                  for k in ("path", "lift", "retime", "verify", "total")}
-        rows.append({"robot": name, "n_joints": n, "q_singular": q.tolist(), "goal": goal.tolist(),
-                     "status": res.status, "duration": res.duration,
-                     "grid_points": (int(res.joint_plan.s.size) if res.joint_plan is not None
-                                     else None),
+        rows.append({"problem": name, "robot": robot.name, "n_joints": robot.n_joints,
+                     "q_singular": request.q_singular.tolist(), "goal": request.goal.tolist(),
+                     "status": res.status.value, "duration": res.duration,
+                     "grid_points": (int(res.joint_plan.s.size) if res.joint_plan is not None else None),
                      **stage})
     return rows
 
@@ -167,10 +145,10 @@ def batch_throughput(count: int, workers: Sequence[int] = (1, 2), seed: int = 0,
             result = run_batch([src], out_dir=out, workers=w)
             wall = time.perf_counter() - t0
             counts: dict[str, int] = {}
-            for o in result.outcomes:
-                counts[o.status] = counts.get(o.status, 0) + 1
-            rows.append({"workers": w, "problems": len(result.outcomes), "wall_s": wall,
-                         "problems_per_s": (len(result.outcomes) / wall if wall > 0
+            for row in result.summaries:
+                counts[row.status.value] = counts.get(row.status.value, 0) + 1
+            rows.append({"workers": w, "problems": len(result.summaries), "wall_s": wall,
+                         "problems_per_s": (len(result.summaries) / wall if wall > 0
                                             else float("nan")),
                          "statuses": counts})
     finally:

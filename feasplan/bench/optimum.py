@@ -11,7 +11,7 @@ so they owe nothing to feasplan's path, lift or retiming stages.
   line in joint space; ``q_2`` travels farther, so it binds, and the rest-to-rest optimum
   under ``|q̇| ≤ v``, ``|q̈| ≤ a`` is bang-coast-bang: ``T* = D/v + v/a`` (``D ≥ v²/a``),
   else ``2√(D/a)``. For ``ρ = 1``, ``v = 1.5``, ``a = 10``: ``(2π/3)/1.5 + 0.15 ≈ 1.5463 s``
-  (MATH.md §6).
+  (docs/method.md §6).
 - :func:`velocity_limited_2r_line_optimum`: any line under velocity limits only: the fastest
   traversal runs at ``ṡ = min_i v_i/|q_i'(s)|`` everywhere, ``T* = ∫ max_i |q_i'(s)|/v_i ds``
   (arc length ``s``). Near the singular end ``q'(s) ~ 1/√s``; with ``s = u²`` the integrand

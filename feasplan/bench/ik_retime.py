@@ -20,7 +20,7 @@ Figures: success, duration, the dense peak ``|q̇|/limit`` and ``|q̈|/limit``
 (MoveIt's ``jump_threshold`` check), and the largest distance of ``f(q_spline(s))`` from
 the task path (to the nearest point of a dense polyline), with its component along ``u_n``.
 Near a singular end ``q(s) − q_s ~ √s`` in arc length, so the spline's derivative is huge
-there and toppra must crawl (DEPENDENCIES.md, "Singular path ends").
+there and toppra must crawl (docs/method.md §6).
 """
 
 from __future__ import annotations

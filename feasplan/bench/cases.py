@@ -1,15 +1,16 @@
 r"""The bench cases and how each method is run on them and measured.
 
-A case is an exit, an approach or a track problem. ``feasplan`` plans it (plan + retime +
-verify, ``repeat`` times, stage times as medians); a track case is the paper's setting:
-the open-loop law of Theorem 4.1 simulated on the given ``ξ(t)``. Every baseline then runs
+A case is a shipped problem (an exit, an approach or a track), read from its problem file.
+``feasplan`` plans it with :func:`feasplan.plan` (``repeat`` times, stage times as medians;
+a track case is the paper's setting: Section 3 at ``t = 0``, then the control law verified
+on the given ``ξ(t)``). Every baseline then runs
 on the **same** task-space trajectory — ``result.trajectory`` for exits and approaches,
 the formula for track cases — from the same start (``q_s`` for an exit or a track case,
 ``q_start`` for an approach):
 
 - the controllers (:class:`~feasplan.control.PseudoInverse`,
   :class:`~feasplan.control.DampedLeastSquares`,
-  :class:`~feasplan.benchmarks.servo.ServoSingularityScaling`) simulated with
+  :class:`~feasplan.bench.servo.ServoSingularityScaling`) simulated with
   :func:`feasplan.simulate.simulate` on ``ξ(t)``;
 - IK at each Cartesian waypoint, then toppra (:func:`~.ik_retime.ik_then_toppra`) on the path.
 
@@ -29,22 +30,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis import Singularity, analyze
-from ..control import Controller, DampedLeastSquares, OpenLoop, PseudoInverse
-from ..planning import plan_approach, plan_exit
-from ..planning.planner import PlanResult
-from ..planning.retime import LIMIT_SLACK
-from ..planning.verify import ARRIVAL_TOLERANCE, VERIFY_TOLERANCE
-from ..robots import make_robot
+from ..analysis import Singularity
+from ..checks import LIMIT_SLACK
+from ..control import Controller, DampedLeastSquares, PseudoInverse
+from ..planning import plan
+from ..planning.lift import path_size
+from ..planning.verify import ARRIVAL_TOLERANCE
+from ..request import DEFAULT_TOLERANCE, ApproachRequest, Request, TrackRequest
 from ..robots.robot import Robot
 from ..simulate import SimulationResult, simulate
-from ..trajectory import Trajectory, formula_trajectory
+from ..trajectory import Trajectory
 from .ik_retime import ik_then_toppra
 from .optimum import radial_2r_optimum, velocity_limited_2r_line_optimum
 from .servo import LOWER_THRESHOLD, ServoSingularityScaling
 
-__all__ = ["CaseSpec", "ROW_KEYS", "STAGES", "FEEDBACK_GAIN", "DLS_DAMPINGS", "run_case",
-           "escape_figures"]
+__all__ = ["ROW_KEYS", "STAGES", "FEEDBACK_GAIN", "DLS_DAMPINGS", "OPTIMA", "run_case", "escape_figures"]
 
 FEEDBACK_GAIN = 10.0
 """Feedback gain ``k`` [1/s] of the pseudo-inverse, DLS and Servo baselines."""
@@ -58,47 +58,13 @@ LEFT_FRACTION = 0.01
 STAGES = ("path", "lift", "retime", "verify", "total")
 """feasplan's stage timings (:attr:`PlanResult.timings`)."""
 
+OPTIMA = {"exit-2r-radial": "radial_2r", "exit-2r-line-vlimits": "velocity_2r_line"}
+"""Cases with an independently known time-optimal duration, and which one."""
+
 ROW_KEYS = ("method", "verdict", "max_task_error", "max_error_u_n", "duration",
             "peak_velocity_ratio", "t_kappa_below_lower", "t_left_1pct", "final_gap",
             "singular_end", "time_s", "details")
 """Keys of a method's row in ``bench.json``."""
-
-
-@dataclass(frozen=True)
-class CaseSpec:
-    """One bench case.
-
-    Attributes:
-        name: short identifier.
-        robot: catalog spec.
-        task: ``"exit"``, ``"approach"`` or ``"track"``.
-        q_singular: the singular configuration (numbers or a name).
-        goal: exit goal ``(m,)``, or ``None`` with ``goal_offsets``.
-        goal_offsets: ``(d, lateral)``: goal ``= f(q_s) + d·sign(a)u_n + lateral·u_1``.
-        q_start: approach start ``(n,)``.
-        trajectory: ``(formulas, duration)`` of a track case.
-        velocity, acceleration: joint limits ``(n,)`` [rad/s], [rad/s²] (``None``: the robot's).
-        branch: ``+1``, ``−1`` or ``None`` (the planner picks).
-        optimum: ``"radial_2r"``, ``"velocity_2r_line"`` or ``None``.
-        note: one line for the report.
-    """
-
-    name: str
-    robot: str
-    task: str
-    q_singular: object
-    goal: tuple[float, ...] | None = None
-    goal_offsets: tuple[float, float] | None = None
-    q_start: tuple[float, ...] | None = None
-    trajectory: tuple[tuple[str, ...], float] | None = None
-    velocity: tuple[float, ...] | None = None
-    acceleration: tuple[float, ...] | None = None
-    branch: int | None = None
-    optimum: str | None = None
-    note: str = ""
-
-    def to_dict(self) -> dict[str, object]:
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
 @dataclass
@@ -173,7 +139,7 @@ def _row(method: str, **values: object) -> dict[str, object]:
 
 
 def _classify(ctx: _Context, sim: SimulationResult, row: dict, halted: bool = False) -> str:
-    tol = VERIFY_TOLERANCE * max(ctx.size, 1e-12)
+    tol = DEFAULT_TOLERANCE * max(ctx.size, 1e-12)
     if not sim.success:
         verdict = "diverges"
     elif halted:
@@ -256,7 +222,7 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
     res = ik_then_toppra(ctx.robot, path, ctx.q0, ctx.vmax, ctx.amax,
                          reverse=ctx.singular_end == "end",
                          u_n=ctx.analysis.u_n)
-    tol = VERIFY_TOLERANCE * max(ctx.size, 1e-12)
+    tol = DEFAULT_TOLERANCE * max(ctx.size, 1e-12)
     if res.status == "ik_failed":
         verdict = "IK fails"
     elif res.status == "retime_failed":
@@ -291,141 +257,91 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
     return row
 
 
-def _goal(spec: CaseSpec, s: Singularity) -> np.ndarray:
-    if spec.goal is not None:
-        return np.asarray(spec.goal, float)
-    d, lateral = spec.goal_offsets
-    return s.x + d * s.feasible_acceleration_direction + lateral * s.U[:, 0]
-
-
-def _plan(spec: CaseSpec, robot: Robot, q_s: np.ndarray, goal: np.ndarray | None) -> PlanResult:
-    kw = {"path": "line", "velocity": list(spec.velocity),
-          "acceleration": list(spec.acceleration), "branch": spec.branch}
-    if spec.task == "exit":
-        return plan_exit(robot, q_s, goal, **kw)
-    return plan_approach(robot, q_s, list(spec.q_start), **kw)
-
-
-def _feasplan_planned(spec: CaseSpec, robot: Robot, repeat: int,
-                      progress: Callable[[str], None]) -> tuple[dict, _Context | None, dict]:
-    q_s = robot.configuration(spec.q_singular, "q_singular")
-    s0 = analyze(robot.centred_at(q_s), q_s)
-    goal = _goal(spec, s0) if spec.task == "exit" else None
+def _feasplan(request: Request, repeat: int,
+              progress: Callable[[str], None]) -> tuple[dict, _Context | None, dict]:
+    """Plan the case ``repeat`` times; feasplan's row, the baselines' context, the case info."""
     runs = []
     for i in range(repeat):
         progress(f"    feasplan run {i + 1}/{repeat}")
-        runs.append(_plan(spec, robot, q_s, goal))
+        runs.append(plan(request))
     res = runs[-1]
     stage = {k: _median([r.timings.get(k, float("nan")) for r in runs]) for k in STAGES}
-    info = {"status": res.status, "message": res.message, "branch": res.branch,
-            "goal": goal.tolist() if goal is not None else None,
-            "stage_times_median": stage,
+    goal = getattr(request, "goal", None)
+    info = {"status": res.status.value, "message": res.message, "branch": res.branch,
+            "goal": goal.tolist() if goal is not None else None, "stage_times_median": stage,
             "stage_times_runs": [{k: r.timings.get(k) for k in STAGES} for r in runs],
             "alternatives": list(res.alternatives)}
-    if res.trajectory is None or res.verification is None or res.verification.simulation is None:
-        row = _row("feasplan", verdict=res.status, duration=res.duration, time_s=stage["total"],
-                   singular_end="")
+    if res.trajectory is None or res.verification is None:
+        row = _row("feasplan", verdict=f"{res.status}: {res.message}", duration=res.duration,
+                   time_s=stage["total"], singular_end="")
         row["details"] = {"message": res.message}
         return row, None, info
-    sim = res.verification.simulation
     a = res.analysis
-    grid = res.joint_plan.s
-    size = float(np.max(np.linalg.norm(res.path_plan.path.evaluate_many(grid)[0] - a.x, axis=1)))
-    end = "start" if spec.task == "exit" else "end"
-    q0 = a.q if spec.task == "exit" else robot.configuration(list(spec.q_start), "q_start")
-    ctx = _Context(a.robot, a, res.trajectory, q0, np.asarray(spec.velocity, float),
-                   np.asarray(spec.acceleration, float), size, end, {"planned": True})
-    row = _simulation_row(ctx, "feasplan", sim, status=res.status, message=res.message,
+    end = "end" if isinstance(request, ApproachRequest) else "start"
+    if res.path_plan is not None:
+        size = path_size(res.path_plan.path, res.joint_plan.s)
+    else:
+        size = float(np.max(np.linalg.norm(res.verification.simulation.xi - a.x, axis=1)))
+    vmax = request.limits.velocity if request.limits.velocity is not None else request.robot.limits.velocity
+    ctx = _Context(a.robot, a, res.trajectory, request.start, np.asarray(vmax, float),
+                   np.asarray(request.limits.acceleration, float), size, end,
+                   {"planned": not isinstance(request, TrackRequest)})
+    sim = res.verification.simulation
+    row = _simulation_row(ctx, "feasplan", sim, status=res.status.value, message=res.message,
                           branch=res.branch, verification=res.verification.to_dict())
     row["time_s"] = stage["total"]
     row["duration"] = res.duration
     row["verdict"] = "verified" if res.ok else f"{res.status}: {res.message}"
     row["singular_end"] = _singular_end_text(row, end)
     info["path_size"] = size
-    info["joint_end"] = res.joint_plan.q[-1].tolist()
+    if res.joint_plan is not None:
+        info["joint_end"] = res.joint_plan.q[-1].tolist()
+    info["limits_from"] = "problem" if request.limits.velocity is not None else "robot defaults"
     return row, ctx, info
 
 
-def _feasplan_track(spec: CaseSpec, robot: Robot, repeat: int,
-                    progress: Callable[[str], None]) -> tuple[dict, _Context, dict]:
-    q_s = robot.configuration(spec.q_singular, "q_singular")
-    centred = robot.centred_at(q_s)
-    a = analyze(centred, q_s)
-    formulas, duration = spec.trajectory
-    traj = formula_trajectory(list(formulas), duration)
-    vmax = np.asarray(spec.velocity if spec.velocity is not None else centred.limits.velocity,
-                      float)
-    amax = np.asarray(spec.acceleration if spec.acceleration is not None
-                      else centred.limits.acceleration, float)
-    ts = np.linspace(0.0, duration, 2001)
-    size = float(np.max(np.linalg.norm(traj.sample_many(ts)[0] - a.x, axis=1)))
-    ctx = _Context(centred, a, traj, a.q, vmax, amax, size, "start", {"planned": False})
-    _, xd0, xdd0 = (v[0] for v in traj.sample_many(np.array([0.0])))
-    check = a.check(xd0, xdd0)
-    sims = []
-    for i in range(repeat):
-        progress(f"    feasplan (open loop) run {i + 1}/{repeat}")
-        sims.append(_simulate(ctx, OpenLoop(centred, spec.branch or 1)))
-    sim = sims[-1]
-    t_med = _median([s.elapsed for s in sims])
-    row = _simulation_row(ctx, "feasplan", sim, controller="open_loop", section3=check.reason)
-    row["verdict"] = _classify(ctx, sim, row) if check.feasible else f"infeasible: {check.reason}"
-    row["time_s"] = t_med
-    row["singular_end"] = _singular_end_text(row, "start")
-    info = {"status": "ok" if check.feasible else "infeasible", "message": check.reason,
-            "branch": spec.branch or 1, "stage_times_median": {"verify": t_med, "total": t_med},
-            "stage_times_runs": [{"verify": s.elapsed, "total": s.elapsed} for s in sims],
-            "path_size": size, "limits_from": "robot defaults" if spec.velocity is None else "case"}
-    return row, ctx, info
-
-
-def _optimum(spec: CaseSpec, info: dict, rows: list[dict]) -> dict[str, object] | None:
-    if spec.optimum is None:
+def _optimum(name: str, request: Request, info: dict, rows: list[dict]) -> dict[str, object] | None:
+    kind = OPTIMA.get(name)
+    if kind is None:
         return None
     by = {r["method"]: r for r in rows}
-    if spec.optimum == "radial_2r":
+    v, acc = request.limits.velocity, request.limits.acceleration
+    if kind == "radial_2r":
         goal = info["goal"]
-        ref = radial_2r_optimum(float(goal[0]), spec.velocity[1], spec.acceleration[1])
+        ref = radial_2r_optimum(float(goal[0]), float(v[1]), float(acc[1]))
         how = ("closed form: q1 = −q2/2 is a straight joint line, q2 binds; "
                f"T* = D/v + v/a, D = {ref['q2_travel']:.6g} rad")
-    elif spec.optimum == "velocity_2r_line":
-        elbow = float(np.sign(info["joint_end"][1]))
-        ref = velocity_limited_2r_line_optimum(info["goal"], spec.velocity, elbow)
-        how = (f"∫ max_i |dq_i/ds|/v_i ds on the closed-form IK (elbow {elbow:+.0f}, "
-               f"s = u², quad error {ref['abserr']:.1g}); "
-               f"acceleration limit {spec.acceleration[0]:g}")
     else:
-        raise ValueError(f"unknown optimum {spec.optimum!r}")
+        elbow = float(np.sign(info["joint_end"][1]))
+        ref = velocity_limited_2r_line_optimum(info["goal"], v, elbow)
+        how = (f"∫ max_i |dq_i/ds|/v_i ds on the closed-form IK (elbow {elbow:+.0f}, "
+               f"s = u², quad error {ref['abserr']:.1g}); acceleration limit {acc[0]:g}")
     t_star = float(ref["T"])
     fp = by.get("feasplan", {}).get("duration")
     ik = by.get("IK + toppra", {}).get("duration")
-    def ratio(v):
-        return float(v) / t_star if v is not None and np.isfinite(v) else None
 
-    return {"case": spec.name, "reference": how, "T_optimum": t_star, "T_feasplan": fp,
+    def ratio(value):
+        return float(value) / t_star if value is not None and np.isfinite(value) else None
+
+    return {"case": name, "reference": how, "T_optimum": t_star, "T_feasplan": fp,
             "ratio_feasplan": ratio(fp), "T_ik_toppra": ik, "ratio_ik_toppra": ratio(ik)}
 
 
-def run_case(spec: CaseSpec, repeat: int = 3,
+def run_case(name: str, request: Request, repeat: int = 3,
              progress: Callable[[str], None] = lambda msg: None) -> dict[str, object]:
-    """Run feasplan and every baseline on one case; returns the case's JSON document."""
+    """Run feasplan and every baseline on one case (a shipped problem); its JSON document."""
     started = time.perf_counter()
-    robot = make_robot(spec.robot)
-    if spec.task == "track":
-        row, ctx, info = _feasplan_track(spec, robot, repeat, progress)
-    elif spec.task in ("exit", "approach"):
-        row, ctx, info = _feasplan_planned(spec, robot, repeat, progress)
-    else:
-        raise ValueError(f"unknown task {spec.task!r}")
+    row, ctx, info = _feasplan(request, repeat, progress)
     rows = [row]
     if ctx is not None:
         rows += _controller_rows(ctx, progress)
         rows.append(_ik_row(ctx, progress))
-    return {"name": spec.name, "spec": spec.to_dict(), "robot": robot.name,
-            "n_joints": robot.n_joints, "task": spec.task, "feasplan": info,
+    robot = request.robot
+    return {"name": name, "problem": request.to_dict(), "robot": robot.name,
+            "n_joints": robot.n_joints, "task": request.task.value, "feasplan": info,
             "u_n": ctx.analysis.u_n.tolist() if ctx else None,
             "limits": ({"velocity": ctx.vmax.tolist(), "acceleration": ctx.amax.tolist()}
                        if ctx else None),
             "trajectory_duration": ctx.trajectory.duration if ctx else None,
-            "methods": rows, "optimum": _optimum(spec, info, rows),
+            "methods": rows, "optimum": _optimum(name, request, info, rows),
             "elapsed": time.perf_counter() - started}

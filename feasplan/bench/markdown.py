@@ -1,0 +1,126 @@
+"""The markdown tables of ``feasplan bench`` (``bench.md``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .cases import STAGES
+from .report import BenchReport
+
+__all__ = ["render_markdown", "TABLE_COLUMNS"]
+
+TABLE_COLUMNS = {
+    "methods": ("case", "method", "verdict", "max task err", "max err along u_n", "T [s]",
+                "peak q̇/limit", "singular end", "time [s]"),
+    "stages": ("case", "status", "branch", *(f"{k} [s]" for k in STAGES)),
+    "optimum": ("case", "reference", "T* [s]", "feasplan T [s]", "feasplan / T*",
+                "IK+toppra T [s]", "IK+toppra / T*"),
+    "grid": ("grid (uniform+graded)", "points", "path [s]", "lift [s]", "retime [s]", "total [s]",
+             "duration [s]", "status"),
+    "dof": ("robot", "joints", "grid points", "path [s]", "lift [s]", "retime [s]", "verify [s]",
+            "total [s]", "duration [s]", "status"),
+    "batch": ("workers", "problems", "wall [s]", "problems/s", "statuses"),
+}
+"""The columns of each markdown table in ``bench.md``."""
+
+
+_LEGEND = (
+    "Task error ‖ξ(t) − f(q(t))‖ in task units (m; rad for orientation charts); for "
+    "IK + toppra it is the largest distance of f(q_spline(s)) from the path. *T*: the "
+    "motion's duration (the controllers run on feasplan's ξ(t), so theirs is feasplan's). "
+    "*singular end*: for exits, when κ = σ₁/σₙ first drops below 17 and when the tip is "
+    "first 1 % of the path away from f(q_s); for approaches, ‖q(T) − q_s‖. *time*: "
+    "feasplan plan + retime + verify (median; a track case: the simulation), one "
+    "simulation for a controller, IK + spline + toppra for the last row. Verdicts: "
+    "`tracks` = task error within feasplan's verification tolerance (1e−6 × path size); "
+    "`deviates` = more; `stuck` = never 1 % out; `halted` = Servo's scale is 0; "
+    "`diverges` = the integration broke down."
+)
+"""The legend under the methods table."""
+
+
+def _f(value: object, spec: str) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, (float, np.floating, int, np.integer)):
+        v = float(value)
+        if math.isnan(v):
+            return "—"
+        if math.isinf(v):
+            return "∞"
+        return format(int(v), spec) if spec.endswith("d") else format(v, spec)
+    return str(value)
+
+
+def _cell(text: object) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _table(columns: tuple[str, ...], rows: list[tuple[object, ...]]) -> list[str]:
+    lines = ["| " + " | ".join(_cell(c) for c in columns) + " |",
+             "|" + "|".join("---" for _ in columns) + "|"]
+    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in rows]
+    return lines
+
+
+def render_markdown(report: BenchReport) -> str:
+    """``bench.md``: the tables of :data:`TABLE_COLUMNS` with a short legend."""
+    m = report.machine
+    vers = ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
+    out = [f"# feasplan bench — suite `{report.suite}`", "",
+           f"{m.get('platform')}, {m.get('cpu_count')} CPUs, Python {m.get('python')}; {vers}.  ",
+           (f"Started {report.started}; wall time {_f(report.wall_time, '.1f')} s; timings are "
+            f"medians of {report.repeat} run(s) where repeated."), ""]
+    out += ["## Cases × methods", ""]
+    rows = []
+    for c in report.cases:
+        for r in c["methods"]:
+            rows.append((c["name"], r["method"], r["verdict"], _f(r["max_task_error"], ".2e"),
+                         _f(r["max_error_u_n"], ".2e"), _f(r["duration"], ".4g"),
+                         _f(r["peak_velocity_ratio"], ".4g"), r["singular_end"] or "—",
+                         _f(r["time_s"], ".3g")))
+    out += _table(TABLE_COLUMNS["methods"], rows)
+    out += ["", _LEGEND, ""]
+    out += [f"## feasplan stage times [s] (median of {report.repeat})", ""]
+    rows = []
+    for c in report.cases:
+        fp = c["feasplan"]
+        st = fp.get("stage_times_median", {})
+        rows.append((c["name"], fp.get("status"), _f(fp.get("branch"), "+d"),
+                     *(_f(st.get(k), ".3g") for k in STAGES)))
+    out += _table(TABLE_COLUMNS["stages"], rows)
+    out += ["", "## The optimum", ""]
+    rows = [(o["case"], o["reference"], _f(o["T_optimum"], ".5g"), _f(o["T_feasplan"], ".5g"),
+             _f(o["ratio_feasplan"], ".5f"), _f(o["T_ik_toppra"], ".5g"),
+             _f(o["ratio_ik_toppra"], ".5f"))
+            for o in report.optimum]
+    out += _table(TABLE_COLUMNS["optimum"], rows)
+    sc = report.scaling
+    out += ["", "## Scaling: planning time against grid size", "",
+            ("Planar 2R line exit to (1.2, 0.6), branch +1: `plan_line` + `lift_path` + "
+             "`retime_toppra` on `path_grid(n_uniform, n_graded)`."), ""]
+    rows = [(f"{g['n_uniform']}+{g['n_graded']}"
+             + (" (planner default)" if g.get("planner_default") else ""), g["grid_points"],
+             _f(g["path_s"], ".3g"), _f(g["lift_s"], ".3g"), _f(g["retime_s"], ".3g"), _f(g["total_s"], ".3g"),
+             _f(g["duration"], ".6g"), g["status"]) for g in sc.get("grid", [])]
+    out += _table(TABLE_COLUMNS["grid"], rows)
+    out += ["", "## Scaling: planning time against degrees of freedom", "",
+            "`plan_exit` along a line (both branches tried, verification included).", ""]
+    rows = [(d["robot"], d["n_joints"], _f(d["grid_points"], "d"), _f(d["path_s"], ".3g"),
+             _f(d["lift_s"], ".3g"), _f(d["retime_s"], ".3g"), _f(d["verify_s"], ".3g"),
+             _f(d["total_s"], ".3g"), _f(d["duration"], ".4g"), d["status"])
+            for d in sc.get("dof", [])]
+    out += _table(TABLE_COLUMNS["dof"], rows)
+    batch = sc.get("batch", {})
+    kinds = batch.get("kinds", {})
+    out += ["", "## Batch throughput (`feasplan plan`)", "",
+            (f"{batch.get('count')} generated planar-2R problems ({kinds.get('exit')} line "
+             f"exits, {kinds.get('approach')} line approaches; seed {batch.get('seed')}), one "
+             "YAML file each, through `run_batch`; wall time includes starting the workers."), ""]
+    rows = [(b["workers"], b["problems"], _f(b["wall_s"], ".3g"), _f(b["problems_per_s"], ".3g"),
+             ", ".join(f"{v} {k}" for k, v in sorted(b["statuses"].items())))
+            for b in batch.get("runs", [])]
+    out += _table(TABLE_COLUMNS["batch"], rows)
+    return "\n".join(out) + "\n"
