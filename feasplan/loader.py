@@ -26,7 +26,7 @@ from .errors import FeasplanError, InvalidProblem
 from .problem import one_line, problem_from_mapping, usable_name
 from .request import Request
 
-__all__ = ["LoadedProblem", "load_problems", "YAML_SUFFIXES", "FILE_KEYS"]
+__all__ = ["LoadedProblem", "load_problems", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
 
 YAML_SUFFIXES = (".yaml", ".yml")
 """File name endings picked up from a folder."""
@@ -94,6 +94,12 @@ _SafeLoader.add_implicit_resolver(
     list("-+0123456789."))
 
 
+def parse_yaml(text: str) -> object:
+    """Plain YAML data from ``text`` with the loader's rules (no tags, no duplicate keys,
+    ``1e-6`` a number); raises ``yaml.YAMLError``."""
+    return yaml.load(text, Loader=_SafeLoader)  # noqa: S506 (a SafeLoader subclass)
+
+
 def _yaml_message(path: str, exc: yaml.YAMLError) -> str:
     mark = getattr(exc, "problem_mark", None)
     problem = getattr(exc, "problem", None)
@@ -132,7 +138,7 @@ def _load_file(path: str) -> list[LoadedProblem]:
     except (OSError, UnicodeDecodeError) as exc:
         return [_file_error(path, stem, f"{path}: cannot read the file: {exc}")]
     try:
-        data = yaml.load(text, Loader=_SafeLoader)  # noqa: S506 (a SafeLoader subclass)
+        data = parse_yaml(text)
     except yaml.YAMLError as exc:
         return [_file_error(path, stem, _yaml_message(path, exc))]
     except (ValueError, RecursionError) as exc:  # huge integers, absurd nesting

@@ -123,21 +123,6 @@ class SimulationResult:
         """Min ``|σ_n|`` along the motion."""
         return float(np.min(np.abs(self.sigma_n)))
 
-    def figures(self) -> dict[str, object]:
-        """The headline numbers, JSON-ready."""
-        return {
-            "controller": self.controller,
-            "success": self.success,
-            "message": self.message,
-            "max_task_error": self.max_task_error,
-            "final_task_error": self.final_task_error,
-            "max_joint_speed": self.max_joint_speed.tolist(),
-            "max_joint_velocity_ratio": self.max_velocity_ratio,
-            "velocity_jump_at_start": self.velocity_jump_at_start,
-            "velocity_jump_at_end": self.velocity_jump_at_end,
-            "min_abs_sigma_n": self.min_abs_sigma_n,
-        }
-
 
 @dataclass
 class _Solution:

@@ -64,8 +64,11 @@ class JointPathPlan:
     """The result of stage 2.
 
     Attributes:
-        status: ``OK``, ``INFEASIBLE`` (crosses a singularity, leaves the joint limits,
-            lands elsewhere) or ``FAILED`` (the integration broke down).
+        status: ``OK``; ``INFEASIBLE`` (the path crosses or touches another singular
+            configuration, leaves the joint position limits, or runs out of the workspace:
+            the integration stops); ``FAILED`` (the integration broke down, the joint path
+            misses ``ξ(σ)`` by more than :data:`LIFT_TOLERANCE`, or it leaves on the other
+            branch than requested).
         reason: why, or a summary.
         branch: the branch it leaves the singular end on.
         path: ``q(σ)`` (a quintic spline through the samples, or the optimised curve).

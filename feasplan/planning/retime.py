@@ -9,9 +9,9 @@ re-fit was seen to exceed acceleration limits by 4–13 %).
 
 **ruckig** (with jerk limits, :func:`retime_jerk_limited`). ruckig plans a jerk-limited
 rest-to-rest motion of a scalar path parameter under bounds ``(V, A, Jk)`` on its speed,
-acceleration and jerk; the bounds are searched (a common scale ``κ, κ², κ³``, then each
-bound on its own) so that dense sampling shows every joint within its velocity,
-acceleration and jerk limits. Two parameters are tried and the faster kept: ``σ`` itself,
+acceleration and jerk; the bounds are searched (a common scale ``κ, κ², κ³``, then three
+coordinate searches, :func:`retime_ruckig`) so that dense sampling shows every joint within
+its velocity, acceleration and jerk limits. Two parameters are tried and the faster kept: ``σ`` itself,
 and the *speed parameter* ``λ`` in which ``‖q'/v‖_p`` is constant
 (:class:`SpeedParameterizedPath`), so that one bound on ``λ̇`` meets the velocity limits
 all along the path. Scalar bounds cannot follow toppra's varying speed profile: measured
@@ -238,11 +238,21 @@ def retime_ruckig(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarr
                   iterations: int = 24, search_samples: int = 800) -> Timing:
     """Jerk-limited ``σ(t)`` (rest to rest) that keeps every joint within its limits.
 
-    First a common scale ``κ`` of ``(V₀, A₀, J₀)`` (``κ, κ², κ³``) is bisected to a feasible
-    start; then each bound is raised on its own (coordinate-wise bisection, two rounds) as
-    long as the dense check of the joint limits holds — the scalar bounds the joints
-    allow are rarely in the ratio ``κ, κ², κ³``. The search samples ``search_samples``
-    points; the result is re-checked on :data:`DENSE_SAMPLES`.
+    The bounds ``(V, A, J)`` on ``σ̇, σ̈, σ⃛`` are searched, each trial checked against the
+    joint limits on ``search_samples`` points (with the margin ``1 − LIMIT_SLACK``):
+
+    1. a common scale ``κ`` of the estimates ``(V₀, A₀, J₀)`` (``κ, κ², κ³``), bisected to
+       the largest feasible one;
+    2. three coordinate searches from there, because the feasible set of ``(V, A, J)`` is
+       no box and the bounds the joints allow are rarely in the ratio ``κ, κ², κ³``:
+       (a) raise ``A``, ``J``, then ``V`` (log bisection each), two rounds;
+       (b) ``V = V₀`` first, then the largest ``A`` with ``J`` effectively free, then the
+       largest ``J``, two rounds;
+       (c) the fastest timing without a jerk limit, then the largest ``J`` that fits, for
+       six acceleration levels below it;
+
+    and the fastest trial is kept. It is then re-checked on :data:`DENSE_SAMPLES` (and
+    every jerk switch); a bound found exceeded there is lowered until the check holds.
     """
     t0 = time.perf_counter()
     s = np.linspace(path.s_start, path.s_end, 2000)
