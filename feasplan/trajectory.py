@@ -30,7 +30,7 @@ from .errors import InvalidFormula, InvalidInput
 
 __all__ = [
     "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "TimeLaw",
-    "IdentityTime", "ReversedTime", "ReversedLaw", "TabulatedTime", "Trajectory", "formula_trajectory",
+    "IdentityTime", "ReversedLaw", "TabulatedTime", "Trajectory", "formula_trajectory",
 ]
 
 
@@ -115,7 +115,6 @@ class CasadiPath(Path):
         self._fun = ca.Function("path", [symbol], derivs)
         self._fast = FastCall(self._fun)
         self._dim = int(expr.shape[0])
-        self._order = order
         self.s_start, self.s_end = float(s_start), float(s_end)
 
     @property
@@ -269,18 +268,6 @@ class ReversedLaw(TimeLaw):
         return out
 
 
-@dataclass(frozen=True)
-class ReversedTime(TimeLaw):
-    """``s = s_end − t``: runs a path backwards (an approach is an exit reversed)."""
-
-    duration: float
-    s_end: float
-
-    def evaluate(self, t: float) -> tuple[float, float, float]:
-        t = min(max(float(t), 0.0), self.duration)
-        return self.s_end - t, -1.0, 0.0
-
-
 class TabulatedTime(TimeLaw):
     """A piecewise-constant-acceleration time law from grid values.
 
@@ -362,13 +349,9 @@ class Trajectory:
         return x, x_s * sd, x_ss * sd**2 + x_s * sdd
 
     def reversed(self) -> Trajectory:
-        """The same motion run backwards in time, ``ξ_rev(t) = ξ(T − t)``.
-
-        Only for trajectories whose time law is the identity (formula trajectories).
-        """
-        if not isinstance(self.time_law, IdentityTime):
-            raise InvalidInput("only formula trajectories (s = t) can be reversed")
-        return Trajectory(self.path, ReversedTime(self.duration, self.duration))
+        """The same motion run backwards in time, ``ξ_rev(t) = ξ(T − t)`` (an approach is the
+        exit it reverses, docs/method.md §6)."""
+        return Trajectory(self.path, ReversedLaw(self.time_law))
 
 
 def formula_trajectory(formulas: Sequence[str | float], duration: float, variable: str = "t") -> Trajectory:

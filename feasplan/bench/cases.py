@@ -164,7 +164,8 @@ def _simulation_row(ctx: _Context, method: str, sim: SimulationResult,
     u = ctx.analysis.u_n
     err_n = float(np.max(np.abs((sim.xi - sim.x) @ u))) if sim.t.size else float("nan")
     row = _row(method, max_task_error=sim.max_task_error, max_error_u_n=err_n,
-               duration=ctx.trajectory.duration, peak_velocity_ratio=sim.max_velocity_ratio,
+               duration=ctx.trajectory.duration,
+               peak_velocity_ratio=float(np.max(sim.max_joint_speed / ctx.vmax)) if sim.t.size else None,
                time_s=sim.elapsed, **escape_figures(ctx, sim.t, sim.q, sim.x))
     row["details"] = {"simulation": {"success": sim.success, "message": sim.message,
                                      "reached_t": float(sim.t[-1]) if sim.t.size else 0.0,
@@ -292,6 +293,9 @@ def _feasplan(request: Request, repeat: int,
     row["time_s"] = stage["total"]
     row["duration"] = res.duration
     row["verdict"] = "verified" if res.ok else f"{res.status}: {res.message}"
+    ratio = row["peak_velocity_ratio"]
+    if request.limits.velocity is None and ratio is not None and ratio > 1 + LIMIT_SLACK:
+        row["verdict"] += f", |q̇| ×{ratio:.4g} the robot's default limit (the problem sets none)"
     row["singular_end"] = _singular_end_text(row, end)
     info["path_size"] = size
     if res.joint_plan is not None:

@@ -99,7 +99,7 @@ def render_markdown(report: BenchReport) -> str:
     out += _table(TABLE_COLUMNS["optimum"], rows)
     sc = report.scaling
     out += ["", "## Scaling: planning time against grid size", "",
-            ("Planar 2R line exit to (1.2, 0.6), branch +1: `plan_line` + `lift_path` + "
+            (f"Shipped problem `{sc.get('grid_case', '')}` (its branch): `plan_line` + `lift_path` + "
              "`retime_toppra` on `path_grid(n_uniform, n_graded)`."), ""]
     rows = [(f"{g['n_uniform']}+{g['n_graded']}"
              + (" (planner default)" if g.get("planner_default") else ""), g["grid_points"],
@@ -107,7 +107,7 @@ def render_markdown(report: BenchReport) -> str:
              _f(g["duration"], ".6g"), g["status"]) for g in sc.get("grid", [])]
     out += _table(TABLE_COLUMNS["grid"], rows)
     out += ["", "## Scaling: planning time against degrees of freedom", "",
-            "`plan_exit` along a line (both branches tried, verification included).", ""]
+            "`feasplan.plan` on shipped line exits (both branches tried, verification included).", ""]
     rows = [(d["robot"], d["n_joints"], _f(d["grid_points"], "d"), _f(d["path_s"], ".3g"),
              _f(d["lift_s"], ".3g"), _f(d["retime_s"], ".3g"), _f(d["verify_s"], ".3g"),
              _f(d["total_s"], ".3g"), _f(d["duration"], ".4g"), d["status"])

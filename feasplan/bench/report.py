@@ -44,7 +44,3 @@ class BenchReport:
                        "started": self.started, "wall_time_s": self.wall_time,
                        "row_keys": list(ROW_KEYS), "cases": self.cases, "optimum": self.optimum,
                        "scaling": self.scaling})
-
-    def method_rows(self) -> list[dict[str, object]]:
-        """Every (case, method) row, flattened with the case name."""
-        return [{"case": c["name"], **row} for c in self.cases for row in c["methods"]]

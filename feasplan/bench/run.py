@@ -216,6 +216,7 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
     grid = cases[spec.grid_case]
     if not isinstance(grid, ExitRequest):
         raise InvalidInput(f"bench grid case {spec.grid_case!r} must be an exit")
+    report.scaling["grid_case"] = spec.grid_case
     report.scaling["grid"] = grid_scaling(grid, spec.grid_sizes, repeat, say)
     report.scaling["dof"] = dof_scaling([(n, cases[n]) for n in spec.dof_cases], repeat, say)
     report.scaling["batch"] = batch_throughput(spec.batch_count, spec.batch_workers, progress=say)

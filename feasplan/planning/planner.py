@@ -210,27 +210,13 @@ def _plan_branch(request: ExitRequest | ApproachRequest, target: np.ndarray, way
                       f"{timing.duration:.4g} s", pplan, jplan, timing, Trajectory(pplan.path, law), timings)
 
 
-def _result(request: Request, c: _Candidate, status: Status, message: str,
-            verification: Verification | None, timings: dict[str, float],
-            alternatives: tuple[str, ...] = ()) -> PlanResult:
-    return PlanResult(request, status, message, c.branch, c.path_plan, c.joint_plan, c.timing, c.trajectory,
-                      verification, timings, alternatives)
-
-
 def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> PlanResult:
     s = request.analysis
-    approach = isinstance(request, ApproachRequest)
-
-    def stop(status: Status, message: str, timings: dict[str, float] | None = None,
-             path_plan: TaskPathPlan | None = None) -> PlanResult:
-        timings = {**(timings or {}), "total": time.perf_counter() - started}
-        return PlanResult(request, status, message, path_plan=path_plan, timings=timings)
-
     if s.case == "rank_deficient_by_more_than_one":
-        return stop(Status.INFEASIBLE, f"rank {s.rank} < n − 1: several degenerate directions, outside "
-                    "Propositions 3.1/3.2")
+        return _stopped(request, started, Status.INFEASIBLE, f"rank {s.rank} < n − 1: several degenerate "
+                        "directions, outside Propositions 3.1/3.2")
     waypoints = request.path.waypoints
-    if approach:
+    if isinstance(request, ApproachRequest):
         target = request.robot.fk(request.q_start)
         if waypoints is not None:
             waypoints = waypoints[::-1]  # planned from the singular end
@@ -239,38 +225,54 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
         with np.errstate(over="ignore"):
             reach = float(np.linalg.norm(target - s.x))
         if reach > GOAL_FAR * (1.0 + float(np.linalg.norm(s.x)) + s.singular_values[0]):
-            return stop(Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach (it is {reach:.3g} "
-                        "from the singular pose)")
+            return _stopped(request, started, Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach "
+                            f"(it is {reach:.3g} from the singular pose)")
     shared = None
-    path_time = 0.0
+    timings: dict[str, float] = {"path": 0.0}
     if request.path.kind is not PathKind.FREE:  # a task-space path does not depend on the branch
         shared = plan_line(s, target) if waypoints is None else plan_waypoints(s, waypoints, target)
-        path_time = shared.solve_time
+        timings["path"] = shared.solve_time
         if not shared.ok:
-            return stop(Status.INFEASIBLE, shared.reason, {"path": path_time}, shared)
+            return _stopped(request, started, Status.INFEASIBLE, shared.reason, timings, shared)
     branches = [request.branch] if request.branch is not None else [1, -1]
     candidates = [_plan_branch(request, target, waypoints, b, shared) for b in branches]
-    timings: dict[str, float] = {"path": path_time}
     for c in candidates:
         for key, value in c.timings.items():
             timings[key] = timings.get(key, 0.0) + value
-    # verify the planned branches, shortest first, until one passes
-    planned = sorted((c for c in candidates if c.status is Status.OK), key=lambda c: c.duration)
+    verdicts = _verify_shortest_first(request, candidates, timings)
+    return _choose(request, candidates, verdicts, timings, started)
+
+
+def _stopped(request: Request, started: float, status: Status, message: str,
+             timings: dict[str, float] | None = None, path_plan: TaskPathPlan | None = None) -> PlanResult:
+    """A plan that stopped before its branches were planned."""
+    timings = {**(timings or {}), "total": time.perf_counter() - started}
+    return PlanResult(request, status, message, path_plan=path_plan, timings=timings)
+
+
+def _verify_shortest_first(request: Request, candidates: list[_Candidate],
+                           timings: dict[str, float]) -> dict[int, Verification]:
+    """Verify the planned branches, shortest first, until one passes (stage 4)."""
     verdicts: dict[int, Verification] = {}
-    size = None
-    for c in planned:
-        size = path_size(c.path_plan.path, c.joint_plan.s) if size is None or shared is None else size
-        t3 = time.perf_counter()
-        verdicts[c.branch] = verify(request, c.trajectory, c.branch, path_size=size,
-                                    joint_path=c.joint_plan.path)
-        timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t3
+    for c in sorted((c for c in candidates if c.status is Status.OK), key=lambda c: c.duration):
+        t0 = time.perf_counter()
+        size = path_size(c.path_plan.path, c.joint_plan.s)
+        verdicts[c.branch] = verify(request, c.trajectory, c.branch, path_size=size, joint_path=c.joint_plan.path)
+        timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t0
         if verdicts[c.branch].passed:
             break
+    return verdicts
+
+
+def _choose(request: Request, candidates: list[_Candidate], verdicts: dict[int, Verification],
+            timings: dict[str, float], started: float) -> PlanResult:
+    """The result: the shortest verified branch, else the shortest that failed its
+    verification, else the first; the others as one line each."""
 
     def outcome(c: _Candidate) -> tuple[Status, str]:
+        ver = verdicts.get(c.branch)
         if c.status is not Status.OK:
             return c.status, c.message
-        ver = verdicts.get(c.branch)
         if ver is None:
             return Status.OK, "planned, longer (not verified)"
         return (Status.OK, f"{c.message}, verified") if ver.passed else (
@@ -279,17 +281,15 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
     outcomes = {c.branch: outcome(c) for c in candidates}
     verified = [c for c in candidates if c.branch in verdicts and verdicts[c.branch].passed]
     failed = [c for c in candidates if outcomes[c.branch][0] is Status.FAILED]
-    pool = verified or failed or candidates
-    best = min(pool, key=lambda c: c.duration if np.isfinite(c.duration) else np.inf)
+    best = min(verified or failed or candidates, key=lambda c: c.duration)
     others = tuple(f"branch {c.branch:+d}: {_label(c, outcomes[c.branch])}" for c in candidates if c is not best)
     if not verified and len(candidates) > 1 and all(c.status is Status.INFEASIBLE for c in candidates):
         if len({c.message.split(": ", 1)[-1] for c in candidates}) == 1:
             others = ()  # both branches refused for the same reason: say it once
     status, message = outcomes[best.branch]
-    if status is Status.OK and best.branch not in verdicts:  # cannot happen: the best is verified
-        status, message = Status.FAILED, "no branch was verified"
     timings["total"] = time.perf_counter() - started
-    return _result(request, best, status, message, verdicts.get(best.branch), timings, others)
+    return PlanResult(request, status, message, best.branch, best.path_plan, best.joint_plan, best.timing,
+                      best.trajectory, verdicts.get(best.branch), timings, others)
 
 
 def _label(c: _Candidate, outcome: tuple[Status, str]) -> str:
