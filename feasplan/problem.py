@@ -304,9 +304,11 @@ _PRIORITY = ("union_tag_not_found", "union_tag_invalid", "extra_forbidden", "mis
 
 def _message(error: ValidationError, data: Mapping) -> tuple[str, str]:
     """The first thing wrong as ``(field, one line)``."""
-    errors = error.errors()
-    errors.sort(key=lambda e: _PRIORITY.index(e["type"]) if e["type"] in _PRIORITY else len(_PRIORITY))
-    e = errors[0]
+    def rank(e: dict) -> tuple[int, int]:  # unknown keys and missing fields first, then the deepest
+        first = _PRIORITY.index(e["type"]) if e["type"] in _PRIORITY else len(_PRIORITY)
+        return first, -len(_walk(data, tuple(e["loc"]))[0])
+
+    e = min(error.errors(), key=rank)
     kind, loc = e["type"], tuple(e["loc"])
     tasks = ", ".join(_TASK_MODELS)
     if kind == "union_tag_not_found":
@@ -331,14 +333,20 @@ def _message(error: ValidationError, data: Mapping) -> tuple[str, str]:
         return section, (f"{where}unknown key {short_repr(key)}{did_you_mean(str(key), keys)}; allowed: "
                          f"{', '.join(keys)}")
     path, value, parent = _walk(data, loc)
-    help_ = field_help()
+    known = field_help()
+
+    def help_of(generic: str) -> str:  # "path.waypoints[]" has the help of "path.waypoints"
+        while generic and generic not in known:
+            generic = generic[:-2] if generic.endswith("[]") else ""
+        return known.get(generic, "")
+
     if kind == "missing":
         path.append(loc[-1])
         field = _dotted(path)
         where = f" for task {task}" if len(path) == 1 else ""
-        return field, f"{field}: is required{where}; allowed: {help_.get(_generic(path), '')}"
+        return field, f"{field}: is required{where}; allowed: {help_of(_generic(path))}"
     field, generic = _dotted(path), _generic(path)
-    if kind == "literal_error":
+    if kind == "literal_error" and isinstance(value, str):
         if generic == "path" and value == "waypoints":
             return field, "path: 'waypoints' needs the points; allowed: path: {waypoints: [[…], …]}"
         words = re.findall(r"'([^']*)'", e.get("ctx", {}).get("expected", ""))
@@ -347,13 +355,13 @@ def _message(error: ValidationError, data: Mapping) -> tuple[str, str]:
                        f"allowed: {' | '.join(words)}" + (" or {waypoints: [[…], …]}" if generic == "path" else ""))
     if kind == "value_error":
         reason = e["msg"].removeprefix("Value error, ")
-        return field, f"{field}: {reason}, got {short_repr(value)}; allowed: {help_.get(generic, '')}"
+        return field, f"{field}: {reason}, got {short_repr(value)}; allowed: {help_of(generic)}"
     if path and isinstance(path[-1], int) and _generic(path[:-1]) in _VECTORS:
         container = _dotted(path[:-1])
         return container, (f"{container}: entry {path[-1] + 1} is not a number, got {short_repr(parent)}; "
-                           f"allowed: {help_.get(_generic(path[:-1]), 'numbers')}")
-    expects = _EXPECTS.get(generic, "something else")
-    allowed = help_.get(generic) or help_.get(_generic(path[:-1]), "")
+                           f"allowed: {help_of(_generic(path[:-1]))}")
+    expects = _EXPECTS.get(generic) or ("a list of numbers" if generic in _VECTORS else "of another type")
+    allowed = help_of(generic)
     if generic in _SECTIONS and generic != "path":
         allowed = f"a mapping with keys {', '.join(_SECTIONS[generic].model_fields)}"
     return field, f"{field}: must be {expects}, got {short_repr(value)}; allowed: {allowed}"
