@@ -296,6 +296,8 @@ class Request:
     analysis: Singularity = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if type(self) is Request:
+            raise TypeError("Request is the common part; build a TrackRequest, ExitRequest or ApproachRequest")
         base = self.robot
         if not isinstance(base, Robot):
             raise InvalidInput(f"robot: must be a Robot (see feasplan.make_robot), got {short_repr(base)}",

@@ -33,6 +33,7 @@ from scipy.optimize import least_squares
 from .._arrays import fmt_vec
 from ..analysis import Singularity, signed_sigma_n
 from ..request import (
+    DEFAULT_TOLERANCE,
     TRAJECTORY_CHECK_SAMPLES,
     ApproachRequest,
     ExitRequest,
@@ -312,7 +313,7 @@ def plan_exit(robot: Robot, q_singular: object, goal: object, *, path: object = 
               velocity: object = None, acceleration: object = None, jerk: object = None,
               branch: int | None = None, controller: str = "open_loop",
               gains: Mapping[str, object] | Gains | None = None, initial_error: object | None = None,
-              tolerance: float = VerifySettings.tolerance, name: str = "") -> PlanResult:
+              tolerance: float = DEFAULT_TOLERANCE, name: str = "") -> PlanResult:
     """Plan, retime and verify an exit from the singular configuration ``q_singular``.
 
     Builds an :class:`~feasplan.request.ExitRequest` and calls :func:`plan`.
@@ -346,7 +347,7 @@ def plan_approach(robot: Robot, q_singular: object, q_start: object, *, path: ob
                   velocity: object = None, acceleration: object = None, jerk: object = None,
                   branch: int | None = None, controller: str = "open_loop",
                   gains: Mapping[str, object] | Gains | None = None, initial_error: object | None = None,
-                  tolerance: float = VerifySettings.tolerance, name: str = "") -> PlanResult:
+                  tolerance: float = DEFAULT_TOLERANCE, name: str = "") -> PlanResult:
     """Plan, retime and verify an approach from the regular ``q_start`` into ``q_singular``.
 
     Same arguments as :func:`plan_exit`, with ``q_start`` (shape ``(n,)`` or a name) instead
@@ -361,7 +362,7 @@ def plan_approach(robot: Robot, q_singular: object, q_start: object, *, path: ob
 def plan_track(robot: Robot, q_singular: object, trajectory: Trajectory, *, velocity: object = None,
                branch: int | None = None, controller: str = "open_loop",
                gains: Mapping[str, object] | Gains | None = None, initial_error: object | None = None,
-               tolerance: float = VerifySettings.tolerance, name: str = "") -> PlanResult:
+               tolerance: float = DEFAULT_TOLERANCE, name: str = "") -> PlanResult:
     """Check a prescribed trajectory against Section 3 and verify the control law on it.
 
     Builds a :class:`~feasplan.request.TrackRequest` and calls :func:`plan`.
