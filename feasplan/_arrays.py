@@ -151,5 +151,10 @@ def _atom(value: object) -> str:
 
 
 def fmt_vec(v: Sequence[float] | np.ndarray, digits: int = 4) -> str:
-    """Format a vector as ``[a, b, c]`` with ``digits`` significant digits."""
-    return "[" + ", ".join(f"{float(x) + 0.0:.{digits}g}" for x in np.ravel(v)) + "]"
+    """Format a vector as ``[a, b, c]`` with ``digits`` significant digits; entries below
+    ``1e-12`` of the largest are round-off and print as 0."""
+    arr = np.ravel(np.asarray(v, dtype=float))
+    with np.errstate(invalid="ignore"):
+        scale = float(np.max(np.abs(arr), initial=0.0))
+        arr = np.where(np.abs(arr) <= 1e-12 * scale, 0.0, arr)
+    return "[" + ", ".join(f"{float(x) + 0.0:.{digits}g}" for x in arr) + "]"

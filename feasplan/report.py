@@ -127,7 +127,7 @@ def result_document(result: PlanResult, source: str, expect: str) -> dict[str, o
         "name": result.request.name, "source": source, "task": result.task.value, "status": result.status,
         "expect": expect, "as_expected": result.status.value == expect, "message": result.message,
         "analysis": result.analysis.to_dict(), "duration": result.duration, "branch": result.branch,
-        "alternatives": list(result.alternatives), "trajectory": trajectory,
+        "alternatives": list(result.alternatives), "phases": result.phases, "trajectory": trajectory,
         "verification": None if result.verification is None else result.verification.to_dict(),
         "timing": dict(result.timings), "problem": problem,
     })
@@ -138,7 +138,8 @@ def invalid_document(summary: Summary, traceback: str | None = None) -> dict[str
     doc = {"name": summary.name, "source": summary.source, "task": summary.task or None,
            "status": summary.status.value, "expect": summary.expect, "as_expected": summary.as_expected,
            "message": summary.message, "analysis": None, "duration": None, "branch": None,
-           "alternatives": [], "trajectory": None, "verification": None, "timing": {}, "problem": None}
+           "alternatives": [], "phases": [], "trajectory": None, "verification": None, "timing": {},
+           "problem": None}
     if traceback:
         doc["traceback"] = traceback
     return doc

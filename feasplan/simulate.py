@@ -19,6 +19,7 @@ max joint speed per joint and against limits, the jump of the joint velocity at
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +72,7 @@ class SimulationResult:
         velocity_limits: joint speed limits, shape ``(n,)``, or ``None``.
         velocity_jump_at_start: ``‖w(0) − w(0⁺)‖`` [rad/s].
         velocity_jump_at_end: ``‖w(T) − w(T⁻)‖`` [rad/s].
+        velocity_jumps: ``(t, jump)`` at the requested probe times [s], [rad/s].
         success: the integration reached the end.
         message: what went wrong, if anything.
         elapsed: wall time of the simulation [s].
@@ -90,6 +92,7 @@ class SimulationResult:
     message: str = ""
     elapsed: float = 0.0
     velocity_jump_at_end: float = float("nan")
+    velocity_jumps: tuple[tuple[float, float], ...] = ()
 
     @property
     def task_error(self) -> np.ndarray:
@@ -135,7 +138,7 @@ class _Solution:
 
 
 def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: np.ndarray, T: float,
-                       q0: np.ndarray, singular_end: str | None) -> _Solution:
+                       q0: np.ndarray, arrival: float | None) -> _Solution:
     """DOP853's 8th-order steps of fixed size landing on every breakpoint.
 
     The step sizes are known in advance, so the reference is sampled once, vectorised, at
@@ -149,7 +152,7 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     starts, steps = [], []
     for a, b in zip(knots[:-1], knots[1:]):
         k = max(1, int(np.ceil((b - a) / (FIXED_MAX_STEP * T))))
-        if singular_end == "end" and b > (1 - SINGULAR_END_ZONE) * T:
+        if arrival is not None and arrival - SINGULAR_END_ZONE * T < b <= arrival:
             k *= SINGULAR_END_SUBSTEPS
         edges = np.linspace(a, b, k + 1)
         starts.extend(edges[:-1])
@@ -203,6 +206,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
              initial_error: object | None = None, n_samples: int = 401,
              velocity_limits: object | None = None, q_singular: object | None = None,
              t_eval: np.ndarray | None = None, singular_end: str | None = None,
+             arrival_time: float | None = None, probes: Sequence[tuple[float, str]] = (),
              rtol: float = INTEGRATION_RTOL,
              atol: float = INTEGRATION_ATOL) -> SimulationResult:
     """Integrate ``q̇ = controller(t, q, ξ(t))`` from ``q0 (+ initial_error)`` over the trajectory.
@@ -220,6 +224,11 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         singular_end: ``"start"``, ``"end"`` or ``None``: where the reference meets the
             singularity. Arriving there (``"end"``) gets finer fixed steps on planned
             references: the arrival error in joint space is ``~√(task error)``.
+        arrival_time: the time a planned reference arrives at a singularity, when that is
+            not its end (a plan whose last phase is a self-motion): finer steps before it.
+        probes: ``(time, "after" | "before")`` pairs where the jump of ``w`` is measured
+            (against its linear extrapolation from that side), reported in
+            :attr:`SimulationResult.velocity_jumps`.
         rtol, atol: ODE tolerances.
 
     Returns:
@@ -250,7 +259,8 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
                 sol = solve_ivp(rhs, (0.0, T), q_start, method="DOP853", rtol=rtol, atol=atol,
                                 dense_output=True, max_step=T / 50)
             else:
-                sol = _fixed_step_dop853(controller, trajectory, breaks, T, q_start, singular_end)
+                arrival = T if singular_end == "end" else arrival_time
+                sol = _fixed_step_dop853(controller, trajectory, breaks, T, q_start, arrival)
         success = bool(sol.success)
         message = "" if success else str(sol.message)
         t_end = float(sol.t[-1])
@@ -269,6 +279,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     xi, xid, _ = trajectory.sample_many(ts)
     sig = signed_sigma_n_many(robot.jacobian_many(qs), sign_ref)
     jump = jump_end = float("nan")
+    jumps: list[tuple[float, float]] = []
     if sol is not None and sol.sol is not None:
         d = START_PROBE * T
 
@@ -281,5 +292,15 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         if success:
             w2, w1, w0 = w(T - 2 * d), w(T - d), w(T)
             jump_end = float(np.linalg.norm(w0 - (2 * w1 - w2)))
+        for tb, side in probes:
+            if tb > t_end:
+                continue
+            controller.reset()
+            if side == "after":
+                w0, w1, w2 = w(tb), w(tb + d), w(tb + 2 * d)
+            else:
+                w2, w1, w0 = w(tb - 2 * d), w(tb - d), w(tb)
+            jumps.append((float(tb), float(np.linalg.norm(w0 - (2 * w1 - w2)))))
     return SimulationResult(controller.name, ts, qs, qds, xs, xi, xid, sig, limits, jump, success,
-                            message, time.perf_counter() - started, velocity_jump_at_end=jump_end)
+                            message, time.perf_counter() - started, velocity_jump_at_end=jump_end,
+                            velocity_jumps=tuple(jumps))

@@ -29,7 +29,8 @@ from ._casadi import FastCall
 from .errors import InvalidFormula, InvalidInput
 
 __all__ = [
-    "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "TimeLaw",
+    "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "ConstantPath", "ConcatenatedPath",
+    "TimeLaw", "ConcatenatedTime",
     "IdentityTime", "ReversedLaw", "TabulatedTime", "Trajectory", "formula_trajectory",
 ]
 
@@ -216,6 +217,80 @@ class SplinePath(Path):
         return np.asarray(self._d3(s)) if self._d3 is not None else np.zeros((s.size, self._dim))
 
 
+class ConstantPath(Path):
+    """``P(s) = x`` for ``s ∈ [0, 1]``: the task path of a self-motion (the pose is fixed)."""
+
+    def __init__(self, x: np.ndarray) -> None:
+        self._x = np.asarray(x, dtype=float).copy()
+        self.s_start, self.s_end = 0.0, 1.0
+
+    @property
+    def dim(self) -> int:
+        return int(self._x.size)
+
+    def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        zero = np.zeros_like(self._x)
+        return self._x.copy(), zero, zero.copy()
+
+    def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        n = np.ravel(s).size
+        return np.tile(self._x, (n, 1)), np.zeros((n, self.dim)), np.zeros((n, self.dim))
+
+    def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
+        return np.zeros((np.ravel(s).size, self.dim))
+
+
+def _piece(s: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Piece index and local parameter of a global parameter on ``[0, count]`` (a boundary
+    belongs to the piece it starts)."""
+    s = np.clip(np.ravel(np.asarray(s, dtype=float)), 0.0, float(count))
+    k = np.minimum(np.floor(s).astype(int), count - 1)
+    return k, s - k
+
+
+class ConcatenatedPath(Path):
+    """Paths one after the other: piece ``k`` (on ``[0, 1]``) is ``s ∈ [k, k + 1]``.
+
+    Derivatives in ``s`` are the pieces' own (each piece has unit length). Used for plans
+    made of phases (a self-motion, then an exit), task paths and joint paths alike.
+    """
+
+    def __init__(self, pieces: list[Path]) -> None:
+        if not pieces or any((p.s_start, p.s_end) != (0.0, 1.0) for p in pieces):
+            raise InvalidInput("ConcatenatedPath needs paths on [0, 1]")
+        if len({p.dim for p in pieces}) != 1:
+            raise InvalidInput("ConcatenatedPath needs paths of one dimension")
+        self.pieces = tuple(pieces)
+        self.s_start, self.s_end = 0.0, float(len(pieces))
+
+    @property
+    def dim(self) -> int:
+        return self.pieces[0].dim
+
+    def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k, local = _piece(np.array([s]), len(self.pieces))
+        return self.pieces[int(k[0])].evaluate(float(local[0]))
+
+    def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k, local = _piece(s, len(self.pieces))
+        out = [np.zeros((k.size, self.dim)) for _ in range(3)]
+        for i, piece in enumerate(self.pieces):
+            mask = k == i
+            if mask.any():
+                for arr, value in zip(out, piece.evaluate_many(local[mask])):
+                    arr[mask] = value
+        return out[0], out[1], out[2]
+
+    def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
+        k, local = _piece(s, len(self.pieces))
+        out = np.zeros((k.size, self.dim))
+        for i, piece in enumerate(self.pieces):
+            mask = k == i
+            if mask.any():
+                out[mask] = piece.third_derivative_many(local[mask])
+        return out
+
+
 class TimeLaw(ABC):
     """``s(t)`` on ``[0, duration]`` with ``ṡ``, ``s̈``; clamped outside."""
 
@@ -307,6 +382,47 @@ class TabulatedTime(TimeLaw):
         tau = t - self.t[i]
         a = self.sdd[i]
         return np.c_[self.s[i] + self.sd[i] * tau + 0.5 * a * tau * tau, self.sd[i] + a * tau, a]
+
+
+class ConcatenatedTime(TimeLaw):
+    """Time laws one after the other, for a :class:`ConcatenatedPath`: during phase ``k``
+    (from ``t_k``, the sum of the durations before it) ``s = k + s_k(t − t_k)``.
+
+    Each law must run over ``[0, 1]``; the phases of a plan start and end at rest, so
+    ``ṡ`` is continuous across them (``s̈`` may jump: the boundaries are breakpoints).
+    """
+
+    def __init__(self, laws: list[TimeLaw]) -> None:
+        self.laws = tuple(laws)
+        self.starts = np.concatenate([[0.0], np.cumsum([law.duration for law in laws])])
+        self.duration = float(self.starts[-1])
+
+    def _phase(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = np.clip(np.ravel(np.asarray(ts, dtype=float)), 0.0, self.duration)
+        k = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.laws) - 1)
+        return k, t - self.starts[k]
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        row = self.evaluate_many(np.array([t]))[0]
+        return float(row[0]), float(row[1]), float(row[2])
+
+    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
+        k, local = self._phase(ts)
+        out = np.zeros((k.size, 3))
+        for i, law in enumerate(self.laws):
+            mask = k == i
+            if mask.any():
+                out[mask] = law.evaluate_many(local[mask])
+                out[mask, 0] += i
+        return out
+
+    def breakpoints(self) -> np.ndarray:
+        points = [self.starts]
+        for start, law in zip(self.starts[:-1], self.laws):
+            inner = law.breakpoints()
+            if inner is not None:
+                points.append(start + np.asarray(inner, dtype=float))
+        return np.unique(np.concatenate(points))
 
 
 @dataclass(frozen=True)

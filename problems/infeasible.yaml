@@ -9,15 +9,6 @@ problems:
     goal: [2.5, 0.0]
     limits: {joint_velocity: [2.0, 2.0]}
     expect: infeasible
-  # Equal links folded: the tip sits on the base axis and q1 is a self-motion, so a = 0
-  # (Proposition 3.2): no exit from rest with non-zero acceleration along u_n.
-  - name: infeasible-a-zero
-    robot: planar2r
-    task: exit
-    q_singular: folded
-    goal: [0.3, 0.0]
-    limits: {joint_velocity: [2.0, 2.0]}
-    expect: infeasible
   # A prescribed trajectory that pushes outward from full reach fails Section 3 at t = 0.
   - name: infeasible-track-outward
     robot: planar2r

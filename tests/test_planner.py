@@ -137,12 +137,13 @@ def test_infeasible_requests_are_explained(robot, kwargs, words):
     assert res.trajectory is None or not res.ok
 
 
-def test_a_zero_exit_is_infeasible():
-    """Equal links folded (q2 = π): a = 0 (Proposition 3.2): no exit from rest along u_n."""
+def test_a_zero_exit_goes_through_the_self_motion():
+    """Equal links folded (q2 = π): a = 0 (Proposition 3.2) forbids leaving along u_n from
+    rest, so the plan turns q1 first with the tip fixed (tests/test_self_motion.py)."""
     robot = planar2r(1.0, 1.0)
     res = plan_exit(robot, [0.0, np.pi], [0.3, 0.0], velocity=V, acceleration=A)
-    assert res.status == "infeasible"
-    assert "a = 0 (Proposition 3.2" in res.message
+    assert res.status == "ok", res.message
+    assert [p["kind"] for p in res.phases] == ["self_motion", "exit"]
 
 
 def test_regular_q_singular_is_refused(robot):
@@ -213,8 +214,9 @@ def test_arc_length_trap(robot):
     assert np.max(np.abs((xs - x0) @ normal)) < 1e-9
 
 
-def test_ur5_elbow_exit_and_wrist_refusal():
-    """6-DOF: the UR5 elbow exit is planned and verified; its wrist (a = 0) is refused."""
+def test_ur5_elbow_exit_and_wrist_exit():
+    """6-DOF: the UR5 elbow exit is planned and verified; at its wrist (a = 0) the exit along
+    u_n goes through the self-motion first."""
     from feasplan import analyze, make_robot
 
     robot = make_robot("ur5")
@@ -226,8 +228,9 @@ def test_ur5_elbow_exit_and_wrist_refusal():
     assert res.verification.simulation.max_task_error < 1e-9
     qw = robot.named_configurations["wrist"]
     sw = analyze(robot.centred_at(qw), qw)
-    bad = plan_exit(robot, qw, sw.x + 0.2 * sw.u_n, velocity=np.full(6, np.pi))
-    assert bad.status == "infeasible" and "a = 0 (Proposition 3.2" in bad.message
+    wrist = plan_exit(robot, qw, sw.x + 0.2 * sw.u_n, velocity=np.full(6, np.pi))
+    assert wrist.status == "ok", wrist.message
+    assert wrist.phases[0]["kind"] == "self_motion" and wrist.phases[0]["joints"] == ["q2", "q3", "q4", "q6"]
 
 
 @pytest.mark.parametrize("branch", [1, -1])

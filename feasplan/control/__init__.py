@@ -3,7 +3,9 @@
 from .base import Controller, limit_velocity
 from .baselines import DampedLeastSquares, PseudoInverse
 from .closed_loop import ClosedLoop
+from .joint_tracking import JointTracking
 from .open_loop import OpenLoop
+from .phased import PhasedController
 
-__all__ = ["Controller", "OpenLoop", "ClosedLoop", "PseudoInverse", "DampedLeastSquares",
-           "limit_velocity"]
+__all__ = ["Controller", "OpenLoop", "ClosedLoop", "JointTracking", "PhasedController", "PseudoInverse",
+           "DampedLeastSquares", "limit_velocity"]

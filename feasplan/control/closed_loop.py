@@ -44,13 +44,15 @@ class ClosedLoop(Controller):
         branch: the root of eq. 7 to leave on.
         end_time: for an approach, the time the singularity is reached: the gain then
             uses ``k_n = c·min(end_time − t, T)`` so that it vanishes on arrival.
+        start_time: for an exit, the time it leaves the singularity (0 unless a phase
+            comes first): ``k_n = c·min(t − start_time, T)``.
     """
 
     name = "closed_loop"
 
     def __init__(self, robot: Robot, q_singular: np.ndarray, k: float | Sequence[float] = 10.0,
                  c: float = 50.0, T: float = 0.2, branch: int = 1,
-                 end_time: float | None = None) -> None:
+                 end_time: float | None = None, start_time: float = 0.0) -> None:
         super().__init__(robot)
         n = robot.n_joints
         k_arr = np.full(n, float(k)) if np.isscalar(k) else as_vector(k, n, "gains.k")
@@ -60,13 +62,14 @@ class ClosedLoop(Controller):
         self.k, self.c, self.T = k_arr, float(c), float(T)
         self.branch = 1 if branch >= 0 else -1
         self.end_time = end_time
+        self.start_time = float(start_time)
         self.U0 = analyze(robot, q_singular).U
         self.u_n0 = self.U0[:, -1]
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         x, jac = self.robot.fk_jacobian_unchecked(q)
         e = ref.x - x
-        tau = t if self.end_time is None else self.end_time - t  # time from the singularity
+        tau = t - self.start_time if self.end_time is None else self.end_time - t  # time from the singularity
         K = gain_matrix(self.U0, self.k, self.c, self.T, tau)
         v = ref.xd + K @ e
         U, s, V = svd(jac)

@@ -25,13 +25,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .._arrays import fmt_vec
-from ..analysis import Singularity, signed_sigma_n
 from ..request import (
     DEFAULT_TOLERANCE,
     TRAJECTORY_CHECK_SAMPLES,
@@ -46,12 +43,14 @@ from ..request import (
 )
 from ..robots.robot import Robot
 from ..status import Status
-from ..trajectory import ReversedLaw, Trajectory
-from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid, path_size
-from .path import TaskPathPlan, plan_free_approach, plan_free_exit, plan_line, plan_waypoints
+from ..trajectory import Trajectory
+from .branch import plan_branch
+from .choice import choose, verify_shortest_first
+from .path import TaskPathPlan, plan_line, plan_waypoints
 from .result import PlanResult
-from .retime import Timing, retime_jerk_limited, retime_toppra
-from .verify import ARRIVAL_TOLERANCE, Verification, verify
+from .self_motion_plan import plan_through_self_motion
+from .timeline import Phase, PhaseKind, Timeline
+from .verify import verify
 
 __all__ = ["plan", "plan_exit", "plan_approach", "plan_track", "GOAL_FAR"]
 
@@ -88,17 +87,21 @@ def _plan_track(request: TrackRequest, started: float) -> PlanResult:
     ref = traj.sample(0.0)
     verdict = s.check(ref.xd, ref.xdd)
     timings = {"check": time.perf_counter() - started}
+
+    def timeline(branch: int | None) -> Timeline:
+        return Timeline((Phase(PhaseKind.TRACK, traj.path, None, traj.time_law, request.q_singular, branch),))
+
     if not verdict.feasible:
         timings["total"] = time.perf_counter() - started
         return PlanResult(request, Status.INFEASIBLE, f"the trajectory fails Section 3 at t = 0: "
-                          f"{verdict.reason}", trajectory=traj, timings=timings)
+                          f"{verdict.reason}", timeline=timeline(None), timings=timings)
     branches = [request.branch] if request.branch is not None else [1, -1]
     if len(verdict.roots) == 1:  # eq. 7 is linear (a = 0): one branch
         branches = branches[:1]
     x = traj.sample_many(np.linspace(0.0, traj.duration, TRAJECTORY_CHECK_SAMPLES))[0]
     size = float(np.max(np.linalg.norm(x - x[0], axis=1)))
     t1 = time.perf_counter()
-    tried = [(b, verify(request, traj, b, path_size=size)) for b in branches]
+    tried = [(b, verify(request, timeline(b), path_size=size)) for b in branches]
     timings["verify"] = time.perf_counter() - t1
     b, ver = min(tried, key=lambda bv: (not bv[1].passed, float(np.max(bv[1].simulation.max_joint_speed))))
     sim = ver.simulation
@@ -108,108 +111,13 @@ def _plan_track(request: TrackRequest, started: float) -> PlanResult:
     if ver.passed:
         return PlanResult(request, Status.OK, f"track with {sim.controller} on branch {b:+d}: max task "
                           f"error {sim.max_task_error:.3g}, final {sim.final_task_error:.3g}; "
-                          f"{verdict.reason}", b, trajectory=traj, verification=ver, timings=timings,
+                          f"{verdict.reason}", b, timeline=timeline(b), verification=ver, timings=timings,
                           alternatives=others)
-    return PlanResult(request, Status.FAILED, f"branch {b:+d}: {ver.message}", b, trajectory=traj,
+    return PlanResult(request, Status.FAILED, f"branch {b:+d}: {ver.message}", b, timeline=timeline(b),
                       verification=ver, timings=timings, alternatives=others)
 
 
 # -- exits and approaches ------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class _Candidate:
-    """Stages 1–3 on one branch: planned (``status`` OK, not yet verified) or stopped."""
-
-    branch: int
-    status: Status
-    message: str
-    path_plan: TaskPathPlan | None = None
-    joint_plan: JointPathPlan | None = None
-    timing: Timing | None = None
-    trajectory: Trajectory | None = None
-    timings: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def duration(self) -> float:
-        return self.timing.duration if self.timing is not None and self.timing.ok else float("inf")
-
-
-def _inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int) -> np.ndarray | None:
-    """An IK solution for ``x_goal`` on the side of ``branch`` (the sign of ``σ_n``), nearest
-    to ``q_s``; ``None`` if there is none from the seeds tried."""
-    best = None
-    want = s.branch_side(branch)
-    rng = np.random.default_rng(0)
-    seeds = [s.q + branch * step * s.v_n for step in (0.1, 0.3, 0.8, 1.5)]
-    seeds += [s.q + branch * 0.5 * s.v_n + rng.normal(scale=0.5, size=s.n) for _ in range(4)]
-    for seed in seeds:
-        sol = least_squares(lambda q: robot.fk(q) - x_goal, seed, jac=robot.jacobian, xtol=1e-14,
-                            ftol=1e-14, gtol=1e-14, max_nfev=200)
-        if np.linalg.norm(sol.fun) >= 1e-9 * max(1.0, np.linalg.norm(x_goal)):
-            continue
-        cand = sol.x
-        if want and np.sign(signed_sigma_n(robot.jacobian(cand), s.sign_reference)) != want:
-            continue  # the other branch: reaching it means crossing the singularity again
-        if best is None or np.linalg.norm(cand - s.q) < np.linalg.norm(best - s.q):
-            best = cand
-    return best
-
-
-def _plan_branch(request: ExitRequest | ApproachRequest, target: np.ndarray, waypoints: np.ndarray | None,
-                 branch: int, shared_path: TaskPathPlan | None) -> _Candidate:
-    """Stages 1–3 on one branch (the task path may be shared by both branches)."""
-    robot, s, limits = request.robot, request.analysis, request.limits
-    approach = isinstance(request, ApproachRequest)
-    kind = request.path.kind
-    timings: dict[str, float] = {}
-    grid = path_grid()
-    # -- stage 1: the task path (free paths depend on the branch)
-    t0 = time.perf_counter()
-    if shared_path is not None:
-        pplan = shared_path
-    elif not approach:
-        q_goal = _inverse_kinematics(robot, s, target, branch)
-        if q_goal is None:
-            return _Candidate(branch, Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach on "
-                              f"branch {branch:+d} (no inverse-kinematics solution on that side of the "
-                              "singularity)")
-        pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
-    else:
-        pplan = plan_free_approach(robot, s, request.q_start, branch, limits.velocity)
-    timings["path"] = 0.0 if shared_path is not None else time.perf_counter() - t0
-    if not pplan.ok:
-        return _Candidate(branch, Status.INFEASIBLE, pplan.reason, pplan, timings=timings)
-    # -- stage 2: the joint path
-    t1 = time.perf_counter()
-    if pplan.joint_path is not None:
-        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
-                                      s.branch_side(branch))
-    else:
-        jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch))
-    timings["lift"] = time.perf_counter() - t1
-    if not jplan.ok:
-        return _Candidate(branch, jplan.status, f"branch {branch:+d}: {jplan.reason}", pplan, jplan,
-                          timings=timings)
-    if approach:
-        end = jplan.q[-1]
-        gap = float(np.linalg.norm(end - request.q_start))
-        if gap > ARRIVAL_TOLERANCE:
-            return _Candidate(branch, Status.INFEASIBLE, f"branch {branch:+d}: the {kind} path from q_start "
-                              f"does not arrive on this branch (its lift ends at {fmt_vec(end)}, "
-                              f"{gap:.3g} from q_start)", pplan, jplan, timings=timings)
-    # -- stage 3: the time law
-    t2 = time.perf_counter()
-    if limits.jerk is not None:
-        timing = retime_jerk_limited(jplan.path, limits.velocity, limits.acceleration, limits.jerk)
-    else:
-        timing = retime_toppra(jplan.path, limits.velocity, limits.acceleration, grid)
-    timings["retime"] = time.perf_counter() - t2
-    if not timing.ok:
-        return _Candidate(branch, Status.FAILED, timing.reason, pplan, jplan, timing, timings=timings)
-    law = ReversedLaw(timing.time_law) if approach else timing.time_law
-    return _Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}: "
-                      f"{timing.duration:.4g} s", pplan, jplan, timing, Trajectory(pplan.path, law), timings)
-
 
 def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> PlanResult:
     s = request.analysis
@@ -234,14 +142,19 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
         shared = plan_line(s, target) if waypoints is None else plan_waypoints(s, waypoints, target)
         timings["path"] = shared.solve_time
         if not shared.ok:
-            return _stopped(request, started, Status.INFEASIBLE, shared.reason, timings, shared)
+            refused = _stopped(request, started, Status.INFEASIBLE, shared.reason, timings, shared)
+            if s.case.startswith("a_zero") and waypoints is None:  # Proposition 3.2: the self-motion may help
+                return plan_through_self_motion(request, target, refused, started)
+            return refused
     branches = [request.branch] if request.branch is not None else [1, -1]
-    candidates = [_plan_branch(request, target, waypoints, b, shared) for b in branches]
+    if s.case != "a_nonzero":  # eq. 7 is linear (a = 0): one root, one branch
+        branches = branches[:1]
+    candidates = [plan_branch(request, s, target, b, shared) for b in branches]
     for c in candidates:
         for key, value in c.timings.items():
             timings[key] = timings.get(key, 0.0) + value
-    verdicts = _verify_shortest_first(request, candidates, timings)
-    return _choose(request, candidates, verdicts, timings, started)
+    verdicts = verify_shortest_first(request, candidates, timings)
+    return choose(request, candidates, verdicts, timings, started)
 
 
 def _stopped(request: Request, started: float, status: Status, message: str,
@@ -249,55 +162,6 @@ def _stopped(request: Request, started: float, status: Status, message: str,
     """A plan that stopped before its branches were planned."""
     timings = {**(timings or {}), "total": time.perf_counter() - started}
     return PlanResult(request, status, message, path_plan=path_plan, timings=timings)
-
-
-def _verify_shortest_first(request: Request, candidates: list[_Candidate],
-                           timings: dict[str, float]) -> dict[int, Verification]:
-    """Verify the planned branches, shortest first, until one passes (stage 4)."""
-    verdicts: dict[int, Verification] = {}
-    for c in sorted((c for c in candidates if c.status is Status.OK), key=lambda c: c.duration):
-        t0 = time.perf_counter()
-        size = path_size(c.path_plan.path, c.joint_plan.s)
-        verdicts[c.branch] = verify(request, c.trajectory, c.branch, path_size=size, joint_path=c.joint_plan.path)
-        timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t0
-        if verdicts[c.branch].passed:
-            break
-    return verdicts
-
-
-def _choose(request: Request, candidates: list[_Candidate], verdicts: dict[int, Verification],
-            timings: dict[str, float], started: float) -> PlanResult:
-    """The result: the shortest verified branch, else the shortest that failed its
-    verification, else the first; the others as one line each."""
-
-    def outcome(c: _Candidate) -> tuple[Status, str]:
-        ver = verdicts.get(c.branch)
-        if c.status is not Status.OK:
-            return c.status, c.message
-        if ver is None:
-            return Status.OK, "planned, longer (not verified)"
-        return (Status.OK, f"{c.message}, verified") if ver.passed else (
-            Status.FAILED, f"branch {c.branch:+d}: {ver.message}")
-
-    outcomes = {c.branch: outcome(c) for c in candidates}
-    verified = [c for c in candidates if c.branch in verdicts and verdicts[c.branch].passed]
-    failed = [c for c in candidates if outcomes[c.branch][0] is Status.FAILED]
-    best = min(verified or failed or candidates, key=lambda c: c.duration)
-    others = tuple(f"branch {c.branch:+d}: {_label(c, outcomes[c.branch])}" for c in candidates if c is not best)
-    if not verified and len(candidates) > 1 and all(c.status is Status.INFEASIBLE for c in candidates):
-        if len({c.message.split(": ", 1)[-1] for c in candidates}) == 1:
-            others = ()  # both branches refused for the same reason: say it once
-    status, message = outcomes[best.branch]
-    timings["total"] = time.perf_counter() - started
-    return PlanResult(request, status, message, best.branch, best.path_plan, best.joint_plan, best.timing,
-                      best.trajectory, verdicts.get(best.branch), timings, others)
-
-
-def _label(c: _Candidate, outcome: tuple[Status, str]) -> str:
-    status, message = outcome
-    if status is Status.OK and message.startswith("planned, longer"):
-        return f"{message}: {c.message}"
-    return f"{status}: {message}"
 
 
 # -- conveniences --------------------------------------------------------------------------

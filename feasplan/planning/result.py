@@ -17,13 +17,15 @@ from ..trajectory import Trajectory
 from .lift import JointPathPlan
 from .path import TaskPathPlan
 from .retime import Timing
+from .timeline import Timeline
 from .verify import Verification
 
 __all__ = ["PlanResult", "TIMING_KEYS"]
 
-TIMING_KEYS = ("check", "path", "lift", "retime", "verify", "total")
+TIMING_KEYS = ("check", "self_motion", "path", "lift", "retime", "verify", "total")
 """The keys :attr:`PlanResult.timings` may hold [s]: ``check`` (a track's Section 3 test),
-the four stages (summed over the branches tried) and ``total``."""
+``self_motion`` (tracing and timing it), the four stages (summed over the branches tried)
+and ``total``."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,9 +38,12 @@ class PlanResult:
             (an invariant, checked on construction).
         message: one sentence (the reason in the paper's terms when infeasible).
         branch: the branch the motion leaves (exit, track) or arrives (approach) on.
-        path_plan, joint_plan, timing: the results of stages 1–3 (``None`` for a track,
-            whose trajectory is given, and where planning stopped earlier).
-        trajectory: ``ξ(t)``: the planned one, or a track's prescribed one.
+        path_plan, joint_plan, timing: the results of stages 1–3 of the task-law phase
+            (``None`` for a track, whose trajectory is given, and where planning stopped
+            earlier).
+        timeline: the phases of the motion (:class:`~feasplan.planning.timeline.Timeline`):
+            one, or a self-motion then an exit (an approach: the reverse); ``None`` when
+            nothing was planned.
         verification: stage 4, or ``None`` if planning stopped before it.
         timings: seconds per stage (:data:`TIMING_KEYS`), read-only.
         alternatives: one line per branch tried and not chosen.
@@ -51,7 +56,7 @@ class PlanResult:
     path_plan: TaskPathPlan | None = None
     joint_plan: JointPathPlan | None = None
     timing: Timing | None = None
-    trajectory: Trajectory | None = None
+    timeline: Timeline | None = None
     verification: Verification | None = None
     timings: Mapping[str, float] = field(default_factory=dict)
     alternatives: tuple[str, ...] = ()
@@ -75,6 +80,18 @@ class PlanResult:
         return self.request.analysis
 
     @property
+    def trajectory(self) -> Trajectory | None:
+        """``ξ(t)`` of the whole motion: planned, or a track's prescribed one."""
+        return self.timeline.trajectory if self.timeline is not None else None
+
+    @property
+    def phases(self) -> list[dict[str, object]]:
+        """The phases in time order (kind, start, duration, branch, ends, joints moved)."""
+        if self.timeline is None:
+            return []
+        return self.timeline.describe(self.request.robot.joint_names)
+
+    @property
     def ok(self) -> bool:
         """Planned and verified."""
         return self.status is Status.OK
@@ -87,9 +104,9 @@ class PlanResult:
     @property
     def duration(self) -> float:
         """Duration of the motion [s] (``nan`` without a trajectory)."""
-        if self.timing is not None:
-            return self.timing.duration if self.timing.ok else float("nan")
-        return self.trajectory.duration if self.trajectory is not None else float("nan")
+        if self.timeline is not None and (self.timing is None or self.timing.ok):
+            return self.timeline.duration
+        return float("nan")
 
     def joint_reference(self, n_samples: int = 201) -> dict[str, np.ndarray]:
         """The joint reference ``q(t)``, ``q̇(t)`` and the task ``ξ(t)``, ``ξ̇(t)``.
@@ -105,11 +122,13 @@ class PlanResult:
         Raises:
             InvalidInput: the plan has no trajectory (it is infeasible or failed early).
         """
-        if self.joint_plan is not None and self.joint_plan.path is not None and self.trajectory is not None:
-            ts = np.linspace(0.0, self.trajectory.duration, n_samples)
-            law = self.trajectory.time_law.evaluate_many(ts)
-            q, q1, _ = self.joint_plan.path.evaluate_many(law[:, 0])
-            x, xd, _ = self.trajectory.sample_many(ts)
+        joint_path = self.timeline.joint_path if self.timeline is not None else None
+        if joint_path is not None and self.joint_plan is not None:
+            trajectory = self.timeline.trajectory
+            ts = np.linspace(0.0, trajectory.duration, n_samples)
+            law = trajectory.time_law.evaluate_many(ts)
+            q, q1, _ = joint_path.evaluate_many(law[:, 0])
+            x, xd, _ = trajectory.sample_many(ts)
             return {"t": ts, "q": q, "qd": q1 * law[:, 1:2], "x": x, "xd": xd}
         if self.request.task is Task.TRACK and self.verification is not None:
             sim = self.verification.simulation

@@ -15,7 +15,15 @@ when every :class:`~feasplan.checks.Check` passes:
 ``arrival``        an approach ends within :data:`ARRIVAL_TOLERANCE` of ``q_s`` [rad]
 ``joint_reference`` the simulated joints follow the exported joint path within
                    :data:`JOINT_REFERENCE_TOLERANCE` [rad] (planned paths, no initial error)
+``self_motion_pose`` (plans with phases) the pose held during every self-motion, within
+                   the task-error tolerance
+``at_rest_between_phases`` (plans with phases) ``‖q̇‖`` where one phase hands over to the
+                   next, within ``CONTINUITY_RTOL·max v_i``
 =================  =========================================================================
+
+The law follows the phases (:func:`controller_for`): the task-space law in a track, an
+exit or an approach; joint-space tracking of the planned joint path during a self-motion
+(:class:`~feasplan.control.JointTracking`), whose pose the task law cannot see.
 """
 
 from __future__ import annotations
@@ -25,11 +33,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..checks import LIMIT_SLACK, Check
-from ..control import ClosedLoop, Controller, OpenLoop
+from ..control import ClosedLoop, Controller, JointTracking, OpenLoop, PhasedController
 from ..request import ApproachRequest, Law, Request
 from ..robots.robot import Robot
 from ..simulate import SimulationResult, simulate
-from ..trajectory import Path, Trajectory
+from .timeline import Phase, PhaseKind, Timeline
 
 __all__ = ["Verification", "verify", "controller_for", "task_unit", "CONTINUITY_RTOL",
            "ARRIVAL_TOLERANCE", "JOINT_REFERENCE_TOLERANCE", "VERIFY_SAMPLES"]
@@ -115,19 +123,46 @@ class Verification:
         }
 
 
-def controller_for(request: Request, branch: int, duration: float) -> Controller:
-    """The control law that verifies ``request`` on ``branch``.
+def controller_for(request: Request, piece: Phase, start: float, duration: float,
+                   reverse: bool) -> Controller:
+    """The task-space law that verifies a task-law phase of ``request``.
 
-    The closed loop's degenerate gain ``k_n`` grows from the singular end: from ``t = 0``
-    for a track or an exit, towards ``t = duration`` for an approach (docs/method.md §4).
+    The closed loop's degenerate gain ``k_n`` grows from the phase's singular end: from its
+    start when the motion leaves the singularity, towards its arrival for an approach
+    (docs/method.md §4); ``K(t)`` is built on ``U`` at the phase's singular configuration.
+
+    Args:
+        request: the request (its verification settings).
+        piece: the phase, in path order.
+        start: when the phase starts in path order (forward time) [s].
+        duration: of the whole motion [s].
+        reverse: the motion runs backwards (an approach).
     """
     v = request.verify
+    branch = piece.branch if piece.branch is not None else 1
     if v.controller is Law.OPEN_LOOP:
         return OpenLoop(request.robot, branch)
     g = v.effective_gains
-    end = duration if isinstance(request, ApproachRequest) else None
-    return ClosedLoop(request.robot, request.q_singular, k=request.gains_k, c=g.c, T=g.T,
-                      branch=branch, end_time=end)
+    if reverse:
+        return ClosedLoop(request.robot, piece.q_singular, k=request.gains_k, c=g.c, T=g.T, branch=branch,
+                          end_time=duration - start)
+    return ClosedLoop(request.robot, piece.q_singular, k=request.gains_k, c=g.c, T=g.T, branch=branch,
+                      start_time=start)
+
+
+def _law(request: Request, timeline: Timeline) -> Controller:
+    """The controller of the whole motion: the task law in task-law phases, joint tracking
+    of the planned joint path in self-motions (gain 0 in open loop, the largest ``k_i`` in
+    closed loop)."""
+    T = timeline.duration
+    laws: list[Controller] = []
+    for start, piece in zip(timeline.piece_starts(), timeline.pieces):
+        if piece.kind.task_law:
+            laws.append(controller_for(request, piece, float(start), T, timeline.reverse))
+        else:
+            k = float(np.max(request.gains_k)) if request.verify.controller is Law.CLOSED_LOOP else 0.0
+            laws.append(JointTracking(request.robot, timeline.joint_path, k))
+    return laws[0] if len(laws) == 1 else PhasedController(laws)
 
 
 def _output_times(T: float) -> np.ndarray:
@@ -135,28 +170,30 @@ def _output_times(T: float) -> np.ndarray:
     return np.unique(np.concatenate([np.linspace(0, T, VERIFY_SAMPLES), graded, T - graded]))
 
 
-def verify(request: Request, trajectory: Trajectory, branch: int, *, path_size: float,
-           joint_path: Path | None = None) -> Verification:
-    """Simulate the request's control law on ``trajectory`` and check the motion.
+def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verification:
+    """Simulate the request's control law on the plan's trajectory and check the motion.
 
     Args:
         request: what was planned (robot, start, limits, verification settings).
-        trajectory: the reference ``ξ(t)``: the plan, or a track's prescribed trajectory.
-        branch: the branch the motion leaves (or, for an approach, arrives) on.
+        timeline: the plan's phases (a track: its prescribed trajectory, one phase).
         path_size: ``max ‖ξ − ξ(0)‖`` over the path: the scale of the task-error tolerance.
-        joint_path: the exported joint reference ``q(σ)`` of a plan, compared with the
-            simulation (``None`` for a track).
 
     Returns:
         The :class:`Verification`.
     """
     robot, v = request.robot, request.verify
     approach = isinstance(request, ApproachRequest)
+    trajectory, joint_path = timeline.trajectory, timeline.joint_path
     T = trajectory.duration
     limits = request.limits.velocity
-    sim = simulate(robot, trajectory, controller_for(request, branch, T), request.start,
-                   initial_error=v.initial_error, t_eval=_output_times(T), velocity_limits=limits,
-                   q_singular=request.q_singular, singular_end="end" if approach else "start")
+    singular_times = timeline.singular_times()
+    arrivals = [t for t, side in singular_times if side == "before"]
+    arrival = max(arrivals) if arrivals else None
+    interior = [(t, side) for t, side in singular_times if 0.0 < t < T]
+    sim = simulate(robot, trajectory, _law(request, timeline), request.start, initial_error=v.initial_error,
+                   t_eval=_output_times(T), velocity_limits=limits, q_singular=request.q_singular,
+                   singular_end="end" if arrival == T else "start",
+                   arrival_time=arrival if arrival is not None and arrival < T else None, probes=interior)
     unit = task_unit(robot)
     tol = v.tolerance * max(path_size, 1e-12)
     t_reached = float(sim.t[-1]) if sim.t.size else 0.0
@@ -171,13 +208,35 @@ def verify(request: Request, trajectory: Trajectory, branch: int, *, path_size: 
     if limits is not None:
         checks.append(Check.at_most("joint_velocity", sim.max_velocity_ratio, 1 + LIMIT_SLACK, "×limit"))
     scale = float(np.max(limits)) if limits is not None else float(np.max(sim.max_joint_speed, initial=0.0))
-    jump = sim.velocity_jump_at_end if approach else sim.velocity_jump_at_start
-    checks.append(Check.at_most("continuity", jump, CONTINUITY_RTOL * max(scale, 1e-12), "rad/s"))
+    probed = dict(sim.velocity_jumps)
+    jumps = [sim.velocity_jump_at_start if t == 0.0 else sim.velocity_jump_at_end if t == T else probed.get(t, np.nan)
+             for t, _ in singular_times]
+    checks.append(Check.at_most("continuity", max(jumps), CONTINUITY_RTOL * max(scale, 1e-12), "rad/s"))
+    if len(timeline.pieces) > 1:
+        checks.extend(_phase_checks(timeline, sim, request, tol, unit, CONTINUITY_RTOL * max(scale, 1e-12)))
     if approach:
-        arrival = float(np.linalg.norm(sim.q[-1] - request.q_singular))
-        checks.append(Check.at_most("arrival", arrival, ARRIVAL_TOLERANCE, "rad"))
+        arrival_gap = float(np.linalg.norm(sim.q[-1] - request.q_singular))
+        checks.append(Check.at_most("arrival", arrival_gap, ARRIVAL_TOLERANCE, "rad"))
     if joint_path is not None and v.initial_error is None and sim.t.size:
         law = trajectory.time_law.evaluate_many(sim.t)
         gap = float(np.max(np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)))
         checks.append(Check.at_most("joint_reference", gap, JOINT_REFERENCE_TOLERANCE, "rad"))
     return Verification(tuple(checks), sim)
+
+
+def _phase_checks(timeline: Timeline, sim: SimulationResult, request: Request, tol: float, unit: str,
+                  rest_bound: float) -> list[Check]:
+    """A multi-phase plan: the pose held during every self-motion, at rest between phases."""
+    out = []
+    x_s = request.analysis.x
+    drift, rest = 0.0, 0.0
+    for start, phase in timeline.in_time_order():
+        inside = (sim.t >= start) & (sim.t <= start + phase.duration)
+        if phase.kind is PhaseKind.SELF_MOTION and inside.any():
+            drift = max(drift, float(np.max(np.linalg.norm(sim.x[inside] - x_s, axis=1))))
+        if start > 0.0 and sim.t.size:
+            k = int(np.argmin(np.abs(sim.t - start)))
+            rest = max(rest, float(np.linalg.norm(sim.qd[k])))
+    out.append(Check.at_most("self_motion_pose", drift, tol, unit))
+    out.append(Check.at_most("at_rest_between_phases", rest, rest_bound, "rad/s"))
+    return out

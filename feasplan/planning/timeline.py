@@ -1,0 +1,152 @@
+"""A plan's phases on one time axis: what each is, and the trajectory they make together.
+
+A plan is one or more *phases* (:class:`Phase`): a track; an exit or an approach (the
+motion planned by stages 1–3); a self-motion (the pose fixed while the robot moves along
+the self-motion of an ``a = 0`` singularity, docs/method.md §7). Each phase has its task
+path ``ξ(σ)``, its joint path ``q(σ)`` and its time law ``σ(t)``, all on ``σ ∈ [0, 1]``
+(a track: its formulas on ``[0, T]``), and starts and ends at rest.
+
+:class:`Timeline` holds the phases in *path order* — the order of a motion leaving the
+singular configuration — and whether the motion runs them backwards (an approach, which
+is the exit it reverses). Its :attr:`~Timeline.trajectory` and
+:attr:`~Timeline.joint_path` concatenate the pieces (piece ``k`` is ``s ∈ [k, k + 1]``);
+one phase is its own trajectory, unchanged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from ..trajectory import ConcatenatedPath, ConcatenatedTime, Path, ReversedLaw, TimeLaw, Trajectory
+
+__all__ = ["PhaseKind", "Phase", "Timeline", "MOVED_TOLERANCE"]
+
+MOVED_TOLERANCE = 1e-6
+"""A joint whose position changes by more than this [rad] during a phase is reported as moved."""
+
+
+class PhaseKind(str, Enum):
+    """What a phase does."""
+
+    TRACK = "track"
+    EXIT = "exit"
+    APPROACH = "approach"
+    SELF_MOTION = "self_motion"
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def task_law(self) -> bool:
+        """Followed by the task-space law (open or closed loop), not by joint tracking."""
+        return self is not PhaseKind.SELF_MOTION
+
+
+@dataclass(frozen=True, eq=False)
+class Phase:
+    """One phase, in path order (an approach's phases are stored as the exit they reverse).
+
+    Attributes:
+        kind: :class:`PhaseKind` (as the motion runs: ``approach`` for a reversed exit).
+        task_path: ``ξ(σ)`` (constant for a self-motion).
+        joint_path: ``q(σ)``, or ``None`` for a track (its joints come from the control law).
+        time_law: ``σ(t)`` on ``[0, duration]``, forward (leaving the singular end).
+        q_singular: the singular configuration the phase leaves (in path order), ``(n,)``.
+        branch: the branch a task-law phase leaves on; the direction along the
+            self-motion for a self-motion (``+1``: along the canonical ``v_n`` of ``q_s``).
+    """
+
+    kind: PhaseKind
+    task_path: Path
+    joint_path: Path | None
+    time_law: TimeLaw
+    q_singular: np.ndarray
+    branch: int | None = None
+
+    @property
+    def duration(self) -> float:
+        """[s]"""
+        return float(self.time_law.duration)
+
+
+@dataclass(frozen=True, eq=False)
+class Timeline:
+    """The phases of a plan and how they run.
+
+    Attributes:
+        pieces: the phases in path order.
+        reverse: the motion runs them backwards in time (an approach).
+    """
+
+    pieces: tuple[Phase, ...]
+    reverse: bool = False
+
+    @property
+    def duration(self) -> float:
+        """The whole motion [s]."""
+        return float(sum(p.duration for p in self.pieces))
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """``ξ(t)`` of the whole motion."""
+        if len(self.pieces) == 1:
+            path, law = self.pieces[0].task_path, self.pieces[0].time_law
+        else:
+            path = ConcatenatedPath([p.task_path for p in self.pieces])
+            law = ConcatenatedTime([p.time_law for p in self.pieces])
+        return Trajectory(path, ReversedLaw(law) if self.reverse else law)
+
+    @property
+    def joint_path(self) -> Path | None:
+        """``q(s)`` in the trajectory's path parameter (``None`` for a track)."""
+        if any(p.joint_path is None for p in self.pieces):
+            return None
+        if len(self.pieces) == 1:
+            return self.pieces[0].joint_path
+        return ConcatenatedPath([p.joint_path for p in self.pieces])
+
+    def piece_starts(self) -> np.ndarray:
+        """When each piece starts in path order, on the forward time axis [s]."""
+        return np.concatenate([[0.0], np.cumsum([p.duration for p in self.pieces])])[:-1]
+
+    def singular_times(self) -> list[tuple[float, str]]:
+        """``(t, side)`` where a task-law phase meets its singular configuration on the
+        motion's time axis: ``"after"`` where it leaves it, ``"before"`` where it arrives."""
+        T = self.duration
+        out = []
+        for start, piece in zip(self.piece_starts(), self.pieces):
+            if piece.kind.task_law:
+                out.append((T - float(start), "before") if self.reverse else (float(start), "after"))
+        return out
+
+    def in_time_order(self) -> list[tuple[float, Phase]]:
+        """``(start time [s], phase)`` as the motion runs them."""
+        starts = self.piece_starts()
+        if not self.reverse:
+            return [(float(t), p) for t, p in zip(starts, self.pieces)]
+        T = self.duration
+        return [(T - float(t) - p.duration, p) for t, p in zip(starts, self.pieces)][::-1]
+
+    def describe(self, joint_names: tuple[str, ...]) -> list[dict[str, object]]:
+        """One JSON-ready entry per phase in time order: ``kind``, ``start``, ``duration`` [s],
+        ``branch``, ``q_start`` and ``q_end`` [rad] (as the motion runs), ``joints`` moved."""
+        out = []
+        for start, phase in self.in_time_order():
+            ends = []
+            for sigma in (0.0, 1.0):
+                q = phase.joint_path.evaluate(sigma)[0] if phase.joint_path is not None else None
+                ends.append(None if q is None else np.asarray(q, float))
+            if self.reverse:
+                ends.reverse()
+            moved = ()
+            if phase.joint_path is not None:
+                qs = phase.joint_path.evaluate_many(np.linspace(0.0, 1.0, 101))[0]
+                moved = tuple(n for n, m in zip(joint_names, np.ptp(qs, axis=0) > MOVED_TOLERANCE) if m)
+            out.append({"kind": phase.kind.value, "start": start, "duration": phase.duration,
+                        "branch": phase.branch,
+                        "q_start": None if ends[0] is None else ends[0].tolist(),
+                        "q_end": None if ends[1] is None else ends[1].tolist(), "joints": list(moved)})
+        return out

@@ -1,0 +1,187 @@
+"""Singularities with a = 0: the self-motion (feasplan.self_motion) and plans through it
+(feasplan.planning.self_motion_plan), against closed forms and independent kinematics."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from robots import planar2r, planar2r_fk_numpy
+
+from feasplan import analyze, make_robot, plan_approach, plan_exit
+from feasplan.report import result_document
+from feasplan.self_motion import trace_self_motion
+
+
+def _centred(name: str, q_name: str):
+    robot = make_robot(name)
+    q = robot.named_configurations[q_name]
+    robot = robot.centred_at(q)
+    return robot, q, analyze(robot, q)
+
+
+def rest_to_rest(distance: float, v: float, a: float) -> float:
+    """Time-optimal rest-to-rest duration of one joint over ``distance`` [rad] under |q̇| ≤ v,
+    |q̈| ≤ a: bang-coast-bang, or bang-bang when the cruise speed is not reached."""
+    return distance / v + v / a if distance >= v * v / a else 2 * np.sqrt(distance / a)
+
+
+# -- the self-motion itself --------------------------------------------------------------
+
+def test_folded_2r_self_motion_is_the_base_rotation():
+    """l1 = l2 folded: q1 is free with q2 = π; the trace keeps the tip at the base to 1e−15
+    (independent numpy kinematics) and finds the link ⟂ d at q1 = ±π/2 for d = +x."""
+    robot = planar2r()
+    motion = trace_self_motion(robot, "folded")
+    assert motion.exists and motion.joints == ("q1",)
+    for trace in motion.traces.values():
+        np.testing.assert_allclose(trace.q[:, 1], np.pi, atol=1e-12)
+        tips = np.array([planar2r_fk_numpy(q) for q in trace.q])
+        assert np.max(np.abs(tips)) < 1e-14
+        assert trace.length == pytest.approx(2 * np.pi)
+    points = motion.points_where(np.array([1.0, 0.0]))
+    assert sorted(round(float(p.q[0]), 12) for p in points) == [round(-np.pi / 2, 12), round(np.pi / 2, 12)]
+    assert all(abs(p.u_n @ [1.0, 0.0]) < 1e-15 for p in points)
+
+
+def test_puma_wrist_self_motion_is_a_straight_joint_line():
+    """Spherical wrist: the self-motion counter-rotates q4 and q6 along a straight line; the
+    lost axis n = z4 × z5 turns by π/2 when q4 does (the rotation about φx lands in Im J)."""
+    robot, q0, s = _centred("puma560", "wrist")
+    motion = trace_self_motion(robot, q0)
+    assert motion.exists and motion.joints == ("q4", "q6")
+    for trace in motion.traces.values():
+        dq = trace.q - q0
+        np.testing.assert_allclose(dq[:, 3], -dq[:, 5], atol=1e-12)
+        np.testing.assert_allclose(dq[:, [0, 1, 2, 4]], 0.0, atol=1e-12)
+        assert np.max(np.linalg.norm(robot.fk_many(trace.q) - s.x, axis=1)) < 1e-12
+    points = motion.points_where(s.u_n)
+    assert len(points) == 2
+    for p in points:
+        assert abs(abs(p.q[3] - q0[3]) - np.pi / 2) < 1e-9 and abs(p.q[3] - q0[3] + p.q[5] - q0[5]) < 1e-9
+
+
+def test_ur5_wrist_self_motion_is_curved():
+    """UR5 at q5 = 0: the self-motion moves joints 2, 3, 4 and 6 on a curve (a straight step
+    along v_n leaves the pose); the traced samples keep the pose and stay singular."""
+    robot, q0, s = _centred("ur5", "wrist")
+    motion = trace_self_motion(robot, q0)
+    assert motion.exists and motion.joints == ("q2", "q3", "q4", "q6")
+    trace = motion.traces[1]
+    assert np.max(np.linalg.norm(robot.fk_many(trace.q) - s.x, axis=1)) < 1e-12
+    sv = np.linalg.svd(robot.jacobian_many(trace.q), compute_uv=False)
+    assert np.max(sv[:, -1] / sv[:, 0]) < 1e-8
+    straight = q0 + 0.1 * s.v_n
+    assert np.linalg.norm(robot.fk(straight) - s.x) > 1e-4  # the chord drifts off the pose
+
+
+def test_no_self_motion_where_a_is_not_zero():
+    robot = planar2r()
+    assert not trace_self_motion(robot, "stretched").exists
+    unequal = planar2r(1.0, 0.6)
+    motion = trace_self_motion(unequal, "folded")
+    assert not motion.exists and "a ≠ 0" in motion.reason
+
+
+# -- plans through it ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("base, angle", [(0.0, 0.0), (0.0, 0.7), (0.4, 2.0), (-1.0, -0.3)])
+def test_folded_2r_exits_along_u_n(base, angle):
+    """Folded equal links, base angle q1 = base, exit towards 0.3·(cos angle, sin angle): the
+    self-motion phase is the rest-to-rest rotation of q1 to the nearest angle where the link
+    is ⟂ d, within 1 % of its closed form, the tip fixed to 1e−12 meanwhile; the exit phase is
+    the plan from that configuration; the whole motion verified, task error ≤ 1e−9."""
+    robot = planar2r()
+    q0 = np.array([base, np.pi])
+    goal = 0.3 * np.array([np.cos(angle), np.sin(angle)])
+    v, a = 2.0, 20.0
+    res = plan_exit(robot, q0, goal, velocity=[v, v], acceleration=[a, a])
+    assert res.status == "ok", res.message
+    kinds = [p["kind"] for p in res.phases]
+    assert kinds == ["self_motion", "exit"]
+    turn = ((angle + np.pi / 2 - base) % np.pi)
+    turn = min(turn, np.pi - turn)
+    first, second = res.phases
+    assert first["duration"] == pytest.approx(rest_to_rest(turn, v, a), rel=0.01)
+    q_star = np.array(first["q_end"])
+    assert abs(abs(q_star[0] - base) - turn) < 1e-9 and abs(q_star[1] - np.pi) < 1e-12
+    direct = plan_exit(robot, q_star, goal, velocity=[v, v], acceleration=[a, a])
+    assert direct.status == "ok" and second["duration"] == pytest.approx(direct.duration, rel=1e-9)
+    assert res.verification.check("self_motion_pose").value < 1e-12
+    assert res.verification.simulation.max_task_error < 1e-9
+    assert res.duration == pytest.approx(first["duration"] + second["duration"], rel=1e-12)
+
+
+def test_puma_wrist_exit_and_approach_along_the_lost_axis():
+    """Rotate the tool about n = z4 × z5: q4 and q6 counter-rotate by π/2, then q5 alone
+    rotates the tool; the approach from where the exit ends arrives at q_s exactly."""
+    robot, q0, s = _centred("puma560", "wrist")
+    goal = s.x + 0.2 * s.u_n
+    v = [2.5, 2.5, 2.5, 5, 5, 5]
+    res = plan_exit(robot, q0, goal, velocity=v)
+    assert res.status == "ok", res.message
+    motion, exit_ = res.phases
+    assert motion["joints"] == ["q4", "q6"] and exit_["joints"] == ["q5"]
+    assert abs(abs(motion["q_end"][3] - q0[3]) - np.pi / 2) < 1e-9
+    assert res.verification.simulation.max_task_error < 1e-9
+    q_end = res.joint_reference()["q"][-1]
+    back = plan_approach(robot, q0, q_end, velocity=v)
+    assert back.status == "ok", back.message
+    assert [p["kind"] for p in back.phases] == ["approach", "self_motion"]
+    assert back.duration == pytest.approx(res.duration, rel=1e-6)
+    assert back.verification.check("arrival").value < 1e-6
+    assert back.verification.simulation.max_task_error < 1e-9
+
+
+def test_ur5_wrist_exit_and_approach():
+    """The curved UR5 self-motion, then the exit; and the mirror approach; verified with
+    task errors ≤ 1e−9 and the pose held during the self-motion."""
+    robot, q0, s = _centred("ur5", "wrist")
+    goal = s.x + np.r_[0, 0, 0, 0.3, 0, 0]
+    v, a = [3.14] * 6, [15.0] * 6
+    res = plan_exit(robot, q0, goal, velocity=v, acceleration=a)
+    assert res.status == "ok", res.message
+    assert res.phases[0]["joints"] == ["q2", "q3", "q4", "q6"]
+    assert res.verification.simulation.max_task_error < 1e-9
+    back = plan_approach(robot, q0, res.joint_reference()["q"][-1], velocity=v, acceleration=a)
+    assert back.status == "ok", back.message
+    assert back.verification.simulation.max_task_error < 1e-9
+    assert back.verification.check("self_motion_pose").passed
+
+
+def test_the_branch_chooses_the_way_along_the_self_motion():
+    robot = planar2r()
+    for way in (1, -1):
+        res = plan_exit(robot, "folded", [0.3, 0.0], velocity=[2, 2], branch=way)
+        assert res.status == "ok" and res.phases[0]["branch"] == way
+    assert np.sign(plan_exit(robot, "folded", [0.3, 0.0], velocity=[2, 2], branch=1).phases[0]["q_end"][0]) != \
+        np.sign(plan_exit(robot, "folded", [0.3, 0.0], velocity=[2, 2], branch=-1).phases[0]["q_end"][0])
+
+
+def test_refusals_that_remain_say_why():
+    """Joint limits that stop the self-motion before u_n turns far enough; a direction in
+    Im J all along the UR5's self-motion whose second-order terms all vanish."""
+    robot = planar2r()
+    tight = dataclasses.replace(robot, limits=robot.limits.replace(
+        position_lower=[-0.5, -2 * np.pi], position_upper=[0.5, 2 * np.pi]))
+    res = plan_exit(tight, "folded", [0.3, 0.0], velocity=[2, 2])
+    assert res.status == "infeasible"
+    assert "a = 0 (Proposition 3.2" in res.message
+    assert "reaches no configuration where the direction [1, 0] can be produced" in res.message
+    assert "joint position limits" in res.message
+    ur5, q0, s = _centred("ur5", "wrist")
+    res = plan_exit(ur5, q0, s.x + np.r_[0.1, 0, 0, 0, 0, 0], velocity=[3.14] * 6)
+    assert res.status == "infeasible"
+    assert "the third derivative decides" in res.message and "lies in Im J all along the self-motion" in res.message
+
+
+def test_phases_in_the_json_document():
+    """The document lists the phases in time order with what they move; it is strict JSON."""
+    res = plan_exit(planar2r(), "folded", [0.3, 0.0], velocity=[2, 2])
+    doc = json.loads(json.dumps(result_document(res, "memory", "ok"), allow_nan=False))
+    assert [p["kind"] for p in doc["phases"]] == ["self_motion", "exit"]
+    assert doc["phases"][0]["joints"] == ["q1"] and doc["phases"][1]["start"] == doc["phases"][0]["duration"]
+    assert doc["verification"]["checks"]["self_motion_pose"]["passed"]
+    assert doc["trajectory"]["t"][-1] == pytest.approx(doc["duration"])
