@@ -56,14 +56,22 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         q = args.q[0] if len(args.q) == 1 and not _is_number(args.q[0]) else [_number(v) for v in args.q]
         qv = robot.configuration(q, "--q")
         results.append((None, analyze(robot.centred_at(qv), qv)))
+    from .self_motion import trace_self_motion
+
+    motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.startswith("a_zero")}
     if args.json:
-        payload = [dict(name=name, **s.to_dict()) if name else s.to_dict() for name, s in results]
+        payload = []
+        for name, s in results:
+            doc = {"name": name, **s.to_dict()} if name else s.to_dict()
+            if id(s) in motions:
+                doc["self_motion"] = motions[id(s)].to_dict()
+            payload.append(doc)
         print(json.dumps(payload[0] if len(payload) == 1 and not args.problems else payload, indent=2))
     else:
         for name, s in results:
             if name:
                 print(f"== {name}")
-            print(s.summary())
+            print(s.summary(extra=motions[id(s)].summary() if id(s) in motions else ()))
             print()
     return EXIT_INVALID if invalid else EXIT_OK
 

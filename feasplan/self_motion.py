@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._arrays import fmt_vec
 from .analysis import Singularity, analyze, canonical_svd
 from .robots.robot import Robot
 from .trajectory import SplinePath
@@ -225,9 +226,23 @@ class SelfMotion:
         return SplinePath(arc / point.arc, q, k=5)
 
     def to_dict(self) -> dict[str, object]:
-        """JSON-ready: whether it exists, the joints it moves, the traced lengths."""
+        """JSON-ready: whether it exists, the joints it moves, the traced lengths, and where
+        the direction lost at ``q_s`` (``u_n``) lies in ``Im J`` (``lost_direction_feasible_at``)."""
+        points = self.points_where(self.analysis.u_n) if self.exists else []
         return {"exists": self.exists, "reason": self.reason, "joints": list(self.joints),
-                "traced": {str(k): {"length": t.length, "stop": t.stop} for k, t in self.traces.items()}}
+                "traced": {str(k): {"length": t.length, "stop": t.stop} for k, t in self.traces.items()},
+                "lost_direction_feasible_at": [{"direction": p.direction, "arc": p.arc, "q": p.q.tolist(),
+                                                "u_n": p.u_n.tolist()} for p in points]}
+
+    def summary(self) -> list[tuple[str, str]]:
+        """Rows for ``feasplan analyze``: whether it exists, the joints, where ``u_n`` is recovered."""
+        rows = [("self-motion", self.reason)]
+        if self.exists:
+            rows.append(("self-motion joints", ", ".join(self.joints)))
+            for p in self.points_where(self.analysis.u_n):
+                way = "+v_n" if p.direction > 0 else "−v_n"
+                rows.append((f"u_n in Im J ({way})", f"after {p.arc:.4g} rad, at q = {fmt_vec(p.q, 6)}"))
+        return rows
 
 
 def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,

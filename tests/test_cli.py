@@ -211,3 +211,18 @@ def test_shipped_problems_are_a_regression_suite(tmp_path):
     proc = feasplan("plan", os.path.join(ROOT, "problems"), "--out", str(tmp_path), "--workers", "2")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "all as expected" in proc.stdout
+
+
+def test_analyze_reports_the_self_motion(run):
+    """At an a = 0 singularity analyze says whether q_s lies on a self-motion, which joints it
+    moves and where the lost direction u_n lies in Im J; the JSON carries the same."""
+    proc = run("analyze", "--robot", "puma560", "--q", "wrist")
+    assert proc.returncode == 0, proc.stderr
+    assert "self-motion joints" in proc.stdout and "q4, q6" in proc.stdout
+    assert proc.stdout.count("u_n in Im J") == 2
+    proc = run("analyze", "--robot", "puma560", "--q", "wrist", "--json")
+    doc = json.loads(proc.stdout)["self_motion"]
+    assert doc["exists"] and doc["joints"] == ["q4", "q6"]
+    assert sorted(round(abs(p["q"][3]), 9) for p in doc["lost_direction_feasible_at"]) == [1.570796327] * 2
+    proc = run("analyze", "--robot", "planar2r", "--q", "0", "0", "--json")
+    assert "self_motion" not in json.loads(proc.stdout)  # a ≠ 0: nothing to trace

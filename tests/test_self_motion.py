@@ -185,3 +185,71 @@ def test_phases_in_the_json_document():
     assert doc["phases"][0]["joints"] == ["q1"] and doc["phases"][1]["start"] == doc["phases"][0]["duration"]
     assert doc["verification"]["checks"]["self_motion_pose"]["passed"]
     assert doc["trajectory"]["t"][-1] == pytest.approx(doc["duration"])
+
+
+# -- a line through a singular configuration -------------------------------------------------
+
+def test_line_through_the_fold_is_planned_with_the_closed_form_joint_path():
+    """2R l1 = l2: the line (2, 0) → (−0.5, 0) passes the folded configuration at the base.
+    Its exact joint path is q = (−acos(x/2), 2·acos(x/2)) (branch +1) — smooth, σ_n changing
+    sign at x = 0; the plan follows it, verified, in ~1.923 s under v = 2, a = 20."""
+    robot = planar2r()
+    res = plan_exit(robot, [0, 0], [-0.5, 0.0], velocity=[2, 2], acceleration=[20, 20], branch=1)
+    assert res.status == "ok", res.message
+    assert "through a singular configuration" in res.message and len(res.joint_plan.crossings) == 1
+    ref = res.joint_reference(2001)
+    xs = ref["x"][:, 0]
+    elbow = np.sign(ref["q"][-1][1])
+    c = np.arccos(np.clip(xs / 2, -1, 1))
+    closed = np.c_[-elbow * c, 2 * elbow * c]
+    assert np.max(np.abs(ref["q"] - closed)) < 1e-6
+    assert res.duration == pytest.approx(1.923, abs=2e-3)
+    assert res.verification.simulation.max_task_error < 1e-9
+
+
+def test_where_the_lift_breaks_it_says_which_condition_fails():
+    """A line that leaves the reachable disc meets the stretched singularity with a velocity
+    along u_n: no finite joint velocity follows it; the reason says so."""
+    res = plan_exit(planar2r(), [0, 0], [0.0, 2.5], velocity=[2, 2])
+    assert res.status == "infeasible"
+    assert "at the singular configuration q = " in res.message
+    assert "along the degenerate direction u_n" in res.message and "no finite joint velocity" in res.message
+
+
+# -- the third order (a = ẋᵀB = C = 0) ---------------------------------------------------------
+
+@pytest.mark.parametrize("z", [0.3, -1.2])
+def test_third_order_rate_against_finite_differences(z):
+    """u_nᵀx⃛(0) of q(t) = q_s + w t + r t²/2 with w = J0⁺ẋ + z v_n, r = J0⁺(ẍ − ∂²f[w, w]),
+    against a fourth-order finite difference of u_nᵀf(q(t)) (an independent evaluation)."""
+    robot = planar2r()
+    s = analyze(robot, [0.0, 0.0])
+    xd, xdd = 0.7 * s.U[:, 0], np.array([0.4, -1.1])
+    w = s.pinv @ xd + z * s.v_n
+    _, _, djac = robot.kinematics([0.0, 0.0])
+    r = s.pinv @ (xdd - np.einsum("rck,c,k->r", djac, w, w))
+
+    def y_n(t):
+        return s.u_n @ planar2r_fk_numpy(w * t + r * t * t / 2)
+
+    h = 1e-3
+    fd = (-y_n(3 * h) + 8 * y_n(2 * h) - 13 * y_n(h) + 13 * y_n(-h) - 8 * y_n(-2 * h) + y_n(-3 * h)) / (8 * h**3)
+    assert s.third_order_rate(xd, xdd, z) == pytest.approx(fd, rel=1e-6)
+
+
+def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
+    """UR5 at q5 = 0, the tool moving along +x: a = ẋᵀB = ẋᵀCẋ = 0 (the second order says
+    nothing) and the third order holds for every z; asking for a third derivative along u_n
+    is reached by no z. A track along +x is refused with that verdict."""
+    from feasplan import formula_trajectory, plan_track
+
+    robot, q0, s = _centred("ur5", "wrist")
+    d = np.r_[1.0, 0, 0, 0, 0, 0]
+    assert "the third derivative decides" in s.check(d, np.zeros(6)).reason
+    assert s.third_order(d, np.zeros(6), np.zeros(6)).reason.startswith("the third derivative is met for every z")
+    jerk = s.third_order(d, np.zeros(6), s.u_n)
+    assert not jerk.feasible and "reached by no real z" in jerk.reason
+    x0 = s.x
+    formulas = [f"{float(x0[0])!r} + t"] + [repr(float(v)) for v in x0[1:]]
+    res = plan_track(robot, q0, formula_trajectory(formulas, 0.2))
+    assert res.status == "infeasible" and "at third order: the third derivative is met for every z" in res.message

@@ -138,5 +138,9 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         return Candidate(branch, Status.FAILED, timing.reason, pplan, jplan, timing, timings=timings)
     phase = Phase(PhaseKind.APPROACH if approach else PhaseKind.EXIT, pplan.path, jplan.path, timing.time_law,
                   s.q, branch)
-    return Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}: "
+    through = ""
+    if jplan.crossings:
+        at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
+        through = f" (through a singular configuration at σ = {at})"
+    return Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}{through}: "
                      f"{timing.duration:.4g} s", pplan, jplan, timing, Timeline((phase,), approach), timings)

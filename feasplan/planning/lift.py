@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..analysis import signed_sigma_n_many
+from .._arrays import fmt_vec
+from ..analysis import analyze, signed_sigma_n_many
 from ..control.open_loop import OpenLoop
 from ..robots.robot import Robot
 from ..status import Status
@@ -42,6 +43,10 @@ REFINE_TOLERANCE = 1e-10
 
 REFINE_ROUNDS = 8
 """At most this many refinement rounds."""
+
+STOP_SINGULAR_RTOL = 1e-3
+"""Where the lift stops at ``σ_n/σ₁`` below this it is at a singular configuration, and the
+reason names the failing condition (the path's velocity along ``u_n`` there)."""
 
 CROSSING_RTOL = 1e-6
 """An interior ``|σ_n| ≤ CROSSING_RTOL·σ₁`` (or a sign change of σ_n) is a singularity crossing."""
@@ -77,6 +82,7 @@ class JointPathPlan:
         residual: max ``‖f(q(σ)) − ξ(σ)‖`` on the grid.
         sigma_n: signed ``σ_n`` on the grid, shape ``(N,)``.
         elapsed: seconds.
+        crossings: ``σ`` where a lifted path passes through another singular configuration.
     """
 
     status: Status
@@ -88,6 +94,7 @@ class JointPathPlan:
     residual: float
     sigma_n: np.ndarray
     elapsed: float = 0.0
+    crossings: tuple[float, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -95,16 +102,20 @@ class JointPathPlan:
 
 
 def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, sign_ref: float,
-                     scale: float, expected_sign: float = 0.0) -> tuple[Status, str, float, np.ndarray]:
+                     scale: float, expected_sign: float = 0.0,
+                     allow_crossing: bool = False) -> tuple[Status, str, float, np.ndarray, tuple[float, ...]]:
     """Check the joint path ``q(σ)`` at the parameters ``s`` (sorted, shape ``(N,)``).
 
-    Checks ``‖f(q(σ)) − ξ(σ)‖ ≤ LIFT_TOLERANCE·scale``; that the signed ``σ_n`` keeps one sign
-    for ``σ > 0`` (the sign ``expected_sign`` of the requested branch, when given) and does not
-    come within ``CROSSING_RTOL·σ₁`` of zero away from the singular end (no other singularity
-    crossed or touched); and the joint position limits.
+    Checks ``‖f(q(σ)) − ξ(σ)‖ ≤ LIFT_TOLERANCE·scale``; that the signed ``σ_n`` starts with
+    the sign ``expected_sign`` of the requested branch (when given); and the joint position
+    limits. Where the signed ``σ_n`` changes sign or comes within ``CROSSING_RTOL·σ₁`` of zero
+    away from the singular end, the path meets another singular configuration: refused for
+    a joint-space curve (its task image may stall there), allowed with ``allow_crossing`` —
+    a lifted task path that still meets ``ξ(σ)`` to the tolerance passes through it smoothly
+    (docs/method.md §7), and the crossings are returned.
 
     Returns:
-        ``(status, reason, residual, signed σ_n at s)``.
+        ``(status, reason, residual, signed σ_n at s, σ of the crossings)``.
     """
     q = path.evaluate_many(s)[0]
     x = robot.fk_many(q)
@@ -115,32 +126,51 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
     s1 = np.linalg.norm(jacs, ord=2, axis=(1, 2))
     if residual > LIFT_TOLERANCE * max(scale, 1e-12):
         k = int(np.argmax(np.linalg.norm(x - xi, axis=1)))
-        return Status.FAILED, f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig
+        return (Status.FAILED, f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig,
+                ())
     moving = s > 0
     signs = np.sign(sig[moving])
     first = signs[signs != 0][:1]
     if expected_sign and first.size and first[0] != np.sign(expected_sign):
-        return (Status.FAILED, "the joint path leaves on the other branch than requested", residual, sig)
+        return Status.FAILED, "the joint path leaves on the other branch than requested", residual, sig, ()
     flips = np.nonzero(signs[1:] != signs[:-1])[0]
     near_zero = (s > 0.02) & (np.abs(sig) <= CROSSING_RTOL * s1)
+    crossings: tuple[float, ...] = ()
     if near_zero.any() or flips.size:
         k = int(np.argmax(near_zero)) if near_zero.any() else int(np.nonzero(moving)[0][flips[0] + 1])
-        return (Status.INFEASIBLE, f"the path crosses another singular configuration at σ = {s[k]:.4f} "
-                              f"(q = {np.round(q[k], 4).tolist()})", residual, sig)
+        if not allow_crossing:
+            return (Status.INFEASIBLE, f"the path crosses another singular configuration at σ = {s[k]:.4f} "
+                                  f"(q = {np.round(q[k], 4).tolist()})", residual, sig, ())
+        at = np.nonzero(moving)[0][flips + 1] if flips.size else np.nonzero(near_zero)[0][:1]
+        crossings = tuple(float(s[i]) for i in at)
     lo, hi = robot.limits.position_lower, robot.limits.position_upper
     bad = np.nonzero(np.any((q < lo - 1e-9) | (q > hi + 1e-9), axis=1))[0]
     if bad.size:
         k = int(bad[0])
         j = int(np.argmax((q[k] < lo - 1e-9) | (q[k] > hi + 1e-9)))
         return (Status.INFEASIBLE, f"joint {robot.joint_names[j]} leaves its limits [{lo[j]:.4g}, {hi[j]:.4g}] "
-                              f"at σ = {s[k]:.3f} (q = {q[k, j]:.4g})", residual, sig)
-    return Status.OK, f"residual {residual:.2g}", residual, sig
+                              f"at σ = {s[k]:.3f} (q = {q[k, j]:.4g})", residual, sig, ())
+    return Status.OK, f"residual {residual:.2g}", residual, sig, crossings
 
 
 def path_size(task_path: Path, s: np.ndarray) -> float:
     """``max_σ ‖ξ(σ) − ξ(0)‖`` over the samples ``s``: the scale of the path's tolerances."""
     x = task_path.evaluate_many(s)[0]
     return float(np.max(np.linalg.norm(x - task_path.evaluate(0.0)[0], axis=1)))
+
+
+def _stop_reason(robot: Robot, task_path: Path, sigma: float, q: np.ndarray, message: str) -> str:
+    """Why the lift cannot go on: which Section 3 condition fails where it stops."""
+    where = f"the lift stops at σ = {sigma:.3f}"
+    s = analyze(robot, q, assume_rank=robot.n_joints - 1)
+    ratio = s.singular_values[-1] / s.singular_values[0]
+    if ratio > STOP_SINGULAR_RTOL:
+        return f"{where}: the path runs into a singularity or out of the workspace ({message})"
+    d = task_path.evaluate(sigma)[1]
+    dn = float(s.u_n @ d) / max(float(np.linalg.norm(d)), np.finfo(float).tiny)
+    return (f"{where}: the path runs into a singularity or out of the workspace at the singular configuration "
+            f"q = {fmt_vec(q)} (σ_n/σ₁ = {ratio:.1g}), its velocity with a component {dn:.3g} along the "
+            f"degenerate direction u_n = {fmt_vec(s.u_n)} there: no finite joint velocity produces it")
 
 
 def _with_midpoints(s: np.ndarray) -> np.ndarray:
@@ -177,9 +207,9 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         return JointPathPlan(Status.FAILED, f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
     if not sol.success:
-        return JointPathPlan(Status.INFEASIBLE, f"the lift stops at σ = {sol.t[-1]:.3f}: the path runs into "
-                             f"a singularity or out of the workspace ({sol.message})", branch, None, grid,
-                             empty, np.inf, np.zeros(0), time.perf_counter() - t0)
+        return JointPathPlan(Status.INFEASIBLE, _stop_reason(robot, task_path, float(sol.t[-1]), sol.y[:, -1],
+                                                             sol.message), branch, None, grid, empty, np.inf,
+                             np.zeros(0), time.perf_counter() - t0)
     samples = np.asarray(grid, float)
     converged = False
     for _ in range(REFINE_ROUNDS):
@@ -194,12 +224,12 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         samples = np.sort(np.concatenate([samples, mid[bad]]))
     q = sol.sol(samples).T
     spline = SplinePath(samples, q, k=5)
-    status, reason, residual, sig = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
-                                                     sign_ref, scale, expected_sign)
+    status, reason, residual, sig, crossings = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
+                                                                sign_ref, scale, expected_sign, allow_crossing=True)
     if not converged:
         reason += f"; the spline refinement stopped after {REFINE_ROUNDS} rounds ({samples.size} samples)"
     return JointPathPlan(status, reason, branch, spline if status is Status.OK else None, samples, q, residual,
-                         sig, time.perf_counter() - t0)
+                         sig, time.perf_counter() - t0, crossings)
 
 
 def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: int,
@@ -209,8 +239,8 @@ def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: in
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
     scale = path_size(task_path, grid)
-    status, reason, residual, sig = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
-                                                     sign_ref, scale, expected_sign)
+    status, reason, residual, sig, _ = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
+                                                        sign_ref, scale, expected_sign)
     q = curve.evaluate_many(grid)[0]
     return JointPathPlan(status, reason, branch, curve if status is Status.OK else None, grid, q, residual,
                          sig, time.perf_counter() - t0)

@@ -92,9 +92,13 @@ def _plan_track(request: TrackRequest, started: float) -> PlanResult:
         return Timeline((Phase(PhaseKind.TRACK, traj.path, None, traj.time_law, request.q_singular, branch),))
 
     if not verdict.feasible:
+        why = verdict.reason
+        if s.case.startswith("a_zero") and "third derivative decides" in why and hasattr(traj.path, "derivatives"):
+            xddd = traj.path.derivatives(0.0)[3]  # s = t: the third derivative of the formulas
+            why += f"; at third order: {s.third_order(ref.xd, ref.xdd, xddd).reason}"
         timings["total"] = time.perf_counter() - started
-        return PlanResult(request, Status.INFEASIBLE, f"the trajectory fails Section 3 at t = 0: "
-                          f"{verdict.reason}", timeline=timeline(None), timings=timings)
+        return PlanResult(request, Status.INFEASIBLE, f"the trajectory fails Section 3 at t = 0: {why}",
+                          timeline=timeline(None), timings=timings)
     branches = [request.branch] if request.branch is not None else [1, -1]
     if len(verdict.roots) == 1:  # eq. 7 is linear (a = 0): one branch
         branches = branches[:1]

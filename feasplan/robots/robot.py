@@ -69,6 +69,8 @@ class Robot:
         self._fj = ca.Function("fJ", [self.q], [self.x, jac])
         self._j = ca.Function("J", [self.q], [jac])
         self._all = ca.Function("kin", [self.q], [self.x, jac, djac])
+        self._djac_sym = djac
+        self._third: ca.Function | None = None
         self._j_fast = FastCall(self._j)
         if self.n_task == self.n_joints:
             self._jd_fast = FastCall(ca.Function("Jdet", [self.q], [jac, ca.det(jac), ca.sumsqr(jac)]))
@@ -132,6 +134,17 @@ class Robot:
         x, jac, djac = self._all(self.check_q(q))
         m, n = self.n_task, self.n_joints
         return x.full().ravel(), jac.full(), djac.full().reshape((m, n, n), order="F")
+
+    def third_derivative(self, q: object) -> np.ndarray:
+        """``∂³f/∂q_i∂q_j∂q_k``, shape ``(m, n, n, n)`` (built by AD on first use).
+
+        ``D3[r, c, k, l] = ∂²J[r, c]/∂q_k∂q_l``: symmetric in ``c, k, l``.
+        """
+        if self._third is None:
+            self._third = ca.Function("d3f", [self.q], [ca.jacobian(ca.vec(self._djac_sym), self.q)])
+        m, n = self.n_task, self.n_joints
+        flat = self._third(self.check_q(q)).full()  # (m*n*n, n), column-major stacking of (m, n, n)
+        return flat.reshape((m, n, n, n), order="F")
 
     def fk_many(self, qs: object) -> np.ndarray:
         """``f`` at many configurations: ``qs`` shape ``(M, n)`` → ``(M, m)``."""
