@@ -55,7 +55,7 @@ DLS_DAMPINGS = (1e-3, 1e-2, 1e-1)
 LEFT_FRACTION = 0.01
 """An exit has *left* once the tip is this fraction of the path size away from ``f(q_s)``."""
 
-STAGES = ("path", "lift", "retime", "verify", "total")
+STAGES = ("self_motion", "path", "lift", "retime", "verify", "total")
 """feasplan's stage timings (:attr:`PlanResult.timings`)."""
 
 OPTIMA = {"exit-2r-radial": "radial_2r", "exit-2r-line-vlimits": "velocity_2r_line"}
@@ -219,7 +219,7 @@ def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dic
 
 def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]:
     progress("    IK + toppra")
-    path = ctx.trajectory.path
+    path = ctx.extra.get("task_path", ctx.trajectory.path)  # a plan with phases: its line alone
     res = ik_then_toppra(ctx.robot, path, ctx.q0, ctx.vmax, ctx.amax,
                          reverse=ctx.singular_end == "end",
                          u_n=ctx.analysis.u_n)
@@ -284,9 +284,11 @@ def _feasplan(request: Request, repeat: int,
     else:
         size = float(np.max(np.linalg.norm(res.verification.simulation.xi - a.x, axis=1)))
     vmax = request.limits.velocity if request.limits.velocity is not None else request.robot.limits.velocity
+    extra: dict[str, object] = {"planned": not isinstance(request, TrackRequest)}
+    if res.timeline is not None and len(res.timeline.pieces) > 1:
+        extra["task_path"] = res.path_plan.path  # IK + toppra: the line, from q_s (no self-motion)
     ctx = _Context(a.robot, a, res.trajectory, request.start, np.asarray(vmax, float),
-                   np.asarray(request.limits.acceleration, float), size, end,
-                   {"planned": not isinstance(request, TrackRequest)})
+                   np.asarray(request.limits.acceleration, float), size, end, extra)
     sim = res.verification.simulation
     row = _simulation_row(ctx, "feasplan", sim, status=res.status.value, message=res.message,
                           branch=res.branch, verification=res.verification.to_dict())
