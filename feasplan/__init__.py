@@ -36,6 +36,7 @@ from .request import (
     VerifySettings,
 )
 from .robots import JointLimits, Robot, catalog, make_robot
+from .self_motion import SelfMotion, trace_self_motion
 from .status import Status
 from .trajectory import formula_trajectory
 
@@ -44,7 +45,7 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 __version__ = "0.1.0"
 
 __all__ = [
-    "analyze", "Singularity", "Feasibility", "CASES",
+    "analyze", "Singularity", "Feasibility", "CASES", "trace_self_motion", "SelfMotion",
     "Request", "TrackRequest", "ExitRequest", "ApproachRequest", "VerifySettings", "Gains", "PathSpec",
     "Task", "PathKind", "Law", "formula_trajectory",
     "plan", "plan_exit", "plan_approach", "plan_track", "PlanResult", "Verification", "Check", "Status",
