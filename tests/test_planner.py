@@ -152,14 +152,16 @@ def test_regular_q_singular_is_refused(robot):
 
 
 def test_jerk_limited_timing(robot):
-    """With jerk limits the ruckig timing keeps every joint within v, a and j (dense check)."""
+    """With jerk limits the timing keeps every joint within v, a and j (dense check) and is
+    within 1 % of the closed-form jerk-limited optimum of the radial exit, whose joint path
+    is the straight line q1 = −q2/2 (q2 binds): D/v + v/a + a/j (docs/method.md §6)."""
     J = np.array([100.0, 100.0])
     res = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, jerk=J, branch=1)
-    assert res.ok and res.timing.backend == "ruckig"
+    assert res.ok and res.timing.backend == "ipopt"
     r = limit_ratios(res.joint_plan.path, res.timing.time_law, V, A, J, n=6000)
     assert max(r.values()) <= 1.0 + 1e-3
-    toppra = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, branch=1)
-    assert res.duration >= toppra.duration  # jerk limits can only slow it down
+    optimum = (2 * np.pi / 3) / 1.5 + 1.5 / 10 + 10 / 100
+    assert optimum * (1 - 1e-3) <= res.duration <= optimum * 1.01
 
 
 def test_closed_loop_verification_with_initial_error(robot):

@@ -10,7 +10,7 @@ from feasplan import analyze
 from feasplan.planning.bezier import BezierPath
 from feasplan.planning.lift import lift_path, path_grid
 from feasplan.planning.path import plan_line
-from feasplan.planning.retime import limit_ratios, retime_ruckig, retime_toppra
+from feasplan.planning.retime import limit_ratios, retime_toppra
 
 
 def straight_joint_path(dq: np.ndarray) -> BezierPath:
@@ -28,18 +28,6 @@ def test_toppra_meets_bang_bang(v, a):
     T = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
     assert timing.ok and timing.duration == pytest.approx(T, rel=2e-3)
     assert max(timing.ratios.values()) <= 1.001
-
-
-def test_ruckig_respects_joint_jerk():
-    """The ruckig timing keeps |q⃛| ≤ j on a dense check and is no faster than toppra."""
-    dq = np.array([0.8, -1.2])
-    path = straight_joint_path(dq)
-    v, a, j = np.full(2, 1.5), np.full(2, 10.0), np.full(2, 50.0)
-    timing = retime_ruckig(path, v, a, j)
-    assert timing.ok
-    r = limit_ratios(path, timing.time_law, v, a, j, n=8000)
-    assert max(r.values()) <= 1.0 + 1e-3
-    assert timing.duration >= retime_toppra(path, v, a, path_grid()).duration - 1e-9
 
 
 def test_lift_branches_and_residual():
@@ -68,32 +56,6 @@ def test_lift_reports_leaving_the_workspace():
     # the line leaves the reachable disc (radius 2) at σ where ‖ξ(σ)‖ = 2
     sigma = float(lifted.reason.split("σ = ")[1].split(":")[0])
     assert np.linalg.norm(line.path.evaluate(sigma)[0]) == pytest.approx(2.0, abs=2e-3)
-
-
-def test_speed_parameter_makes_the_velocity_bound_uniform():
-    """In the speed parameter λ, ‖dq/dλ / v‖_p is the constant L; σ(λ) is consistent with
-    its derivatives; a jerk-limited timing on it is valid and close to toppra for a large
-    jerk limit."""
-    from feasplan.planning.retime import SPEED_NORM_P, MappedTime, SpeedParameterizedPath, retime_jerk_limited
-
-    robot = planar2r()
-    s = analyze(robot, [0, 0])
-    lifted = lift_path(robot, plan_line(s, np.array([1.0, 0.0])).path, s.q, 1)
-    v = np.array([1.5, 1.5])
-    mapped = SpeedParameterizedPath(lifted.path, v)
-    lam = np.linspace(0.02, 0.98, 50)
-    _, q1, _ = mapped.evaluate_many(lam)
-    norms = np.sum(np.abs(q1 / v) ** SPEED_NORM_P, axis=1) ** (1 / SPEED_NORM_P)
-    np.testing.assert_allclose(norms, mapped.length, rtol=1e-6)
-    sig, s1, _ = mapped.sigma(lam)
-    h = 1e-6
-    np.testing.assert_allclose(s1, (mapped.sigma(lam + h)[0] - mapped.sigma(lam - h)[0]) / (2 * h), rtol=1e-6)
-    a, j = np.full(2, 10.0), np.full(2, 1e6)
-    timing = retime_jerk_limited(lifted.path, v, a, j)
-    assert timing.ok and max(limit_ratios(lifted.path, timing.time_law, v, a, j).values()) <= 1.001
-    toppra = retime_toppra(lifted.path, v, a, path_grid())
-    assert toppra.duration <= timing.duration < 1.02 * toppra.duration
-    assert isinstance(timing.time_law, MappedTime)
 
 
 def test_toppra_from_a_given_path_speed():

@@ -16,9 +16,10 @@ from ..robots.limits import JointLimits
 from ..robots.robot import Robot
 from ..status import Status
 from ..trajectory import Path
+from .jerk import retime_jerk
 from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit
-from .retime import Timing, retime_jerk_limited, retime_toppra
+from .retime import Timing, retime_toppra
 from .timeline import Phase, PhaseKind, Timeline
 from .verify import ARRIVAL_TOLERANCE
 
@@ -74,9 +75,10 @@ def inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch:
 
 
 def retime(path: Path, limits: JointLimits, grid: np.ndarray) -> Timing:
-    """Stage 3 under ``limits``: toppra, or ruckig when there is a jerk limit."""
+    """Stage 3 under ``limits``: toppra, or the jerk-limited transcription (:mod:`.jerk`)
+    when there is a jerk limit."""
     if limits.jerk is not None:
-        return retime_jerk_limited(path, limits.velocity, limits.acceleration, limits.jerk)
+        return retime_jerk(path, limits.velocity, limits.acceleration, limits.jerk, grid)
     return retime_toppra(path, limits.velocity, limits.acceleration, grid)
 
 
