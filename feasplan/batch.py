@@ -13,6 +13,7 @@ unless the problem says ``expect:``), 2 when any input is invalid, else 1.
 
 from __future__ import annotations
 
+import json
 import logging
 import multiprocessing
 import os
@@ -22,13 +23,14 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
-from .errors import FeasplanError, InvalidInput
+from .errors import FeasplanError, InvalidInput, did_you_mean
+from .export import EXPORT_FORMATS, sample_times
 from .loader import LoadedProblem, load_problems
 from .planning import plan
 from .report import Summary, invalid_document, result_document, summary_csv, write_atomic, write_json
 from .status import Status
 
-__all__ = ["BatchResult", "run_batch", "exit_code", "prepare_output", "plan_loaded"]
+__all__ = ["BatchResult", "Outputs", "run_batch", "exit_code", "prepare_output", "plan_loaded"]
 
 log = logging.getLogger(__name__)
 
@@ -76,8 +78,47 @@ def _file_stem(name: str, used: set[str]) -> str:
     return stem
 
 
-def plan_loaded(item: LoadedProblem, stem: str, out_dir: str, plots: bool) -> Summary:
-    """Plan one loaded problem, write its JSON (and PNG); never raises for a problem."""
+@dataclass(frozen=True)
+class Outputs:
+    """What a batch writes beside each problem's JSON.
+
+    Attributes:
+        plots: ``<name>.png``.
+        rate: resample the exported trajectory uniformly at this rate [Hz] (``None``: the
+            plan's own nodes).
+        exports: any of :data:`~feasplan.export.EXPORT_FORMATS`: ``<name>.csv``,
+            ``<name>.joint_trajectory.json``.
+    """
+
+    plots: bool = False
+    rate: float | None = None
+    exports: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        unknown = [e for e in self.exports if e not in EXPORT_FORMATS]
+        if unknown:
+            raise InvalidInput(f"--export: unknown format {unknown[0]!r}{did_you_mean(unknown[0], EXPORT_FORMATS)}; "
+                               f"allowed: {', '.join(EXPORT_FORMATS)} (comma-separated)")
+        if self.rate is not None:
+            sample_times(1.0, self.rate)  # checks the rate
+
+
+def _write_exports(result, stem: str, out_dir: str, outputs: Outputs) -> None:
+    if not outputs.exports:
+        return
+    try:
+        samples = result.sample(outputs.rate)
+    except InvalidInput:  # nothing to export: infeasible or failed early
+        return
+    if "csv" in outputs.exports:
+        write_atomic(os.path.join(out_dir, stem + ".csv"), samples.to_csv())
+    if "joint_trajectory" in outputs.exports:
+        write_atomic(os.path.join(out_dir, stem + ".joint_trajectory.json"),
+                     json.dumps(samples.to_joint_trajectory()).encode())
+
+
+def plan_loaded(item: LoadedProblem, stem: str, out_dir: str, outputs: Outputs) -> Summary:
+    """Plan one loaded problem, write its JSON (and plots, exports); never raises for a problem."""
     json_path = os.path.join(out_dir, stem + ".json")
     if item.request is None:
         summary = Summary.failure(item.name, item.source, Status.INVALID, item.error or "invalid", item.expect)
@@ -98,8 +139,9 @@ def plan_loaded(item: LoadedProblem, stem: str, out_dir: str, plots: bool) -> Su
                                   item.request.task.value)
         write_json(json_path, invalid_document(summary, traceback.format_exc()))
         return summary
-    write_json(json_path, result_document(result, item.source, item.expect))
-    if plots:
+    write_json(json_path, result_document(result, item.source, item.expect, outputs.rate))
+    _write_exports(result, stem, out_dir, outputs)
+    if outputs.plots:
         try:
             from .plots import plot_result
 
@@ -113,7 +155,7 @@ _LOADED: dict[str, dict[str, LoadedProblem]] = {}
 """Per worker process: the problems of each file it has loaded, by source."""
 
 
-def _plan_source(source: str, stem: str, out_dir: str, plots: bool) -> Summary:
+def _plan_source(source: str, stem: str, out_dir: str, outputs: Outputs) -> Summary:
     """Worker entry: re-load the problem from its file (requests hold casadi objects, which
     do not pickle) — each file once per worker — and plan it."""
     path = source.rsplit("#", 1)[0] if "#" in os.path.basename(source) else source
@@ -122,7 +164,7 @@ def _plan_source(source: str, stem: str, out_dir: str, plots: bool) -> Summary:
     item = _LOADED[path].get(source)
     if item is None:
         raise RuntimeError(f"problem {source} not found again in {path}")
-    return plan_loaded(item, stem, out_dir, plots)
+    return plan_loaded(item, stem, out_dir, outputs)
 
 
 def _mp_context():
@@ -131,7 +173,8 @@ def _mp_context():
 
 
 def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, plots: bool = False,
-              progress: Callable[[int, int, Summary], None] | None = None) -> BatchResult:
+              progress: Callable[[int, int, Summary], None] | None = None, rate: float | None = None,
+              exports: Sequence[str] = ()) -> BatchResult:
     """Plan every problem found in ``paths`` and write the results into ``out_dir``.
 
     Args:
@@ -140,6 +183,8 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, 
         workers: worker processes (1: in this process).
         plots: also write ``<name>.png`` per problem.
         progress: called as ``progress(done, total, summary)`` after each problem.
+        rate: resample the exported trajectories uniformly at this rate [Hz].
+        exports: also write these formats (:data:`~feasplan.export.EXPORT_FORMATS`).
 
     Raises:
         InvalidProblem: a path does not exist or holds no problem.
@@ -148,6 +193,7 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, 
     started = time.perf_counter()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InvalidInput(f"--workers must be a positive integer, got {workers!r}")
+    outputs = Outputs(plots, rate, tuple(exports))
     items = load_problems(list(paths))
     out_dir = prepare_output(out_dir)
     used: set[str] = set()
@@ -165,13 +211,13 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, 
     valid = [i for i, it in enumerate(items) if it.ok]
     for i, it in enumerate(items):  # invalid inputs first: cheap, and reported early
         if not it.ok:
-            finished(i, plan_loaded(it, stems[i], out_dir, False))
+            finished(i, plan_loaded(it, stems[i], out_dir, Outputs()))
     if workers == 1 or len(valid) <= 1:
         for i in valid:
-            finished(i, plan_loaded(items[i], stems[i], out_dir, plots))
+            finished(i, plan_loaded(items[i], stems[i], out_dir, outputs))
     else:
         with ProcessPoolExecutor(max_workers=min(workers, len(valid)), mp_context=_mp_context()) as pool:
-            futures = {pool.submit(_plan_source, items[i].source, stems[i], out_dir, plots): i for i in valid}
+            futures = {pool.submit(_plan_source, items[i].source, stems[i], out_dir, outputs): i for i in valid}
             for fut in as_completed(futures):
                 i = futures[fut]
                 try:

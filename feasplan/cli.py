@@ -116,8 +116,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .batch import run_batch
     from .report import format_table
 
+    exports = tuple(e.strip() for e in args.export.split(",") if e.strip()) if args.export else ()
     result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
-                       progress=_Progress(not args.quiet))
+                       progress=_Progress(not args.quiet), rate=args.rate, exports=exports)
     if not args.quiet:
         print(format_table(result.summaries))
         counts: dict[str, int] = {}
@@ -184,6 +185,13 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--workers", type=int, default=_default_workers(), metavar="N",
                     help="worker processes (default: the number of CPUs, at most 4)")
     pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
+    pp.add_argument("--rate", type=float, default=None, metavar="HZ",
+                    help="resample the exported trajectory uniformly at HZ samples per second "
+                         "(t = 0, 1/HZ, …, ending exactly at T, at rest); default: the plan's own nodes")
+    pp.add_argument("--export", default="", metavar="FORMATS",
+                    help="also write, per problem: csv (DIR/<name>.csv: t, q…, q̇…, q̈…) and/or "
+                         "joint_trajectory (DIR/<name>.joint_trajectory.json: ROS 2 "
+                         "trajectory_msgs/JointTrajectory fields), comma-separated")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     pp.set_defaults(func=_cmd_plan)
 

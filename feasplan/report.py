@@ -116,10 +116,12 @@ class Summary:
                 "time_taken_s": self.time_taken, "message": self.message}
 
 
-def result_document(result: PlanResult, source: str, expect: str) -> dict[str, object]:
-    """The JSON document of a planned problem (see the README for its keys)."""
+def result_document(result: PlanResult, source: str, expect: str,
+                    rate: float | None = None) -> dict[str, object]:
+    """The JSON document of a planned problem (see the README for its keys); its
+    ``trajectory`` at the plan's nodes, or uniformly at ``rate`` [Hz]."""
     try:
-        trajectory = result.joint_reference()
+        trajectory = result.sample(rate).to_dict()
     except InvalidInput:  # nothing planned or simulated
         trajectory = None
     problem = {**result.request.to_dict(), "expect": expect}

@@ -44,3 +44,13 @@ problems:
     goal: [1.2, 0.6]
     path: line
     limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [1.0e4, 1.0e4]}
+  # The radial exit with a jerk limit: its joint path is the straight line q1 = −q2/2, so
+  # the jerk-limited optimum is D/v + v/a + a/j = 1.6463 s (q2 binds).
+  - name: exit-2r-radial-jerk
+    robot: planar2r
+    task: exit
+    q_singular: [0.0, 0.0]
+    goal: [1.0, 0.0]
+    path: line
+    branch: 1
+    limits: {joint_velocity: [1.5, 1.5], joint_acceleration: [10, 10], joint_jerk: [100, 100]}

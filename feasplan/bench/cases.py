@@ -33,7 +33,7 @@ import numpy as np
 from ..analysis import Singularity
 from ..checks import LIMIT_SLACK
 from ..control import Controller, DampedLeastSquares, PseudoInverse
-from ..planning import plan
+from ..planning import PlanResult, plan
 from ..planning.lift import path_size
 from ..planning.verify import ARRIVAL_TOLERANCE
 from ..request import DEFAULT_TOLERANCE, ApproachRequest, Request, TrackRequest
@@ -58,7 +58,8 @@ LEFT_FRACTION = 0.01
 STAGES = ("self_motion", "path", "lift", "retime", "verify", "total")
 """feasplan's stage timings (:attr:`PlanResult.timings`)."""
 
-OPTIMA = {"exit-2r-radial": "radial_2r", "exit-2r-line-vlimits": "velocity_2r_line"}
+OPTIMA = {"exit-2r-radial": "radial_2r", "exit-2r-line-vlimits": "velocity_2r_line",
+          "exit-2r-radial-jerk": "radial_2r", "exit-2r-jerk-limited": "fine_grid_jerk"}
 """Cases with an independently known time-optimal duration, and which one."""
 
 ROW_KEYS = ("method", "verdict", "max_task_error", "max_error_u_n", "duration",
@@ -259,7 +260,7 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
 
 
 def _feasplan(request: Request, repeat: int,
-              progress: Callable[[str], None]) -> tuple[dict, _Context | None, dict]:
+              progress: Callable[[str], None]) -> tuple[dict, _Context | None, dict, PlanResult]:
     """Plan the case ``repeat`` times; feasplan's row, the baselines' context, the case info."""
     runs = []
     for i in range(repeat):
@@ -276,7 +277,7 @@ def _feasplan(request: Request, repeat: int,
         row = _row("feasplan", verdict=f"{res.status}: {res.message}", duration=res.duration,
                    time_s=stage["total"], singular_end="")
         row["details"] = {"message": res.message}
-        return row, None, info
+        return row, None, info, res
     a = res.analysis
     end = "end" if isinstance(request, ApproachRequest) else "start"
     if res.path_plan is not None:
@@ -303,25 +304,50 @@ def _feasplan(request: Request, repeat: int,
     if res.joint_plan is not None:
         info["joint_end"] = res.joint_plan.q[-1].tolist()
     info["limits_from"] = "problem" if request.limits.velocity is not None else "robot defaults"
-    return row, ctx, info
+    return row, ctx, info, res
 
 
-def _optimum(name: str, request: Request, info: dict, rows: list[dict]) -> dict[str, object] | None:
+FINE_GRID_NODES = 400
+"""Nodes of the fine-grid jerk-limited reference (the planner uses ``JERK_NODES``)."""
+
+
+def _fine_grid_jerk(request: Request, res: PlanResult) -> dict[str, float]:
+    """The jerk-limited optimum on the plan's own joint path, by the transcription on
+    :data:`FINE_GRID_NODES` nodes (the discretisation error far below the planner's)."""
+    from ..planning.jerk import transcribe
+    from ..planning.lift import path_grid
+    from ..planning.retime import retime_toppra
+
+    lim = request.limits
+    path = res.joint_plan.path
+    guess = retime_toppra(path, lim.velocity, lim.acceleration, path_grid())
+    law, _ = transcribe(path, lim.velocity, lim.acceleration, lim.jerk, guess.time_law, FINE_GRID_NODES)
+    return {"T": law.duration if law is not None else float("nan")}
+
+
+def _optimum(name: str, request: Request, res: PlanResult, info: dict, rows: list[dict]) -> dict[str, object] | None:
     kind = OPTIMA.get(name)
     if kind is None:
         return None
     by = {r["method"]: r for r in rows}
     v, acc = request.limits.velocity, request.limits.acceleration
+    jerk = request.limits.jerk
     if kind == "radial_2r":
         goal = info["goal"]
-        ref = radial_2r_optimum(float(goal[0]), float(v[1]), float(acc[1]))
+        ref = radial_2r_optimum(float(goal[0]), float(v[1]), float(acc[1]),
+                                None if jerk is None else float(jerk[1]))
         how = ("closed form: q1 = −q2/2 is a straight joint line, q2 binds; "
-               f"T* = D/v + v/a, D = {ref['q2_travel']:.6g} rad")
+               f"T* = D/v + v/a{'' if jerk is None else ' + a/j'}, D = {ref['q2_travel']:.6g} rad")
+    elif kind == "fine_grid_jerk":
+        ref = _fine_grid_jerk(request, res)
+        how = f"the jerk-limited transcription on {FINE_GRID_NODES + 1} nodes (within the limits, dense check)"
     else:
         elbow = float(np.sign(info["joint_end"][1]))
         ref = velocity_limited_2r_line_optimum(info["goal"], v, elbow)
         how = (f"∫ max_i |dq_i/ds|/v_i ds on the closed-form IK (elbow {elbow:+.0f}, "
                f"s = u², quad error {ref['abserr']:.1g}); acceleration limit {acc[0]:g}")
+    if jerk is not None:
+        how += "; IK + toppra ignores the jerk limit"
     t_star = float(ref["T"])
     fp = by.get("feasplan", {}).get("duration")
     ik = by.get("IK + toppra", {}).get("duration")
@@ -337,7 +363,7 @@ def run_case(name: str, request: Request, repeat: int = 3,
              progress: Callable[[str], None] = lambda msg: None) -> dict[str, object]:
     """Run feasplan and every baseline on one case (a shipped problem); its JSON document."""
     started = time.perf_counter()
-    row, ctx, info = _feasplan(request, repeat, progress)
+    row, ctx, info, res = _feasplan(request, repeat, progress)
     rows = [row]
     if ctx is not None:
         rows += _controller_rows(ctx, progress)
@@ -349,5 +375,5 @@ def run_case(name: str, request: Request, repeat: int = 3,
             "limits": ({"velocity": ctx.vmax.tolist(), "acceleration": ctx.amax.tolist()}
                        if ctx else None),
             "trajectory_duration": ctx.trajectory.duration if ctx else None,
-            "methods": rows, "optimum": _optimum(name, request, info, rows),
+            "methods": rows, "optimum": _optimum(name, request, res, info, rows),
             "elapsed": time.perf_counter() - started}

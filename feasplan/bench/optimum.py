@@ -44,8 +44,13 @@ def _jacobian_2r(q: np.ndarray) -> np.ndarray:
     return np.array([[-s1 - s12, -s12], [c1 + c12, c12]])
 
 
-def radial_2r_optimum(rho: float = 1.0, vmax: float = 1.5, amax: float = 10.0) -> dict[str, float]:
+def radial_2r_optimum(rho: float = 1.0, vmax: float = 1.5, amax: float = 10.0,
+                      jmax: float | None = None) -> dict[str, float]:
     """The time-optimal radial exit from ``(2, 0)`` to ``(rho, 0)`` [s], and its pieces.
+
+    Without a jerk limit: bang-coast-bang of ``q2``, ``D/v + v/a`` (``D ≥ v²/a``). With one,
+    the seven-segment profile ``D/v + v/a + a/j``, valid when the acceleration limit is
+    reached (``v/a ≥ a/j``) and the cruise speed too (``D ≥ v(v/a + a/j)``).
 
     Returns:
         ``{"T": T*, "q2_travel": D, "binding_joint": 2}`` (``q2`` travels ``D``, ``q1`` half).
@@ -53,6 +58,10 @@ def radial_2r_optimum(rho: float = 1.0, vmax: float = 1.5, amax: float = 10.0) -
     if not (0.0 < rho < 2.0):
         raise ValueError(f"rho must lie in (0, 2), got {rho}")
     d = abs(ik_2r(np.array([rho, 0.0]), 1.0)[1])
+    if jmax is not None:
+        if vmax / amax < amax / jmax or d < vmax * (vmax / amax + amax / jmax):
+            raise ValueError("the closed form needs v/a ≥ a/j and room to cruise")
+        return {"T": d / vmax + vmax / amax + amax / jmax, "q2_travel": d, "binding_joint": 2}
     t = d / vmax + vmax / amax if d >= vmax**2 / amax else 2.0 * math.sqrt(d / amax)
     return {"T": t, "q2_travel": d, "binding_joint": 2}
 

@@ -118,7 +118,8 @@ class Suite:
 SUITES = {
     "default": Suite("default", ("exit-2r-radial", "exit-2r-line-up", "exit-2r-line-vlimits",
                                  "approach-2r-line", "exit-3r-line", "ur5-elbow-exit", "paper-section6",
-                                 "exit-2r-folded", "puma560-wrist-exit"),
+                                 "exit-2r-folded", "puma560-wrist-exit", "exit-2r-radial-jerk",
+                                 "exit-2r-jerk-limited", "approach-2r-jerk-limited"),
                      "exit-2r-line-up", ((50, 10), (100, 20), (200, 40), (400, 80), (800, 160)),
                      ("exit-2r-line-up", "exit-3r-line", "exit-elbow3-line", "ur5-elbow-exit"), 100),
     "smoke": Suite("smoke", ("exit-2r-radial", "paper-section6"), "exit-2r-line-up", ((50, 10), (100, 20)),

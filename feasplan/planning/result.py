@@ -11,6 +11,7 @@ import numpy as np
 from ..analysis import Singularity
 from ..checks import Check
 from ..errors import InvalidInput
+from ..export import JointSamples, planned_samples, sample_times
 from ..request import Request, Task
 from ..status import Status
 from ..trajectory import Trajectory
@@ -109,28 +110,52 @@ class PlanResult:
         return float("nan")
 
     def joint_reference(self, n_samples: int = 201) -> dict[str, np.ndarray]:
-        """The joint reference ``q(t)``, ``q̇(t)`` and the task ``ξ(t)``, ``ξ̇(t)``.
-
-        A plan is sampled on a uniform grid of ``n_samples`` times from its joint path
-        ``q(σ(t))``; a track has no joint path, so its reference is the verifying
-        simulation at its output times (``n_samples`` does not apply).
-
-        Returns:
-            ``t`` (N,) [s], ``q`` (N, n) [rad], ``qd`` (N, n) [rad/s], ``x`` (N, m),
-            ``xd`` (N, m).
+        """The joint reference on ``n_samples`` even times (a track: the verifying
+        simulation at its output times): ``t``, ``q``, ``qd``, ``qdd``, ``x``, ``xd`` arrays.
 
         Raises:
             InvalidInput: the plan has no trajectory (it is infeasible or failed early).
         """
+        samples = self._samples(None if self.request.task is Task.TRACK else
+                                np.linspace(0.0, self._motion().duration, n_samples))
+        return {"t": samples.t, "q": samples.q, "qd": samples.qd, "qdd": samples.qdd, "x": samples.x,
+                "xd": samples.xd}
+
+    def sample(self, rate: float | None = None) -> JointSamples:
+        """The motion for a robot controller: ``q``, ``q̇``, ``q̈`` with the joint names, at the
+        plan's own nodes, or uniformly at ``rate`` [Hz] (``t_k = k/rate``, the last sample at
+        ``T`` exactly, at rest). See :mod:`feasplan.export` for CSV and JointTrajectory.
+
+        Raises:
+            InvalidInput: no trajectory, or a bad ``rate``.
+        """
+        trajectory = self._motion()
+        if rate is None and self.request.task is Task.TRACK:
+            return self._samples(None)
+        return self._samples(sample_times(trajectory.duration, rate, trajectory.time_law.breakpoints()))
+
+    def to_joint_trajectory(self, rate: float | None = None) -> dict[str, object]:
+        """The ROS 2 ``trajectory_msgs/JointTrajectory`` fields of :meth:`sample`."""
+        return self.sample(rate).to_joint_trajectory()
+
+    def _motion(self) -> Trajectory:
         joint_path = self.timeline.joint_path if self.timeline is not None else None
-        if joint_path is not None and self.joint_plan is not None:
-            trajectory = self.timeline.trajectory
-            ts = np.linspace(0.0, trajectory.duration, n_samples)
-            law = trajectory.time_law.evaluate_many(ts)
-            q, q1, _ = joint_path.evaluate_many(law[:, 0])
-            x, xd, _ = trajectory.sample_many(ts)
-            return {"t": ts, "q": q, "qd": q1 * law[:, 1:2], "x": x, "xd": xd}
-        if self.request.task is Task.TRACK and self.verification is not None:
+        planned = joint_path is not None and self.joint_plan is not None
+        tracked = self.request.task is Task.TRACK and self.verification is not None
+        if not (planned or tracked):
+            raise InvalidInput(f"no trajectory: the plan is {self.status} ({self.message})")
+        return self.timeline.trajectory
+
+    def _samples(self, times: np.ndarray | None) -> JointSamples:
+        """``q``, ``q̇``, ``q̈`` at ``times`` (a track with ``None``: at the simulation's nodes)."""
+        trajectory = self._motion()
+        names = tuple(self.request.robot.joint_names)
+        if self.request.task is Task.TRACK:  # no joint path: the simulated motion
+            from scipy.interpolate import CubicHermiteSpline
+
             sim = self.verification.simulation
-            return {"t": sim.t, "q": sim.q, "qd": sim.qd, "x": sim.xi, "xd": sim.xid}
-        raise InvalidInput(f"no trajectory: the plan is {self.status} ({self.message})")
+            spline = CubicHermiteSpline(sim.t, sim.q, sim.qd)
+            t = sim.t if times is None else np.clip(times, sim.t[0], sim.t[-1])
+            x, xd, _ = trajectory.sample_many(t)
+            return JointSamples(t, spline(t), spline(t, 1), spline(t, 2), x, xd, names)
+        return planned_samples(trajectory, self.timeline.joint_path, times, names)

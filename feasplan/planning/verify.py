@@ -19,6 +19,9 @@ when every :class:`~feasplan.checks.Check` passes:
                    the task-error tolerance
 ``at_rest_between_phases`` (plans with phases) ``‖q̇‖`` where one phase hands over to the
                    next, within ``CONTINUITY_RTOL·max v_i``
+``joint_acceleration`` (planned paths) the exported ``q̈``, sampled at ``CHECK_RATE``,
+                   within ``1 + LIMIT_SLACK`` of the acceleration limits
+``joint_jerk``     (with jerk limits) its finite-difference jerk within the jerk limits
 =================  =========================================================================
 
 The law follows the phases (:func:`controller_for`): the task-space law in a track, an
@@ -34,6 +37,7 @@ import numpy as np
 
 from ..checks import LIMIT_SLACK, Check
 from ..control import ClosedLoop, Controller, JointTracking, OpenLoop, PhasedController
+from ..export import CHECK_RATE, planned_samples, sample_times
 from ..request import ApproachRequest, Law, Request
 from ..robots.robot import Robot
 from ..simulate import SimulationResult, simulate
@@ -217,11 +221,27 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
     if approach:
         arrival_gap = float(np.linalg.norm(sim.q[-1] - request.q_singular))
         checks.append(Check.at_most("arrival", arrival_gap, ARRIVAL_TOLERANCE, "rad"))
+    if joint_path is not None:
+        checks.extend(_exported_checks(request, trajectory, joint_path))
     if joint_path is not None and v.initial_error is None and sim.t.size:
         law = trajectory.time_law.evaluate_many(sim.t)
         gap = float(np.max(np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)))
         checks.append(Check.at_most("joint_reference", gap, JOINT_REFERENCE_TOLERANCE, "rad"))
     return Verification(tuple(checks), sim)
+
+
+def _exported_checks(request: Request, trajectory, joint_path) -> list[Check]:
+    """The exported motion at :data:`~feasplan.export.CHECK_RATE`: its ``q̈`` within the
+    acceleration limits and, with jerk limits, its finite-difference jerk within them."""
+    limits = request.limits
+    times = sample_times(trajectory.duration, CHECK_RATE)
+    samples = planned_samples(trajectory, joint_path, times, request.robot.joint_names)
+    out = [Check.at_most("joint_acceleration", float(np.max(np.abs(samples.qdd) / limits.acceleration)),
+                         1 + LIMIT_SLACK, "×limit")]
+    if limits.jerk is not None and times.size > 1:
+        jerk = np.diff(samples.qdd, axis=0) / np.diff(times)[:, None]
+        out.append(Check.at_most("joint_jerk", float(np.max(np.abs(jerk) / limits.jerk)), 1 + LIMIT_SLACK, "×limit"))
+    return out
 
 
 def _phase_checks(timeline: Timeline, sim: SimulationResult, request: Request, tol: float, unit: str,

@@ -1,0 +1,120 @@
+"""What a robot controller takes (feasplan.export): samples at a rate or at the plan's
+nodes, CSV and ROS 2 JointTrajectory files, parsed back and compared with the plan."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import numpy as np
+import pytest
+from robots import planar2r
+
+from feasplan import make_robot, plan_exit
+from feasplan.cli import main
+from feasplan.errors import InvalidInput
+from feasplan.export import sample_times
+
+
+@pytest.fixture(scope="module")
+def jerk_plan():
+    res = plan_exit(planar2r(), [0, 0], [1.2, 0.6], velocity=[2, 2], acceleration=[20, 20], jerk=[200, 200],
+                    branch=1)
+    assert res.status == "ok"
+    return res
+
+
+def plan_at(res, t: np.ndarray) -> np.ndarray:
+    """q(σ(t)) from the plan's own joint path and time law, one time at a time."""
+    law, path = res.trajectory.time_law, res.timeline.joint_path
+    return np.array([path.evaluate(law.evaluate(float(ti))[0])[0] for ti in t])
+
+
+def test_uniform_times_end_exactly_at_T():
+    t = sample_times(0.9368, 500)
+    np.testing.assert_array_equal(t[:-1], np.arange(t.size - 1) / 500)
+    assert t[-1] == 0.9368 and t[-2] < 0.9368 and t.size == 470
+    assert sample_times(1.0, 4).tolist() == [0.0, 0.25, 0.5, 0.75, 1.0]
+    with pytest.raises(InvalidInput, match="--rate"):
+        sample_times(1.0, -5)
+
+
+def test_samples_at_500_hz_follow_the_plan(jerk_plan):
+    """2 ms steps exactly (UR servoj), the last at T; q̈ is the derivative of q̇ (finite
+    differences); the motion starts and ends at rest with q̈ = 0 (Franka's condition)."""
+    s = jerk_plan.sample(rate=500)
+    assert s.joint_names == ("q1", "q2")
+    np.testing.assert_allclose(np.diff(s.t)[:-1], 0.002, rtol=0, atol=1e-15)
+    assert s.t[-1] == jerk_plan.duration
+    np.testing.assert_allclose(s.q, plan_at(jerk_plan, s.t), atol=1e-12)
+    fd = np.gradient(s.qd, s.t, axis=0)
+    assert np.max(np.abs(fd[1:-2] - s.qdd[1:-2])) < 1e-2 * np.max(np.abs(s.qdd))
+    for k in (0, -1):
+        np.testing.assert_allclose(s.qd[k], 0.0, atol=1e-12)
+        np.testing.assert_allclose(s.qdd[k], 0.0, atol=1e-9)
+
+
+def test_csv_parses_back_and_matches_the_plan(jerk_plan):
+    s = jerk_plan.sample(rate=1000)
+    rows = list(csv.reader(io.StringIO(s.to_csv().decode())))
+    assert rows[0] == ["t", "q.q1", "q.q2", "qd.q1", "qd.q2", "qdd.q1", "qdd.q2"]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (s.t.size, 7)
+    np.testing.assert_allclose(data[:, 1:3], plan_at(jerk_plan, data[:, 0]), atol=1e-9)
+    np.testing.assert_array_equal(data[:, 3:5], s.qd + 0.0)
+
+
+def test_joint_trajectory_message_fields(jerk_plan):
+    """The ROS 2 trajectory_msgs/JointTrajectory fields, time_from_start as sec + nanosec."""
+    msg = json.loads(json.dumps(jerk_plan.to_joint_trajectory(rate=125)))
+    assert msg["joint_names"] == ["q1", "q2"]
+    t = np.array([p["time_from_start"]["sec"] + p["time_from_start"]["nanosec"] * 1e-9 for p in msg["points"]])
+    assert all(0 <= p["time_from_start"]["nanosec"] < 10**9 for p in msg["points"])
+    np.testing.assert_allclose(t[:-1], np.arange(t.size - 1) / 125, atol=1e-9)
+    positions = np.array([p["positions"] for p in msg["points"]])
+    np.testing.assert_allclose(positions, plan_at(jerk_plan, t), atol=1e-9)
+    assert all(len(p["velocities"]) == len(p["accelerations"]) == 2 for p in msg["points"])
+
+
+def test_jerk_limited_verification_checks_the_exported_motion(jerk_plan):
+    names = [c.name for c in jerk_plan.checks]
+    assert "joint_acceleration" in names and "joint_jerk" in names
+    assert jerk_plan.verification.check("joint_jerk").passed
+    toppra = plan_exit(planar2r(), [0, 0], [1.2, 0.6], velocity=[2, 2], acceleration=[20, 20], branch=1)
+    assert "joint_acceleration" in [c.name for c in toppra.checks]
+    assert "joint_jerk" not in [c.name for c in toppra.checks]
+
+
+def test_plan_command_writes_the_exports(tmp_path, capsys):
+    """--rate and --export: the JSON trajectory carries q̈ and the joint names; the CSV and
+    JointTrajectory files parse and agree with it; bad options are one-line errors."""
+    problem = tmp_path / "p.yaml"
+    problem.write_text("name: e\nrobot: ur5\ntask: exit\nq_singular: elbow\n"
+                       "goal: [-0.5847, -0.0414, 0.626, 0.0419, 0.0014, 0.1988]\n"
+                       "limits: {joint_velocity: [3.14, 3.14, 3.14, 3.14, 3.14, 3.14]}\n")
+    out = tmp_path / "out"
+    code = main(["plan", str(problem), "--out", str(out), "--rate", "500", "--export", "csv,joint_trajectory",
+                 "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    doc = json.loads((out / "e.json").read_text())
+    traj = doc["trajectory"]
+    assert traj["joint_names"] == [f"q{i}" for i in range(1, 7)] and len(traj["qdd"]) == len(traj["t"])
+    rows = list(csv.reader(io.StringIO((out / "e.csv").read_text())))
+    assert len(rows) - 1 == len(traj["t"]) and rows[0][0] == "t"
+    msg = json.loads((out / "e.joint_trajectory.json").read_text())
+    np.testing.assert_allclose([p["positions"] for p in msg["points"]], traj["q"], atol=1e-12)
+    assert main(["plan", str(problem), "--out", str(out), "--export", "cvs"]) == 2
+    assert "did you mean 'csv'" in capsys.readouterr().err
+    assert main(["plan", str(problem), "--out", str(out), "--rate", "0"]) == 2
+    assert "--rate: must be positive" in capsys.readouterr().err
+
+
+def test_a_track_exports_its_simulated_motion():
+    robot = make_robot("planar2r")
+    from feasplan import formula_trajectory, plan_track
+
+    res = plan_track(robot, [0, 0], formula_trajectory(["2 - t^2", "0"], 1.0), branch=1)
+    s = res.sample(rate=100)
+    exact = np.c_[-2 * np.arcsin(s.t / 2), 4 * np.arcsin(s.t / 2)]  # docs/method.md §5
+    assert np.max(np.abs(s.q - exact)) < 1e-8 and s.t[-1] == 1.0
