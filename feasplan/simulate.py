@@ -28,6 +28,8 @@ from scipy.integrate import solve_ivp
 from ._arrays import as_vector
 from .analysis import analyze, signed_sigma_n_many
 from .control.base import Controller
+from .control.compiled import dop853_open_loop_steps
+from .control.open_loop import OpenLoop
 from .robots.robot import Robot
 from .trajectory import ReferenceSample, Trajectory
 
@@ -41,6 +43,11 @@ INTEGRATION_ATOL = 1e-12
 
 FIXED_MAX_STEP = 1.0 / 100
 """Largest fixed step on a planned reference, as a fraction of the duration."""
+
+COMPILED_VERIFICATION = True
+"""Planned references under the open-loop law are stepped by the compiled DOP853 stepper
+(:mod:`feasplan.control.compiled`) except at their ends; ``False``: by the Python law
+throughout (the oracle the tests compare the two with)."""
 
 SINGULAR_END_ZONE = 0.2
 """Fraction of the duration next to the singular end that gets finer steps."""
@@ -176,8 +183,30 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
         dense = _dense(CubicHermiteSpline(ts, qs, ws)) if ts.size > 1 else None
         return _Solution(ts, dense, False, message, qs, ws)
 
+    zone = None if arrival is None else arrival - SINGULAR_END_ZONE * T
+    compiled = _compiled_block(controller, starts, zone)
     k0 = controller(0.0, q, refs[0])
-    for i, (t, h) in enumerate(zip(starts, steps)):
+    i = 0
+    while i < len(starts):
+        if compiled is not None and i == compiled[0]:  # the regular interior in one call
+            lo, hi = compiled
+            q_block, w_block = dop853_open_loop_steps(controller.robot, q, steps[lo:hi], x_s[lo * ns:hi * ns],
+                                                      law[lo * ns:hi * ns, 1], A, B)
+            bad = ~np.all(np.isfinite(q_block), axis=1)
+            if bad.any():
+                k = int(np.argmax(bad))
+                nodes_w.extend(w_block[:k])
+                nodes_t.extend(starts[lo + 1:lo + k + 1])
+                nodes_q.extend(q_block[:k])
+                return stopped(f"non-finite state at t = {starts[lo + k] + steps[lo + k]:.4g}")
+            nodes_w.extend(w_block)
+            nodes_t.extend((starts[lo:hi] + steps[lo:hi]).tolist())
+            nodes_q.extend(q_block)
+            q = q_block[-1].copy()
+            k0 = controller(float(starts[hi]), q, refs[hi * ns])  # the Python law takes over (and its memory)
+            i = hi
+            continue
+        t, h = starts[i], steps[i]
         K[0] = k0
         base = i * ns
         for st in range(1, ns):
@@ -192,9 +221,24 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
             return stopped(f"non-finite joint velocity at t = {t + h:.4g}")
         nodes_t.append(float(t + h))
         nodes_q.append(q.copy())
+        i += 1
     nodes_w.append(k0.copy())
     ts, qs, ws = np.array(nodes_t), np.array(nodes_q), np.array(nodes_w)
     return _Solution(ts, _dense(CubicHermiteSpline(ts, qs, ws)), True, "", qs, ws)
+
+
+def _compiled_block(controller: Controller, starts: np.ndarray, zone: float | None) -> tuple[int, int] | None:
+    """The steps ``[lo, hi)`` the compiled open-loop stepper takes, for the open-loop law:
+    all but the first, the last and those from ``zone`` on (the approach to an arrival at
+    the singularity), where a plan meets its singular configuration and the Python law
+    switches to its limit form; ``None`` for any other law (the Python law takes every
+    step) or when fewer than two steps would be left to it."""
+    if type(controller) is not OpenLoop or not COMPILED_VERIFICATION:
+        return None
+    hi = len(starts) - 1
+    if zone is not None:
+        hi = min(hi, int(np.searchsorted(starts, zone, side="left")))
+    return (1, hi) if hi - 1 >= 2 else None
 
 
 def _dense(spline):

@@ -1,0 +1,62 @@
+"""The compiled verification stepper against the Python law it replaces (the oracle).
+
+The compiled DOP853 stepper (:mod:`feasplan.control.compiled`) must take exactly the steps
+the Python loop takes: same nodes, same joint velocities, to round-off. Every shipped
+problem is planned twice, compiled and not, and every check and the simulated motion are
+compared.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from feasplan import simulate as simulate_module
+from feasplan.control import compiled
+from feasplan.loader import load_problems
+from feasplan.planning import plan
+from feasplan.request import ApproachRequest
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+ROUND_OFF = 1e-9
+"""Agreement required between the two steppers: both take the same fixed steps, so they
+differ by accumulated round-off only (~1e-14 measured); 1e-9 [rad] leaves room."""
+ARRIVAL_ROUND_OFF = 1e-6
+"""Agreement at an arrival at the singularity: there a task error ``ε`` becomes a joint
+error ``~√(ε/|a|)``, so round-off ``~1e-15`` in the task becomes ``~1e-7`` [rad] in the
+joints (measured 1.6e-8 to 2e-7 between the two steppers)."""
+JOINT_ERRORS = ("arrival", "final_joint_error", "joint_reference")
+"""The checks measured in the joints, which carry that amplification on an approach."""
+
+
+def _requests():
+    loaded = [p for p in load_problems([PROBLEMS]) if p.ok]
+    return [pytest.param(p.request, id=p.name) for p in loaded]
+
+
+@pytest.mark.parametrize("request_", _requests())
+def test_compiled_verification_matches_python_law(request_, monkeypatch):
+    fast = plan(request_)
+    monkeypatch.setattr(simulate_module, "COMPILED_VERIFICATION", False)
+    slow = plan(request_)
+    assert fast.status == slow.status, (fast.message, slow.message)
+    assert fast.message == slow.message
+    if slow.verification is None:
+        return
+    arrives = isinstance(slow.request, ApproachRequest)
+    for a, b in zip(fast.verification.checks, slow.verification.checks):
+        assert (a.name, a.passed) == (b.name, b.passed)
+        tol = ARRIVAL_ROUND_OFF if arrives and a.name in JOINT_ERRORS else ROUND_OFF
+        assert a.value == pytest.approx(b.value, rel=1e-6, abs=tol), a.name
+    sa, sb = fast.verification.simulation, slow.verification.simulation
+    before = sa.t <= (1 - simulate_module.SINGULAR_END_ZONE) * sa.t[-1] if arrives else np.ones(sa.t.size, bool)
+    np.testing.assert_allclose(sa.q[before], sb.q[before], atol=ROUND_OFF, rtol=0)
+    np.testing.assert_allclose(sa.q, sb.q, atol=ARRIVAL_ROUND_OFF, rtol=0)
+
+
+def test_stepper_cache_reuses_per_robot_spec():
+    from feasplan.robots import make_robot
+
+    a, b = make_robot("planar2r"), make_robot("planar2r")
+    assert compiled.robot_key(a) == compiled.robot_key(b)
+    assert compiled.robot_key(make_robot("ur5")) != compiled.robot_key(a)
