@@ -115,6 +115,7 @@ class CasadiPath(Path):
             derivs.append(ca.jacobian(derivs[-1], symbol))
         self._fun = ca.Function("path", [symbol], derivs)
         self._fast = FastCall(self._fun)
+        self._three = ca.Function("path_to_second", [symbol], derivs[:3])  # what evaluate_many needs
         self._dim = int(expr.shape[0])
         self.s_start, self.s_end = float(s_start), float(s_end)
 
@@ -132,7 +133,7 @@ class CasadiPath(Path):
 
     def evaluate_many(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s = np.ravel(np.asarray(s, dtype=float))
-        out = self._fun.map(s.size)(s.reshape(1, -1))
+        out = self._three.map(s.size)(s.reshape(1, -1))
         return tuple(np.asarray(out[k]).T.reshape(s.size, self._dim) for k in range(3))
 
 

@@ -60,3 +60,25 @@ def test_stepper_cache_reuses_per_robot_spec():
     a, b = make_robot("planar2r"), make_robot("planar2r")
     assert compiled.robot_key(a) == compiled.robot_key(b)
     assert compiled.robot_key(make_robot("ur5")) != compiled.robot_key(a)
+
+
+LIFT_AGREEMENT = 1e-8
+"""Agreement of the CVODES lift with scipy's DOP853 lift [rad]: both integrate at ~1e-11
+relative tolerance, and the spline through either is refined to 1e-10; measured ~4e-11."""
+
+
+@pytest.mark.parametrize("request_", _requests())
+def test_compiled_lift_matches_python_lift(request_, monkeypatch):
+    from feasplan.planning import lift
+
+    fast = plan(request_)
+    monkeypatch.setattr(lift, "COMPILED_LIFT", False)
+    slow = plan(request_)
+    assert fast.status == slow.status, (fast.message, slow.message)
+    if slow.joint_plan is None or slow.joint_plan.path is None:
+        return
+    grid = np.linspace(0.0, 1.0, 201)
+    qa = fast.joint_plan.path.evaluate_many(grid)[0]
+    qb = slow.joint_plan.path.evaluate_many(grid)[0]
+    np.testing.assert_allclose(qa, qb, atol=LIFT_AGREEMENT, rtol=0)
+    assert fast.timing.duration == pytest.approx(slow.timing.duration, rel=1e-6)

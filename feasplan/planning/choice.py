@@ -11,14 +11,30 @@ from .lift import path_size
 from .result import PlanResult
 from .verify import Verification, verify
 
-__all__ = ["verify_shortest_first", "choose"]
+__all__ = ["verify_shortest_first", "choose", "DURATION_TIE_RTOL"]
+
+DURATION_TIE_RTOL = 1e-6
+"""Durations within this relative difference are a tie (symmetric branches: the two lifts
+differ by integration round-off only), broken by the candidates' order (branch +1 first),
+so the choice does not flip with the integrator."""
+
+
+def shortest_first(candidates: list[Candidate], indices: list[int]) -> list[int]:
+    """``indices`` by increasing duration, ties (:data:`DURATION_TIE_RTOL`) in their order."""
+    left, order = sorted(indices), []
+    while left:
+        d0 = min(candidates[i].duration for i in left)
+        pick = next(i for i in left if candidates[i].duration <= d0 * (1.0 + DURATION_TIE_RTOL))
+        order.append(pick)
+        left.remove(pick)
+    return order
 
 
 def verify_shortest_first(request: Request, candidates: list[Candidate],
                           timings: dict[str, float]) -> dict[int, Verification]:
     """Verify the planned candidates, shortest first, until one passes; by candidate index."""
     verdicts: dict[int, Verification] = {}
-    order = sorted((i for i, c in enumerate(candidates) if c.status is Status.OK), key=lambda i: candidates[i].duration)
+    order = shortest_first(candidates, [i for i, c in enumerate(candidates) if c.status is Status.OK])
     for i in order:
         c = candidates[i]
         t0 = time.perf_counter()
@@ -47,7 +63,7 @@ def choose(request: Request, candidates: list[Candidate], verdicts: dict[int, Ve
     outcomes = [outcome(i) for i in range(len(candidates))]
     verified = [i for i in verdicts if verdicts[i].passed]
     failed = [i for i, o in enumerate(outcomes) if o[0] is Status.FAILED]
-    best = min(verified or failed or list(range(len(candidates))), key=lambda i: candidates[i].duration)
+    best = shortest_first(candidates, verified or failed or list(range(len(candidates))))[0]
     others = tuple(f"branch {c.branch:+d}: {_label(c, outcomes[i])}" for i, c in enumerate(candidates) if i != best)
     if not verified and len(candidates) > 1 and all(c.status is Status.INFEASIBLE for c in candidates):
         if len({c.message.split(": ", 1)[-1] for c in candidates}) == 1:

@@ -26,6 +26,8 @@ from ..control.open_loop import OpenLoop
 from ..robots.robot import Robot
 from ..status import Status
 from ..trajectory import Path, ReferenceSample, SplinePath
+from .bezier import BezierPath
+from .compiled_lift import lift_samples
 
 __all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
            "check_joint_path"]
@@ -43,6 +45,14 @@ REFINE_TOLERANCE = 1e-10
 
 REFINE_ROUNDS = 8
 """At most this many refinement rounds."""
+
+REFINE_LEVELS = 4
+"""The compiled lift reports the grid halved this many times (enough for that many
+refinement rounds; the Python lift takes over where more are needed)."""
+
+COMPILED_LIFT = True
+"""Bézier task paths are lifted by casadi's CVODES (:mod:`.compiled_lift`); ``False``: by
+the Python law throughout (the oracle the tests compare the two with)."""
 
 STOP_SINGULAR_RTOL = 1e-3
 """Where the lift stops at ``σ_n/σ₁`` below this it is at a singular configuration, and the
@@ -182,15 +192,30 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
               expected_sign: float = 0.0) -> JointPathPlan:
     """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result.
 
-    The samples of the integrator's dense output are refined (midpoints added where the
-    quintic spline through them strays more than :data:`REFINE_TOLERANCE` from it) so that
+    The samples of the integration are refined (midpoints added where the quintic spline
+    through them strays more than :data:`REFINE_TOLERANCE` from the integration) so that
     the spline — the joint path toppra times and the joint reference — is as good as the
     integration between the samples too; it is checked at every sample and midpoint.
+
+    A Bézier task path (lines, waypoints) is integrated by casadi's CVODES
+    (:func:`~feasplan.planning.compiled_lift.lift_samples`, the law's limit form switched
+    in at the singular configuration); where that gives no clean answer — the path stops,
+    crosses another singular configuration, or needs finer samples — and for any other
+    path the Python law is integrated by scipy's DOP853 (the definitive answer and the
+    oracle of the compiled lift).
     """
     t0 = time.perf_counter()
-    grid = path_grid() if grid is None else grid
-    law = OpenLoop(robot, branch)
+    grid = path_grid() if grid is None else np.asarray(grid, float)
     scale = path_size(task_path, grid)
+    law = OpenLoop(robot, branch)
+    if COMPILED_LIFT and isinstance(task_path, BezierPath):
+        x, x_s, x_ss = task_path.evaluate(0.0)
+        w0 = law.path_velocity(np.asarray(q_singular, float), ReferenceSample(0.0, 0.0, x, x_s, x_ss, 1.0, 0.0))
+        dense = lift_samples(robot, task_path, np.asarray(q_singular, float), w0, grid, REFINE_LEVELS)
+        if dense is not None:
+            plan = _refined(robot, task_path, dense, grid, sign_ref, scale, expected_sign, branch, t0, REFINE_LEVELS)
+            if plan is not None and plan.status is Status.OK and not plan.crossings:
+                return plan
 
     def rhs(s: float, q: np.ndarray) -> np.ndarray:
         x, x_s, x_ss = task_path.evaluate(s)
@@ -210,24 +235,40 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         return JointPathPlan(Status.INFEASIBLE, _stop_reason(robot, task_path, float(sol.t[-1]), sol.y[:, -1],
                                                              sol.message), branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
+    return _refined(robot, task_path, lambda pts: sol.sol(pts).T, grid, sign_ref, scale, expected_sign, branch,
+                    t0, REFINE_ROUNDS)
+
+
+def _refined(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: float, scale: float,
+             expected_sign: float, branch: int, t0: float, rounds: int) -> JointPathPlan | None:
+    """The quintic spline through the integration's samples, refined and checked.
+
+    ``dense(σ)`` gives ``q`` at sorted parameters (``None`` where it has none). Returns
+    ``None`` when the refinement needs points ``dense`` does not have.
+    """
     samples = np.asarray(grid, float)
     converged = False
-    for _ in range(REFINE_ROUNDS):
-        spline = SplinePath(samples, sol.sol(samples).T, k=5)
+    for _ in range(rounds):
+        q_samples = dense(samples)
         mid = 0.5 * (samples[:-1] + samples[1:])
-        q_mid = sol.sol(mid).T
+        q_mid = dense(mid)
+        if q_samples is None or q_mid is None:
+            return None
+        spline = SplinePath(samples, q_samples, k=5)
         err = np.linalg.norm(spline.evaluate_many(mid)[0] - q_mid, axis=1)
         bad = err > REFINE_TOLERANCE * (1.0 + np.linalg.norm(q_mid, axis=1))
         if not bad.any():
             converged = True
             break
         samples = np.sort(np.concatenate([samples, mid[bad]]))
-    q = sol.sol(samples).T
+    q = dense(samples)
+    if q is None:
+        return None
     spline = SplinePath(samples, q, k=5)
     status, reason, residual, sig, crossings = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
                                                                 sign_ref, scale, expected_sign, allow_crossing=True)
     if not converged:
-        reason += f"; the spline refinement stopped after {REFINE_ROUNDS} rounds ({samples.size} samples)"
+        reason += f"; the spline refinement stopped after {rounds} rounds ({samples.size} samples)"
     return JointPathPlan(status, reason, branch, spline if status is Status.OK else None, samples, q, residual,
                          sig, time.perf_counter() - t0, crossings)
 
