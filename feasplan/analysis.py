@@ -107,12 +107,15 @@ def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
     return float(np.linalg.det(jac)) / prod * sign_ref
 
 
-def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0) -> np.ndarray:
-    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``."""
+def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0, *,
+                        with_sigma_1: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``;
+    with ``with_sigma_1`` also ``σ₁`` of each, ``(N,)`` (from the same SVD)."""
     s = np.linalg.svd(jacs, compute_uv=False)
     prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
     det = np.linalg.det(jacs)
-    return np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
+    signed = np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
+    return (signed, s[:, 0]) if with_sigma_1 else signed
 
 
 @dataclass(frozen=True)

@@ -25,12 +25,13 @@ from dataclasses import dataclass
 
 from .errors import FeasplanError, InvalidInput, did_you_mean
 from .export import EXPORT_FORMATS, sample_times
-from .loader import LoadedProblem, load_problems
+from .loader import LoadedProblem, ProblemOrigin, load_problems, rebuild
 from .planning import plan
 from .report import Summary, invalid_document, result_document, summary_csv, write_atomic, write_json
 from .status import Status
 
-__all__ = ["BatchResult", "Outputs", "run_batch", "exit_code", "prepare_output", "plan_loaded"]
+__all__ = ["BatchResult", "Outputs", "run_batch", "exit_code", "prepare_output", "plan_loaded", "default_workers",
+           "MIN_PROBLEMS_PER_WORKER", "MAX_DEFAULT_WORKERS"]
 
 log = logging.getLogger(__name__)
 
@@ -151,28 +152,48 @@ def plan_loaded(item: LoadedProblem, stem: str, out_dir: str, outputs: Outputs) 
     return Summary.of(result, item.source, item.expect)
 
 
-_LOADED: dict[str, dict[str, LoadedProblem]] = {}
-"""Per worker process: the problems of each file it has loaded, by source."""
+def _plan_origin(origin: ProblemOrigin, stem: str, out_dir: str, outputs: Outputs) -> Summary:
+    """Worker entry: rebuild the request from its parsed mapping (requests hold casadi
+    objects, which do not pickle; the file is not read again) and plan it."""
+    return plan_loaded(rebuild(origin), stem, out_dir, outputs)
 
 
-def _plan_source(source: str, stem: str, out_dir: str, outputs: Outputs) -> Summary:
-    """Worker entry: re-load the problem from its file (requests hold casadi objects, which
-    do not pickle) — each file once per worker — and plan it."""
-    path = source.rsplit("#", 1)[0] if "#" in os.path.basename(source) else source
-    if path not in _LOADED:
-        _LOADED[path] = {item.source: item for item in load_problems([path])}
-    item = _LOADED[path].get(source)
-    if item is None:
-        raise RuntimeError(f"problem {source} not found again in {path}")
-    return plan_loaded(item, stem, out_dir, outputs)
+MIN_PROBLEMS_PER_WORKER = 16
+"""The default worker count gives each worker at least this many problems: below that,
+starting workers (~0.1 s, on top of a warm forkserver's ~0.7 s of imports) costs more than
+the second core saves (``feasplan bench``, "default workers")."""
+
+MAX_DEFAULT_WORKERS = 4
+"""The default worker count is at most this (and the number of CPUs)."""
+
+
+def default_workers(problems: int, cpus: int | None = None) -> int:
+    """Workers for ``problems`` valid problems when none are asked for: one per
+    :data:`MIN_PROBLEMS_PER_WORKER` problems, at most the CPUs and :data:`MAX_DEFAULT_WORKERS`."""
+    cpus = (os.cpu_count() or 1) if cpus is None else cpus
+    return max(1, min(cpus, MAX_DEFAULT_WORKERS, problems // MIN_PROBLEMS_PER_WORKER))
 
 
 def _mp_context():
+    """forkserver (preloading :mod:`feasplan._preload`: workers are forked warm) where the
+    platform has it, else spawn."""
     methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" not in methods:
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["feasplan._preload"])
+    return ctx
 
 
-def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, plots: bool = False,
+def _start_forkserver(ctx) -> None:
+    """Start the forkserver now, so its imports overlap this process's loading."""
+    if ctx.get_start_method() == "forkserver":
+        from multiprocessing import forkserver
+
+        forkserver.ensure_running()
+
+
+def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | None = 1, plots: bool = False,
               progress: Callable[[int, int, Summary], None] | None = None, rate: float | None = None,
               exports: Sequence[str] = ()) -> BatchResult:
     """Plan every problem found in ``paths`` and write the results into ``out_dir``.
@@ -180,7 +201,7 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, 
     Args:
         paths: problem files and folders.
         out_dir: output folder (created).
-        workers: worker processes (1: in this process).
+        workers: worker processes (1: in this process; ``None``: :func:`default_workers`).
         plots: also write ``<name>.png`` per problem.
         progress: called as ``progress(done, total, summary)`` after each problem.
         rate: resample the exported trajectories uniformly at this rate [Hz].
@@ -191,9 +212,12 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, 
         InvalidInput: ``out_dir`` is not writable, ``workers < 1``.
     """
     started = time.perf_counter()
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise InvalidInput(f"--workers must be a positive integer, got {workers!r}")
     outputs = Outputs(plots, rate, tuple(exports))
+    ctx = _mp_context()
+    if workers is not None and workers > 1:
+        _start_forkserver(ctx)
     items = load_problems(list(paths))
     out_dir = prepare_output(out_dir)
     used: set[str] = set()
@@ -212,12 +236,14 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int = 1, 
     for i, it in enumerate(items):  # invalid inputs first: cheap, and reported early
         if not it.ok:
             finished(i, plan_loaded(it, stems[i], out_dir, Outputs()))
+    if workers is None:
+        workers = default_workers(len(valid))
     if workers == 1 or len(valid) <= 1:
         for i in valid:
             finished(i, plan_loaded(items[i], stems[i], out_dir, outputs))
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(valid)), mp_context=_mp_context()) as pool:
-            futures = {pool.submit(_plan_source, items[i].source, stems[i], out_dir, outputs): i for i in valid}
+        with ProcessPoolExecutor(max_workers=min(workers, len(valid)), mp_context=ctx) as pool:
+            futures = {pool.submit(_plan_origin, items[i].origin, stems[i], out_dir, outputs): i for i in valid}
             for fut in as_completed(futures):
                 i = futures[fut]
                 try:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from collections.abc import Sequence
@@ -141,10 +140,6 @@ def _cmd_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _default_workers() -> int:
-    return max(1, min(4, os.cpu_count() or 1))
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``feasplan`` command."""
     from .robots import catalog
@@ -182,8 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
                f"input is invalid (the valid ones are still planned).\n\nproblem fields:\n{fields}")
     pp.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
     pp.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
-    pp.add_argument("--workers", type=int, default=_default_workers(), metavar="N",
-                    help="worker processes (default: the number of CPUs, at most 4)")
+    pp.add_argument("--workers", type=int, default=None, metavar="N",
+                    help="worker processes (default: one per 16 problems, at most the number of CPUs "
+                         "and 4; 1 plans in this process)")
     pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
     pp.add_argument("--rate", type=float, default=None, metavar="HZ",
                     help="resample the exported trajectory uniformly at HZ samples per second "

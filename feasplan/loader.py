@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
@@ -26,13 +26,32 @@ from .errors import FeasplanError, InvalidProblem
 from .problem import one_line, problem_from_mapping, usable_name
 from .request import Request
 
-__all__ = ["LoadedProblem", "load_problems", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
+__all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "rebuild", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
 
 YAML_SUFFIXES = (".yaml", ".yml")
 """File name endings picked up from a folder."""
 
 FILE_KEYS = ("problems",)
 """Top-level keys of a file holding a list of problems."""
+
+
+@dataclass(frozen=True)
+class ProblemOrigin:
+    """What a problem was built from, enough to build it again elsewhere (picklable: a
+    worker process rebuilds the request — casadi objects do not pickle — without reading
+    or parsing the file again).
+
+    Attributes:
+        document: the problem's mapping as parsed from YAML.
+        name: its default name (the file stem, or ``stem-3`` in a list).
+        source: ``"file.yaml"`` or ``"file.yaml#3"``.
+        base_dir: the folder relative paths in it are resolved against.
+    """
+
+    document: object
+    name: str
+    source: str
+    base_dir: str
 
 
 @dataclass(frozen=True)
@@ -54,6 +73,8 @@ class LoadedProblem:
     request: Request | None
     error: str | None
     expect: str = "ok"
+    origin: ProblemOrigin | None = field(default=None, repr=False, compare=False)
+    """What it was built from (``None`` for a file-level error): :func:`rebuild` takes it."""
 
     def __post_init__(self) -> None:
         if (self.request is None) == (self.error is None):
@@ -65,8 +86,9 @@ class LoadedProblem:
         return self.request is not None
 
 
-class _SafeLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that rejects duplicate keys and reads ``1e-6`` as a float."""
+class _SafeLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """The safe loader (libyaml's parser when PyYAML has it: ~5× faster) that rejects
+    duplicate keys and reads ``1e-6`` as a float."""
 
     def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict:
         if isinstance(node, yaml.MappingNode):
@@ -116,7 +138,13 @@ def _file_error(path: str, stem: str, message: str) -> LoadedProblem:
     return LoadedProblem(stem, path, None, one_line(message))
 
 
+def rebuild(origin: ProblemOrigin) -> LoadedProblem:
+    """The problem built again from its :class:`ProblemOrigin` (in a worker process)."""
+    return _load_one(origin.document, origin.name, origin.source, origin.base_dir)
+
+
 def _load_one(item: object, name: str, source: str, base_dir: str) -> LoadedProblem:
+    origin = ProblemOrigin(item, name, source, base_dir)
     label = usable_name(item.get("name")) if isinstance(item, Mapping) else None
     label = label or name
     expect = item.get("expect") if isinstance(item, Mapping) else None
@@ -124,10 +152,11 @@ def _load_one(item: object, name: str, source: str, base_dir: str) -> LoadedProb
     try:
         request, expect = problem_from_mapping(item, name=name, source=source, base_dir=base_dir)
     except InvalidProblem as exc:
-        return LoadedProblem(label, source, None, one_line(str(exc)), expect)
+        return LoadedProblem(label, source, None, one_line(str(exc)), expect, origin)
     except FeasplanError as exc:  # a lower layer's error not attributed to a field
-        return LoadedProblem(label, source, None, one_line(f"problem {label!r} ({source}): {exc}"), expect)
-    return LoadedProblem(request.name, source, request, None, expect)
+        return LoadedProblem(label, source, None, one_line(f"problem {label!r} ({source}): {exc}"), expect,
+                             origin)
+    return LoadedProblem(request.name, source, request, None, expect, origin)
 
 
 def _load_file(path: str) -> list[LoadedProblem]:
@@ -227,7 +256,7 @@ def load_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> lis
                          "names must be unique in a batch")
             error = (f"problem {item.name!r} ({item.source}): {duplicate}" if item.ok
                      else f"{item.error}; also: {duplicate}")
-            item = LoadedProblem(item.name, item.source, None, error, item.expect)
+            item = LoadedProblem(item.name, item.source, None, error, item.expect, item.origin)
         else:
             first[item.name] = item.source
         out.append(item)

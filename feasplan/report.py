@@ -35,7 +35,11 @@ def plain(value: object) -> object:
     if isinstance(value, Status):
         return value.value
     if isinstance(value, np.ndarray):
-        return [plain(v) for v in value.tolist()] if value.ndim else plain(value.item())
+        if not value.ndim:
+            return plain(value.item())
+        if value.dtype.kind == "f" and np.isfinite(value).all():
+            return value.tolist()  # the common case, without a Python call per number
+        return [plain(v) for v in value.tolist()]
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (np.floating, float)):
@@ -46,6 +50,13 @@ def plain(value: object) -> object:
     if isinstance(value, dict):
         return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
+        if value and isinstance(value[0], (float, list)):  # maybe a float table: convert it in one go
+            try:
+                table = np.asarray(value)
+            except ValueError:  # ragged
+                table = None
+            if table is not None and table.dtype.kind == "f" and np.isfinite(table).all():
+                return table.tolist()
         return [plain(v) for v in value]
     return value
 
@@ -167,8 +178,10 @@ def write_atomic(path: str, data: bytes) -> None:
 
 
 def write_json(path: str, document: dict[str, object]) -> None:
-    """``path`` ← the document as strict JSON (no NaN), atomically."""
-    write_atomic(path, json.dumps(document, indent=1, allow_nan=False).encode())
+    """``path`` ← the document as strict JSON (no NaN), atomically, on one line: ``indent=``
+    would force the pure-Python encoder (3.6 ms a result, a quarter of a 2R plan);
+    ``python -m json.tool FILE`` shows it indented."""
+    write_atomic(path, json.dumps(document, separators=(",", ":"), allow_nan=False).encode())
 
 
 def _fmt(v: object, spec: str = ".3g") -> str:

@@ -23,12 +23,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ._arrays import as_vector
 from .analysis import analyze, signed_sigma_n_many
 from .control.base import Controller
 from .control.compiled import dop853_open_loop_steps
+from .control.dop853 import dop853_tableau
 from .control.open_loop import OpenLoop
 from .robots.robot import Robot
 from .trajectory import ReferenceSample, Trajectory
@@ -152,26 +152,31 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     every stage time. Returns the nodes, the joint velocities there (the first stage of
     each step, ``w(t_i, q_i)``) and a cubic Hermite dense output between them.
     """
-    from scipy.integrate._ivp import dop853_coefficients as rk
+    rk = dop853_tableau()
     from scipy.interpolate import CubicHermiteSpline
 
     knots = np.unique(np.clip(np.concatenate([[0.0, T], breaks]), 0.0, T))
-    starts, steps = [], []
-    for a, b in zip(knots[:-1], knots[1:]):
-        k = max(1, int(np.ceil((b - a) / (FIXED_MAX_STEP * T))))
-        if arrival is not None and arrival - SINGULAR_END_ZONE * T < b <= arrival:
-            k *= SINGULAR_END_SUBSTEPS
-        edges = np.linspace(a, b, k + 1)
-        starts.extend(edges[:-1])
-        steps.extend(np.diff(edges))
-    starts, steps = np.array(starts), np.array(steps)
+    a, b = knots[:-1], knots[1:]
+    per = np.maximum(1, np.ceil((b - a) / (FIXED_MAX_STEP * T))).astype(int)  # steps per interval
+    if arrival is not None:
+        per = np.where((arrival - SINGULAR_END_ZONE * T < b) & (b <= arrival), per * SINGULAR_END_SUBSTEPS, per)
+    owner = np.repeat(np.arange(a.size), per)
+    within = np.arange(owner.size) - np.repeat(np.cumsum(per) - per, per)  # step index in its interval
+    frac = per[owner].astype(float)
+    starts = a[owner] + (b[owner] - a[owner]) * (within / frac)
+    ends = np.where(within + 1 == per[owner], b[owner], a[owner] + (b[owner] - a[owner]) * ((within + 1) / frac))
+    steps = ends - starts
     ns = rk.N_STAGES
     A, B, C = rk.A[:ns, :ns], rk.B, rk.C[:ns]
     stage_t = np.concatenate([(starts[:, None] + C[None, :] * steps[:, None]).ravel(), [T]])
     law = trajectory.time_law.evaluate_many(stage_t)
     x, x_s, x_ss = trajectory.path.evaluate_many(law[:, 0])
-    refs = [ReferenceSample(float(t), float(l[0]), xa, xb, xc, float(l[1]), float(l[2]))
-            for t, l, xa, xb, xc in zip(stage_t, law, x, x_s, x_ss)]
+
+    def ref(k: int) -> ReferenceSample:
+        """The reference at stage time ``k`` (built on demand: the compiled block needs none)."""
+        lk = law[k]
+        return ReferenceSample(float(stage_t[k]), float(lk[0]), x[k], x_s[k], x_ss[k], float(lk[1]), float(lk[2]))
+
     n = q0.size
     q = np.asarray(q0, float).copy()
     nodes_t, nodes_q, nodes_w = [0.0], [q.copy()], []
@@ -185,13 +190,17 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
 
     zone = None if arrival is None else arrival - SINGULAR_END_ZONE * T
     compiled = _compiled_block(controller, starts, zone)
-    k0 = controller(0.0, q, refs[0])
+    k0 = controller(0.0, q, ref(0))
     i = 0
     while i < len(starts):
         if compiled is not None and i == compiled[0]:  # the regular interior in one call
             lo, hi = compiled
             q_block, w_block = dop853_open_loop_steps(controller.robot, q, steps[lo:hi], x_s[lo * ns:hi * ns],
                                                       law[lo * ns:hi * ns, 1], A, B)
+            if zone is not None:  # near an arrival: the Python law takes over where J nears singular
+                cut = _regular_prefix(controller.robot, q_block, starts[lo + 1:hi + 1] >= zone)
+                if cut < q_block.shape[0]:
+                    q_block, w_block, hi = q_block[:cut], w_block[:cut], lo + cut
             bad = ~np.all(np.isfinite(q_block), axis=1)
             if bad.any():
                 k = int(np.argmax(bad))
@@ -203,19 +212,19 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
             nodes_t.extend((starts[lo:hi] + steps[lo:hi]).tolist())
             nodes_q.extend(q_block)
             q = q_block[-1].copy()
-            k0 = controller(float(starts[hi]), q, refs[hi * ns])  # the Python law takes over (and its memory)
+            k0 = controller(float(starts[hi]), q, ref(hi * ns))  # the Python law takes over (and its memory)
             i = hi
             continue
         t, h = starts[i], steps[i]
         K[0] = k0
         base = i * ns
         for st in range(1, ns):
-            K[st] = controller(float(stage_t[base + st]), q + h * (A[st, :st] @ K[:st]), refs[base + st])
+            K[st] = controller(float(stage_t[base + st]), q + h * (A[st, :st] @ K[:st]), ref(base + st))
         nodes_w.append(k0.copy())
         q = q + h * (B @ K)
         if not np.all(np.isfinite(q)):
             return stopped(f"non-finite state at t = {t + h:.4g}")
-        ref_next = refs[base + ns] if i + 1 < len(starts) else refs[-1]
+        ref_next = ref(base + ns) if i + 1 < len(starts) else ref(stage_t.size - 1)
         k0 = controller(float(t + h), q, ref_next)
         if not np.all(np.isfinite(k0)):
             return stopped(f"non-finite joint velocity at t = {t + h:.4g}")
@@ -227,18 +236,34 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     return _Solution(ts, _dense(CubicHermiteSpline(ts, qs, ws)), True, "", qs, ws)
 
 
+COMPILED_MIN_SIGMA_RATIO = 1e-6
+"""Near an arrival at the singularity the compiled steps stop at the first node with
+``σ_n/σ₁`` below this; the Python law (LU or SVD, and its limit form once ``σ_n/σ₁ ≤
+RANK_RTOL = 1e-8``) takes the rest. Above it both solve a regular system with a
+backward-stable method (QR, LU) and differ by round-off only — which the last joint
+figures of an approach amplify as ``√ε`` (docs/method.md §8; measured: arrival errors
+1.5e-8 to 1.8e-7 rad either way, bound 1e-6)."""
+
+
 def _compiled_block(controller: Controller, starts: np.ndarray, zone: float | None) -> tuple[int, int] | None:
-    """The steps ``[lo, hi)`` the compiled open-loop stepper takes, for the open-loop law:
-    all but the first, the last and those from ``zone`` on (the approach to an arrival at
-    the singularity), where a plan meets its singular configuration and the Python law
-    switches to its limit form; ``None`` for any other law (the Python law takes every
-    step) or when fewer than two steps would be left to it."""
+    """The steps ``[lo, hi)`` the compiled open-loop stepper is given, for the open-loop
+    law: all but the first and the last, where a plan meets its singular configuration and
+    the Python law its limit form (near an arrival the block is cut further, see
+    :data:`COMPILED_MIN_SIGMA_RATIO`); ``None`` for any other law (the Python law takes
+    every step) or when fewer than two steps would be left to it."""
     if type(controller) is not OpenLoop or not COMPILED_VERIFICATION:
         return None
     hi = len(starts) - 1
-    if zone is not None:
-        hi = min(hi, int(np.searchsorted(starts, zone, side="left")))
     return (1, hi) if hi - 1 >= 2 else None
+
+
+def _regular_prefix(robot: Robot, q_nodes: np.ndarray, watched: np.ndarray) -> int:
+    """How many leading nodes to keep: up to the first watched node with
+    ``σ_n/σ₁ < COMPILED_MIN_SIGMA_RATIO`` (or a non-finite one)."""
+    ok = np.all(np.isfinite(q_nodes), axis=1)
+    sv = np.linalg.svd(robot.jacobian_many(np.where(ok[:, None], q_nodes, 0.0)), compute_uv=False)
+    low = watched & ((sv[:, -1] < COMPILED_MIN_SIGMA_RATIO * sv[:, 0]) | ~ok)
+    return int(np.argmax(low)) if low.any() else q_nodes.shape[0]
 
 
 def _dense(spline):
@@ -297,6 +322,8 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     controller.reset()
     message, success = "", True
     breaks = trajectory.time_law.breakpoints()
+    if breaks is None:
+        from scipy.integrate import solve_ivp  # lazily (start-up): formula references only
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             if breaks is None:

@@ -75,10 +75,13 @@ def test_smoke_json_has_every_figure(smoke):
             assert set(row) == set(ROW_KEYS)
         assert set(case["feasplan"]["stage_times_median"]) >= {"verify", "total"}
     assert doc["optimum"] and doc["optimum"][0]["T_optimum"] == pytest.approx(1.5462634, rel=1e-6)
-    assert {"grid", "dof", "batch"} <= set(doc["scaling"])
-    assert [r["workers"] for r in doc["scaling"]["batch"]["runs"]] == [1, 2]
+    assert {"grid", "dof", "batch", "cold_start"} <= set(doc["scaling"])
+    assert [r["workers"] for r in doc["scaling"]["batch"]["runs"]] == ["1", "2", "default"]
     runs = doc["scaling"]["batch"]["runs"]
-    assert all(r["problems"] == SUITES["smoke"].batch_count for r in runs)
+    # every problem of every run read back from its summary.csv, all planned ok
+    assert all(r["statuses"] == {"ok": SUITES["smoke"].batch_count} for r in runs)
+    cold = doc["scaling"]["cold_start"]
+    assert cold["statuses"] == {"ok": 1} and cold["min_s"] <= cold["wall_s"] <= cold["max_s"]
 
 
 def test_smoke_radial_exit_verdicts(smoke):

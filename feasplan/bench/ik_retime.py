@@ -29,8 +29,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.spatial import cKDTree
 
 from ..planning.retime import limit_ratios, retime_toppra
 from ..robots.robot import Robot
@@ -88,6 +86,8 @@ def polyline_distance(points: np.ndarray, line: np.ndarray) -> np.ndarray:
     """
     keep = np.concatenate([[True], np.any(np.diff(line, axis=0) != 0, axis=1)])
     line = line[keep]  # no zero-length segments
+    from scipy.spatial import cKDTree  # lazily: keeps scipy off feasplan's start-up
+
     tree = cKDTree(line)
     _, idx = tree.query(points)
     best = line[idx] - points
@@ -133,6 +133,8 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
         retries: perturbed IK restarts per sample.
         seed: of the perturbations.
     """
+    from scipy.optimize import least_squares  # lazily: keeps scipy off feasplan's start-up
+
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
     vmax, amax = np.asarray(vmax, float), np.asarray(amax, float)

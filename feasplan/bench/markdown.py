@@ -113,14 +113,29 @@ def render_markdown(report: BenchReport) -> str:
              _f(d["total_s"], ".3g"), _f(d["duration"], ".4g"), d["status"])
             for d in sc.get("dof", [])]
     out += _table(TABLE_COLUMNS["dof"], rows)
-    batch = sc.get("batch", {})
-    kinds = batch.get("kinds", {})
-    out += ["", "## Batch throughput (`feasplan plan`)", "",
-            (f"{batch.get('count')} generated planar-2R problems ({kinds.get('exit')} line "
-             f"exits, {kinds.get('approach')} line approaches; seed {batch.get('seed')}), one "
-             "YAML file each, through `run_batch`; wall time includes starting the workers."), ""]
-    rows = [(b["workers"], b["problems"], _f(b["wall_s"], ".3g"), _f(b["problems_per_s"], ".3g"),
-             ", ".join(f"{v} {k}" for k, v in sorted(b["statuses"].items())))
-            for b in batch.get("runs", [])]
-    out += _table(TABLE_COLUMNS["batch"], rows)
+    cold = sc.get("cold_start")
+    if cold:
+        out += ["", "## Cold start", "",
+                (f"`feasplan plan` of one problem ({cold['problem']}, a 2R line exit) in a fresh process: "
+                 f"**{cold['wall_s']:.3g} s** wall (median of {cold['runs']}; min {cold['min_s']:.3g}, "
+                 f"max {cold['max_s']:.3g}), interpreter start-up and imports included.")]
+    for key, title in (("batch", "Batch throughput (`feasplan plan DIR`)"),
+                       ("speedup", "Batch: one worker against two")):
+        batch = sc.get(key)
+        if not batch:
+            continue
+        kinds = batch.get("kinds", {})
+        out += ["", f"## {title}", "",
+                (f"{batch.get('count')} generated planar-2R problems ({kinds.get('exit')} line "
+                 f"exits, {kinds.get('approach')} line approaches; seed {batch.get('seed')}), one "
+                 "YAML file each, planned by `feasplan plan DIR` in a fresh process: the wall time "
+                 "includes the interpreter's and the workers' start-up."), ""]
+        runs = batch.get("runs", [])
+        rows = [(b["workers"], b["problems"], _f(b["wall_s"], ".3g"), _f(b["problems_per_s"], ".3g"),
+                 ", ".join(f"{v} {k}" for k, v in sorted(b["statuses"].items()))) for b in runs]
+        out += _table(TABLE_COLUMNS["batch"], rows)
+        one = next((b for b in runs if b["workers"] == "1"), None)
+        two = next((b for b in runs if b["workers"] == "2"), None)
+        if one and two and two["wall_s"] > 0:
+            out += ["", f"Two workers: {one['wall_s'] / two['wall_s']:.2f}× faster than one."]
     return "\n".join(out) + "\n"

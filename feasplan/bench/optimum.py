@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import quad
 
 __all__ = ["radial_2r_optimum", "velocity_limited_2r_line_optimum", "ik_2r"]
 
@@ -91,6 +90,8 @@ def velocity_limited_2r_line_optimum(goal: object, vmax: object,
         q = ik_2r(X_SINGULAR + s * d, elbow)
         dq = np.linalg.solve(_jacobian_2r(q), d)
         return 2.0 * u * float(np.max(np.abs(dq) / v))
+
+    from scipy.integrate import quad  # lazily: keeps scipy off feasplan's start-up
 
     total, err = quad(integrand, 0.0, math.sqrt(length), limit=400, epsabs=1e-12, epsrel=1e-10)
     return {"T": float(total), "abserr": float(err), "length": length}

@@ -52,7 +52,9 @@ on the closed-form IK). Reported: feasplan's duration / ``T*``.
 
 **Scaling** (:mod:`feasplan.bench.scaling`): stages 1–3 against the grid size
 (``path_grid(n_uniform, n_graded)``), :func:`feasplan.plan` against the number of joints
-(2, 3, 6), and the throughput of :func:`feasplan.batch.run_batch` with 1 and 2 workers.
+(2, 3, 6), ``feasplan plan`` of one problem from a cold start, and the throughput of
+``feasplan plan DIR`` (a fresh process, start-up included) with 1 and 2 workers and the
+default, on 100 problems and (1 → 2 workers) on 400.
 
 Suites: ``default`` (a few minutes on 2 cores) and ``smoke`` (two cases, a 4-problem
 batch; for tests). Timings are wall-clock after one untimed warm-up plan (imports, casadi
@@ -81,7 +83,7 @@ from ..request import ExitRequest, Request
 from .cases import run_case
 from .markdown import render_markdown
 from .report import BenchReport
-from .scaling import batch_throughput, dof_scaling, grid_scaling
+from .scaling import batch_throughput, cold_start, dof_scaling, grid_scaling
 
 __all__ = ["Suite", "SUITES", "BenchReport", "run_bench", "add_arguments", "run_from_args",
            "machine_info", "PROBLEMS_DIR"]
@@ -103,7 +105,8 @@ class Suite:
         grid_sizes: ``(n_uniform, n_graded)`` pairs for the grid-size table.
         dof_cases: line exits of robots with growing joint counts (the DOF table).
         batch_count: problems in the throughput batch.
-        batch_workers: worker counts timed.
+        batch_workers: worker counts timed (``None``: the default).
+        speedup_count: problems in the 1 → 2 workers comparison (0: none).
     """
 
     name: str
@@ -112,7 +115,8 @@ class Suite:
     grid_sizes: tuple[tuple[int, int], ...]
     dof_cases: tuple[str, ...]
     batch_count: int
-    batch_workers: tuple[int, ...] = (1, 2)
+    batch_workers: tuple[int | None, ...] = (1, 2, None)
+    speedup_count: int = 0
 
 
 SUITES = {
@@ -121,7 +125,8 @@ SUITES = {
                                  "exit-2r-folded", "puma560-wrist-exit", "exit-2r-radial-jerk",
                                  "exit-2r-jerk-limited", "approach-2r-jerk-limited"),
                      "exit-2r-line-up", ((50, 10), (100, 20), (200, 40), (400, 80), (800, 160)),
-                     ("exit-2r-line-up", "exit-3r-line", "exit-elbow3-line", "ur5-elbow-exit"), 100),
+                     ("exit-2r-line-up", "exit-3r-line", "exit-elbow3-line", "ur5-elbow-exit"), 100,
+                     speedup_count=400),
     "smoke": Suite("smoke", ("exit-2r-radial", "paper-section6"), "exit-2r-line-up", ((50, 10), (100, 20)),
                    ("exit-2r-line-up", "exit-3r-line"), 4),
 }
@@ -221,7 +226,11 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
     report.scaling["grid_case"] = spec.grid_case
     report.scaling["grid"] = grid_scaling(grid, spec.grid_sizes, repeat, say)
     report.scaling["dof"] = dof_scaling([(n, cases[n]) for n in spec.dof_cases], repeat, say)
+    say("  cold start: feasplan plan of one problem")
+    report.scaling["cold_start"] = cold_start(repeat)
     report.scaling["batch"] = batch_throughput(spec.batch_count, spec.batch_workers, progress=say)
+    if spec.speedup_count:
+        report.scaling["speedup"] = batch_throughput(spec.speedup_count, (1, 2), progress=say)
     report.wall_time = time.perf_counter() - started
     report.markdown = render_markdown(report)
     paths = {"json": os.path.join(out_dir, "bench.json"), "md": os.path.join(out_dir, "bench.md")}

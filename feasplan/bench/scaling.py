@@ -5,19 +5,24 @@ r"""How feasplan's planning time scales: grid size, degrees of freedom, batch th
   of growing size, with the resulting duration (it converges as the grid refines).
 - :func:`dof_scaling`: the whole :func:`feasplan.plan` (both branches tried, verification
   included) on shipped line exits of robots with 2, 3 and 6 joints.
-- :func:`batch_throughput`: ``run_batch`` (what ``feasplan plan`` runs) over generated
+- :func:`batch_throughput`: ``feasplan plan DIR`` in a fresh process over generated
   planar-2R problems — line exits from full extension to random reachable goals on the
   feasible side, and line approaches into it from random bent-elbow configurations
-  (fixed seed) — written as one YAML file per problem, with 1 and 2 worker processes.
-  Problems per second include the workers' start-up (what a user waits for).
+  (fixed seed) — written as one YAML file per problem, with 1 and 2 worker processes and
+  the default. Problems per second include the interpreter's and the workers' start-up
+  (what a user waits for).
+- :func:`cold_start`: ``feasplan plan FILE`` of one problem in a fresh process.
 """
 
 from __future__ import annotations
 
+import csv
 import inspect
 import os
 import shutil
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -32,7 +37,7 @@ from ..planning.path import plan_line
 from ..planning.retime import retime_toppra
 from ..request import ExitRequest, Request
 
-__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput"]
+__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "cold_start"]
 
 def _median(values: Sequence[float]) -> float:
     return float(statistics.median(values))
@@ -124,11 +129,31 @@ def batch_problems(count: int, seed: int = 0) -> list[dict[str, object]]:
     return out
 
 
-def batch_throughput(count: int, workers: Sequence[int] = (1, 2), seed: int = 0,
-                     progress: Callable[[str], None] = lambda msg: None) -> dict[str, object]:
-    """Time ``run_batch`` on :func:`batch_problems` (one YAML file each) per worker count."""
-    from ..batch import run_batch
+def _timed_command(args: Sequence[str]) -> float:
+    """Wall time [s] of ``python -m feasplan ARGS`` in a fresh process (start-up included)."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "feasplan", *args], check=False, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
 
+
+def _statuses(out: str) -> dict[str, int]:
+    """Problems by status, read back from ``out/summary.csv``."""
+    counts: dict[str, int] = {}
+    path = os.path.join(out, "summary.csv")
+    if not os.path.exists(path):
+        return counts
+    with open(path, encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            counts[row["status"]] = counts.get(row["status"], 0) + 1
+    return counts
+
+
+def batch_throughput(count: int, workers: Sequence[int | None] = (1, 2, None), seed: int = 0,
+                     progress: Callable[[str], None] = lambda msg: None, repeat: int = 1) -> dict[str, object]:
+    """Time ``feasplan plan DIR`` in a fresh process on :func:`batch_problems` (one YAML file
+    each) per worker count (``None``: the default); wall time from the command's start to
+    its exit, the median of ``repeat`` runs; statuses read back from ``summary.csv``."""
     problems = batch_problems(count, seed)
     folder = tempfile.mkdtemp(prefix="feasplan-bench-")
     try:
@@ -139,20 +164,36 @@ def batch_throughput(count: int, workers: Sequence[int] = (1, 2), seed: int = 0,
                 yaml.safe_dump(p, fh, sort_keys=False)
         rows = []
         for w in workers:
-            progress(f"  batch: {count} problems, {w} worker{'s' if w > 1 else ''}")
-            out = os.path.join(folder, f"out-{w}")
-            t0 = time.perf_counter()
-            result = run_batch([src], out_dir=out, workers=w)
-            wall = time.perf_counter() - t0
-            counts: dict[str, int] = {}
-            for row in result.summaries:
-                counts[row.status.value] = counts.get(row.status.value, 0) + 1
-            rows.append({"workers": w, "problems": len(result.summaries), "wall_s": wall,
-                         "problems_per_s": (len(result.summaries) / wall if wall > 0
-                                            else float("nan")),
-                         "statuses": counts})
+            label = "default" if w is None else str(w)
+            progress(f"  batch: {count} problems, workers {label}")
+            out = os.path.join(folder, f"out-{label}")
+            args = ["plan", src, "--out", out, "--quiet"] + ([] if w is None else ["--workers", str(w)])
+            wall = statistics.median(_timed_command(args) for _ in range(repeat))
+            counts = _statuses(out)
+            done = sum(counts.values())
+            rows.append({"workers": label, "problems": done, "wall_s": wall,
+                         "problems_per_s": done / wall if wall > 0 else float("nan"), "statuses": counts})
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     kinds = {"exit": sum(p["task"] == "exit" for p in problems),
              "approach": sum(p["task"] == "approach" for p in problems)}
     return {"count": count, "seed": seed, "kinds": kinds, "runs": rows}
+
+
+def cold_start(repeat: int = 3, seed: int = 0) -> dict[str, object]:
+    """``feasplan plan FILE`` of one problem (the first of :func:`batch_problems`, a 2R line
+    exit) in a fresh process: the median wall time [s] of ``repeat`` runs, interpreter
+    start-up and imports included."""
+    folder = tempfile.mkdtemp(prefix="feasplan-bench-")
+    try:
+        problem = batch_problems(1, seed)[0]
+        path = os.path.join(folder, "one.yaml")
+        with open(path, "w", encoding="utf-8") as fh:
+            yaml.safe_dump(problem, fh, sort_keys=False)
+        out = os.path.join(folder, "out")
+        times = [_timed_command(["plan", path, "--out", out, "--quiet"]) for _ in range(repeat)]
+        statuses = _statuses(out)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    return {"problem": problem["name"], "wall_s": statistics.median(times), "min_s": min(times),
+            "max_s": max(times), "runs": repeat, "statuses": statuses}

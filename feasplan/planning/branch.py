@@ -7,7 +7,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .._arrays import fmt_vec
 from ..analysis import Singularity, signed_sigma_n
@@ -62,6 +61,8 @@ def inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch:
     seeds = [s.q + branch * step * s.v_n for step in (0.1, 0.3, 0.8, 1.5)]
     seeds += [s.q + branch * 0.5 * s.v_n + rng.normal(scale=0.5, size=s.n) for _ in range(4)]
     for seed in seeds:
+        from scipy.optimize import least_squares  # lazily: 0.3 s of start-up
+
         sol = least_squares(lambda q: robot.fk(q) - x_goal, seed, jac=robot.jacobian, xtol=1e-14,
                             ftol=1e-14, gtol=1e-14, max_nfev=200)
         if np.linalg.norm(sol.fun) >= 1e-9 * max(1.0, np.linalg.norm(x_goal)):

@@ -18,7 +18,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .._arrays import fmt_vec
 from ..analysis import analyze, signed_sigma_n_many
@@ -132,8 +131,7 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
     xi, _, _ = task_path.evaluate_many(s)
     residual = float(np.max(np.linalg.norm(x - xi, axis=1)))
     jacs = robot.jacobian_many(q)
-    sig = signed_sigma_n_many(jacs, sign_ref)
-    s1 = np.linalg.norm(jacs, ord=2, axis=(1, 2))
+    sig, s1 = signed_sigma_n_many(jacs, sign_ref, with_sigma_1=True)
     if residual > LIFT_TOLERANCE * max(scale, 1e-12):
         k = int(np.argmax(np.linalg.norm(x - xi, axis=1)))
         return (Status.FAILED, f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig,
@@ -222,6 +220,8 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         w = law.path_velocity(q, ReferenceSample(s, s, x, x_s, x_ss, 1.0, 0.0))
         law._remember(w, 1.0)
         return w
+
+    from scipy.integrate import solve_ivp  # lazily (start-up): only where the compiled lift gives no answer
 
     empty = np.zeros((0, robot.n_joints))
     try:

@@ -11,8 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import osqp
-import scipy.sparse as sp
 
 __all__ = ["QP_EPS", "QPSolution", "solve_qp"]
 
@@ -42,6 +40,9 @@ class QPSolution:
 def solve_qp(P: np.ndarray, q: np.ndarray, A: np.ndarray, lo: np.ndarray, hi: np.ndarray,
              eps: float = QP_EPS) -> QPSolution:
     """Solve the QP with osqp; the residual is re-checked here."""
+    import osqp  # lazily, with scipy.sparse: ~0.3 s of start-up that only QP paths need
+    import scipy.sparse as sp
+
     P = 0.5 * (P + P.T)
     solver = osqp.OSQP()
     solver.setup(sp.csc_matrix(np.triu(P)), np.asarray(q, float), sp.csc_matrix(A),

@@ -16,12 +16,12 @@ Every timing is checked by dense sampling (:func:`limit_ratios`): ``q̇ = q'σ̇
 
 from __future__ import annotations
 
-import logging
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._toppra import import_toppra
 from ..checks import LIMIT_SLACK
 from ..status import Status
 from ..trajectory import Path, TabulatedTime, TimeLaw
@@ -125,13 +125,10 @@ def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarr
         grid: increasing grid on ``[0, 1]``.
         sd_start, sd_end: path speeds ``σ̇`` at the ends [1/s] (0: from / to rest).
     """
-    import toppra
-    import toppra.algorithm
-    import toppra.constraint
+    toppra = import_toppra()
     from toppra.interpolator import AbstractGeometricPath
     from toppra.parametrizer import ParametrizeConstAccel
 
-    logging.getLogger("toppra").setLevel(logging.ERROR)
     t0 = time.perf_counter()
 
     class _Path(_ToppraPath, AbstractGeometricPath):
