@@ -1,11 +1,26 @@
-"""Batch planning: many problems, in parallel, each result written whole.
+"""Batch planning: many problems, on an engine, every file whole, ``summary.csv`` true to them.
 
-:func:`run_batch` loads the problem files (:func:`feasplan.loader.load_problems`), plans
-every valid problem with :func:`feasplan.plan` (in worker processes with ``workers > 1``),
-writes ``DIR/<name>.json`` per problem as soon as it is done (and ``DIR/<name>.png`` with
-plots), then ``DIR/summary.csv``. Invalid problems get a JSON file with status ``invalid``
-too; one bad problem never stops the batch. An unexpected error inside a problem becomes
-status ``failed`` with the error in its message (and the traceback in its JSON).
+:func:`run_batch` loads the problem files one at a time (:func:`feasplan.loader.iter_problems`),
+turns each valid problem into a small :class:`~feasplan.jobs.Job`, and runs the jobs on an
+engine (:mod:`feasplan.engines`): worker processes here by default, this process with
+``workers=0`` (the Python API), or a Dask cluster with ``scheduler=``. This process writes
+every file (:class:`~feasplan.outdir.OutputDir`, locked for the batch): a problem's other
+files first, its JSON last, so a JSON on disk means the problem is complete. Invalid
+problems get a JSON with status ``invalid`` too; one bad or slow problem never stops the
+batch.
+
+- **Timeout** (``timeout`` [s], default :data:`~feasplan.engines.local.DEFAULT_TIMEOUT`): a
+  problem past it is ``failed``, "timed out after N s"; its worker is killed and replaced.
+- **A dead worker** costs at most its own problem: retried once, then ``failed``.
+- **Interrupts** (SIGINT, SIGTERM): nothing new starts, the running problems are stopped,
+  ``summary.csv`` is written for exactly the problems whose JSON is on disk, and
+  :class:`~feasplan.errors.BatchInterrupted` is raised (the command exits 130). A second
+  signal ends the process at once.
+- **Resume** (``resume=True``): a problem whose JSON in the folder carries the same digest
+  (:func:`~feasplan.jobs.problem_digest`: the problem as understood, the feasplan version,
+  the outputs) is not planned again and keeps its row; a problem that timed out or lost
+  its worker is.
+- **Memory**: only the summary rows and the small jobs are held, never the results.
 
 Exit codes (:func:`exit_code`): 0 when every problem shows its expected outcome (``ok``
 unless the problem says ``expect:``), 2 when any input is invalid, else 1.
@@ -13,37 +28,57 @@ unless the problem says ``expect:``), 2 when any input is invalid, else 1.
 
 from __future__ import annotations
 
-import json
 import logging
-import multiprocessing
+import math
 import os
+import signal
+import threading
 import time
-import traceback
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
-from .errors import FeasplanError, InvalidInput, did_you_mean
-from .export import EXPORT_FORMATS, sample_times
-from .loader import LoadedProblem, ProblemOrigin, load_problems, rebuild
-from .planning import plan
-from .report import Summary, invalid_document, result_document, summary_csv, write_atomic, write_json
+from . import __version__
+from .engines.local import DEFAULT_TIMEOUT, InProcess, LocalPool
+from .errors import BatchInterrupted, InvalidInput, OutputError
+from .jobs import Job, JobResult, Outputs, document_bytes, problem_digest
+from .loader import LoadedProblem, iter_problems
+from .outdir import SUMMARY_NAME, OutputDir, file_stem
+from .report import Summary, invalid_document, summary_csv
 from .status import Status
 
-__all__ = ["BatchResult", "Outputs", "run_batch", "exit_code", "prepare_output", "plan_loaded", "default_workers",
-           "MIN_PROBLEMS_PER_WORKER", "MAX_DEFAULT_WORKERS"]
+__all__ = ["BatchResult", "Outputs", "run_batch", "exit_code", "default_workers", "MIN_PROBLEMS_PER_WORKER",
+           "MAX_DEFAULT_WORKERS", "DEFAULT_TIMEOUT"]
 
 log = logging.getLogger(__name__)
+
+MIN_PROBLEMS_PER_WORKER = 16
+"""The default worker count gives each worker at least this many problems: below that,
+starting another worker (~0.7 s of imports) costs more than its core saves
+(``feasplan bench``, "default workers")."""
+
+MAX_DEFAULT_WORKERS = 4
+"""The default worker count is at most this (and the number of CPUs)."""
+
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @dataclass(frozen=True)
 class BatchResult:
-    """Every problem's summary row in input order, and where the files were written."""
+    """Every problem's summary row in input order, and where the files were written.
+
+    Attributes:
+        summaries: one row per problem.
+        out_dir: the output folder.
+        files: problem name → its JSON path.
+        elapsed: wall time [s].
+        resumed: how many problems were kept from an earlier run (``resume=True``).
+    """
 
     summaries: list[Summary]
     out_dir: str
     files: dict[str, str]
     elapsed: float
+    resumed: int = 0
 
     @property
     def exit_code(self) -> int:
@@ -57,206 +92,212 @@ def exit_code(summaries: Sequence[Summary]) -> int:
     return 0 if all(s.as_expected for s in summaries) else 1
 
 
-def prepare_output(out_dir: str) -> str:
-    """Create ``out_dir`` and check it is writable; raise InvalidInput with the reason."""
-    try:
-        os.makedirs(out_dir, exist_ok=True)
-        probe = os.path.join(out_dir, ".feasplan-write-test")
-        with open(probe, "w") as fh:
-            fh.write("")
-        os.unlink(probe)
-    except OSError as err:
-        raise InvalidInput(f"--out {out_dir!r} is not a writable folder: {err.strerror or err}") from None
-    return os.path.abspath(out_dir)
-
-
-def _file_stem(name: str, used: set[str]) -> str:
-    stem = "".join(c if (c.isalnum() or c in "-_.+") else "_" for c in name) or "problem"
-    base, k = stem, 2
-    while stem.lower() in used or stem.lower() == "summary":
-        stem, k = f"{base}~{k}", k + 1
-    used.add(stem.lower())
-    return stem
-
-
-@dataclass(frozen=True)
-class Outputs:
-    """What a batch writes beside each problem's JSON.
-
-    Attributes:
-        plots: ``<name>.png``.
-        rate: resample the exported trajectory uniformly at this rate [Hz] (``None``: the
-            plan's own nodes).
-        exports: any of :data:`~feasplan.export.EXPORT_FORMATS`: ``<name>.csv``,
-            ``<name>.joint_trajectory.json``.
-    """
-
-    plots: bool = False
-    rate: float | None = None
-    exports: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        unknown = [e for e in self.exports if e not in EXPORT_FORMATS]
-        if unknown:
-            raise InvalidInput(f"--export: unknown format {unknown[0]!r}{did_you_mean(unknown[0], EXPORT_FORMATS)}; "
-                               f"allowed: {', '.join(EXPORT_FORMATS)} (comma-separated)")
-        if self.rate is not None:
-            sample_times(1.0, self.rate)  # checks the rate
-
-
-def _write_exports(result, stem: str, out_dir: str, outputs: Outputs) -> None:
-    if not outputs.exports:
-        return
-    try:
-        samples = result.sample(outputs.rate)
-    except InvalidInput:  # nothing to export: infeasible or failed early
-        return
-    if "csv" in outputs.exports:
-        write_atomic(os.path.join(out_dir, stem + ".csv"), samples.to_csv())
-    if "joint_trajectory" in outputs.exports:
-        write_atomic(os.path.join(out_dir, stem + ".joint_trajectory.json"),
-                     json.dumps(samples.to_joint_trajectory()).encode())
-
-
-def plan_loaded(item: LoadedProblem, stem: str, out_dir: str, outputs: Outputs) -> Summary:
-    """Plan one loaded problem, write its JSON (and plots, exports); never raises for a problem."""
-    json_path = os.path.join(out_dir, stem + ".json")
-    if item.request is None:
-        summary = Summary.failure(item.name, item.source, Status.INVALID, item.error or "invalid", item.expect)
-        write_json(json_path, invalid_document(summary))
-        return summary
-    try:
-        result = plan(item.request)
-    except FeasplanError as err:  # bad input found late is "invalid"; anything else a stage failure
-        status = Status.INVALID if isinstance(err, InvalidInput) else Status.FAILED
-        summary = Summary.failure(item.name, item.source, status, str(err).splitlines()[0], item.expect,
-                                  item.request.task.value)
-        write_json(json_path, invalid_document(summary))
-        return summary
-    except Exception as err:  # a bug must not stop the batch
-        log.exception("problem %s failed", item.name)
-        summary = Summary.failure(item.name, item.source, Status.FAILED,
-                                  f"internal error: {type(err).__name__}: {err}", item.expect,
-                                  item.request.task.value)
-        write_json(json_path, invalid_document(summary, traceback.format_exc()))
-        return summary
-    write_json(json_path, result_document(result, item.source, item.expect, outputs.rate))
-    _write_exports(result, stem, out_dir, outputs)
-    if outputs.plots:
-        try:
-            from .plots import plot_result
-
-            plot_result(result, os.path.join(out_dir, stem + ".png"))
-        except Exception:  # a plot must not lose the result
-            log.exception("plot of %s failed", item.name)
-    return Summary.of(result, item.source, item.expect)
-
-
-def _plan_origin(origin: ProblemOrigin, stem: str, out_dir: str, outputs: Outputs) -> Summary:
-    """Worker entry: rebuild the request from its parsed mapping (requests hold casadi
-    objects, which do not pickle; the file is not read again) and plan it."""
-    return plan_loaded(rebuild(origin), stem, out_dir, outputs)
-
-
-MIN_PROBLEMS_PER_WORKER = 16
-"""The default worker count gives each worker at least this many problems: below that,
-starting workers (~0.1 s, on top of a warm forkserver's ~0.7 s of imports) costs more than
-the second core saves (``feasplan bench``, "default workers")."""
-
-MAX_DEFAULT_WORKERS = 4
-"""The default worker count is at most this (and the number of CPUs)."""
-
-
 def default_workers(problems: int, cpus: int | None = None) -> int:
     """Workers for ``problems`` valid problems when none are asked for: one per
-    :data:`MIN_PROBLEMS_PER_WORKER` problems, at most the CPUs and :data:`MAX_DEFAULT_WORKERS`."""
+    :data:`MIN_PROBLEMS_PER_WORKER` problems, at least one, at most the CPUs and
+    :data:`MAX_DEFAULT_WORKERS`."""
     cpus = (os.cpu_count() or 1) if cpus is None else cpus
     return max(1, min(cpus, MAX_DEFAULT_WORKERS, problems // MIN_PROBLEMS_PER_WORKER))
 
 
-def _mp_context():
-    """forkserver (preloading :mod:`feasplan._preload`: workers are forked warm) where the
-    platform has it, else spawn."""
-    methods = multiprocessing.get_all_start_methods()
-    if "forkserver" not in methods:
-        return multiprocessing.get_context("spawn")
-    ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["feasplan._preload"])
-    return ctx
+def _check_options(workers: object, timeout: object) -> float | None:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise InvalidInput(f"--workers must be a positive integer, got {workers!r}", field="workers")
+    if timeout is None or timeout == 0:
+        return None
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not math.isfinite(timeout) \
+            or timeout < 0:
+        raise InvalidInput(f"--timeout must be a positive number of seconds (0: none), got {timeout!r}",
+                           field="timeout")
+    return float(timeout)
 
 
-def _start_forkserver(ctx) -> None:
-    """Start the forkserver now, so its imports overlap this process's loading."""
-    if ctx.get_start_method() == "forkserver":
-        from multiprocessing import forkserver
+class _Signals:
+    """SIGINT/SIGTERM during a batch: the first raises :class:`BatchInterrupted` where the
+    batch is; the second kills the engine's workers and ends the process (exit 130)."""
 
-        forkserver.ensure_running()
+    def __init__(self) -> None:
+        self.engine = None
+        self.received: str | None = None
+        self._previous: dict[int, object] = {}
+
+    def __enter__(self) -> _Signals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in _STOP_SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous = {}
+
+    def _handle(self, signum: int, frame: object) -> None:
+        name = signal.Signals(signum).name
+        if self.received is not None:
+            if self.engine is not None:
+                self.engine.kill_now()
+            os._exit(130)
+        self.received = name
+        raise BatchInterrupted(f"interrupted by {name}", signal_name=name)
 
 
-def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | None = 1, plots: bool = False,
+class _Quiet:
+    """Hold SIGINT/SIGTERM back while a problem's files and row are being recorded, so the
+    summary never misses a JSON that is on disk (they arrive right after)."""
+
+    def __enter__(self) -> None:
+        self.blocked = threading.current_thread() is threading.main_thread()
+        if self.blocked:
+            signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+
+    def __exit__(self, *exc: object) -> None:
+        if self.blocked:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+
+
+def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | None = None, plots: bool = False,
               progress: Callable[[int, int, Summary], None] | None = None, rate: float | None = None,
-              exports: Sequence[str] = ()) -> BatchResult:
+              exports: Sequence[str] = (), timeout: float | None = DEFAULT_TIMEOUT, resume: bool = False,
+              scheduler: str | None = None) -> BatchResult:
     """Plan every problem found in ``paths`` and write the results into ``out_dir``.
 
     Args:
         paths: problem files and folders.
-        out_dir: output folder (created).
-        workers: worker processes (1: in this process; ``None``: :func:`default_workers`).
+        out_dir: output folder (created; locked while the batch runs).
+        workers: worker processes (``None``: :func:`default_workers`; ``0``: in this process).
         plots: also write ``<name>.png`` per problem.
         progress: called as ``progress(done, total, summary)`` after each problem.
         rate: resample the exported trajectories uniformly at this rate [Hz].
         exports: also write these formats (:data:`~feasplan.export.EXPORT_FORMATS`).
+        timeout: seconds a problem may take (``None`` or 0: no limit).
+        resume: keep the problems already planned into ``out_dir`` from the same problem.
+        scheduler: a ``dask.distributed`` scheduler address: run the batch there.
 
     Raises:
         InvalidProblem: a path does not exist or holds no problem.
-        InvalidInput: ``out_dir`` is not writable, ``workers < 1``.
+        InvalidInput: ``out_dir`` is not writable, bad ``workers`` or ``timeout``, an
+            unreachable ``scheduler``.
+        OutputLocked: another batch is writing into ``out_dir``.
+        OutputError: the folder stopped taking files (full disk); what was written stays.
+        BatchInterrupted: SIGINT or SIGTERM; ``summary.csv`` lists what is on disk.
     """
     started = time.perf_counter()
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise InvalidInput(f"--workers must be a positive integer, got {workers!r}")
+    timeout = _check_options(workers, timeout)
     outputs = Outputs(plots, rate, tuple(exports))
-    ctx = _mp_context()
-    if workers is not None and workers > 1:
-        _start_forkserver(ctx)
-    items = load_problems(list(paths))
-    out_dir = prepare_output(out_dir)
-    used: set[str] = set()
-    stems = [_file_stem(it.name, used) for it in items]
-    results: list[Summary | None] = [None] * len(items)
-    done, total = 0, len(items)
+    problems = iter_problems(list(paths))  # checks the paths now
+    rows: dict[int, Summary] = {}
+    stems: dict[int, str] = {}
+    with OutputDir(out_dir) as out, _Signals() as signals:
+        try:
+            out.remove(SUMMARY_NAME)  # the summary of an earlier batch is not this batch's
+            early = LocalPool(1, timeout) if workers != 0 and scheduler is None else None
+            if early is not None:
+                early.prestart(1)  # its imports overlap the loading
+            signals.engine = early
+            jobs, loaded, resumed = _prepare(problems, out, outputs, rows, stems, resume, keep=workers == 0)
+            total = len(rows) + len(jobs)
+            done = 0
 
-    def finished(i: int, summary: Summary) -> None:
-        nonlocal done
-        results[i] = summary
-        done += 1
-        if progress:
-            progress(done, total, summary)
+            def record(summary: Summary) -> None:
+                nonlocal done
+                done += 1
+                if progress:
+                    progress(done, total, summary)
 
-    valid = [i for i, it in enumerate(items) if it.ok]
-    for i, it in enumerate(items):  # invalid inputs first: cheap, and reported early
-        if not it.ok:
-            finished(i, plan_loaded(it, stems[i], out_dir, Outputs()))
-    if workers is None:
-        workers = default_workers(len(valid))
-    if workers == 1 or len(valid) <= 1:
-        for i in valid:
-            finished(i, plan_loaded(items[i], stems[i], out_dir, outputs))
-    else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(valid)), mp_context=ctx) as pool:
-            futures = {pool.submit(_plan_origin, items[i].origin, stems[i], out_dir, outputs): i for i in valid}
-            for fut in as_completed(futures):
-                i = futures[fut]
+            for index in sorted(rows):
+                record(rows[index])
+            engine = _engine(early, jobs, workers, timeout, scheduler, loaded)
+            signals.engine = engine
+            try:
+                for result in engine.run(jobs, outputs):
+                    with _Quiet():
+                        _write_result(out, result)
+                        rows[result.index] = result.summary
+                    record(result.summary)
+            finally:
+                engine.close()
+        except BatchInterrupted as stop:
+            with _Quiet():
+                summaries = [rows[i] for i in sorted(rows)]
+                _write_summary(out, summaries)
+            stop.summaries = summaries
+            raise
+        except OutputError:
+            with _Quiet():
                 try:
-                    summary = fut.result()
-                except Exception as err:  # a worker died
-                    it = items[i]
-                    summary = Summary.failure(it.name, it.source, Status.FAILED,
-                                              f"worker error: {type(err).__name__}: {err}", it.expect,
-                                              it.request.task.value)
-                    write_json(os.path.join(out_dir, stems[i] + ".json"), invalid_document(summary))
-                finished(i, summary)
-    summaries = [r for r in results if r is not None]
-    write_atomic(os.path.join(out_dir, "summary.csv"), summary_csv(summaries))
-    files = {s.name + ("" if k == 0 else f"#{k}"): os.path.join(out_dir, stems[k] + ".json")
-             for k, s in enumerate(summaries)}
-    return BatchResult(summaries, out_dir, files, time.perf_counter() - started)
+                    _write_summary(out, [rows[i] for i in sorted(rows)])
+                except OutputError:
+                    pass
+            raise
+        summaries = [rows[i] for i in sorted(rows)]
+        _write_summary(out, summaries)
+    files: dict[str, str] = {}
+    for i, s in sorted(rows.items()):
+        files[s.name if s.name not in files else f"{s.name}#{i}"] = out.file(stems[i] + ".json")
+    return BatchResult(summaries, out.path, files, time.perf_counter() - started, resumed)
+
+
+def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs, rows: dict[int, Summary],
+             stems: dict[int, str], resume: bool, keep: bool) -> tuple[list[Job], dict[int, LoadedProblem], int]:
+    """Jobs of the valid problems (requests dropped unless ``keep``), invalid ones written
+    at once, resumed ones kept: fills ``rows`` and ``stems``."""
+    used: set[str] = set()
+    jobs: list[Job] = []
+    loaded: dict[int, LoadedProblem] = {}
+    resumed = 0
+    for index, item in enumerate(problems):
+        stem = stems[index] = file_stem(item.name, used)
+        if item.request is None:
+            summary = Summary.failure(item.name, item.source, Status.INVALID, item.error or "invalid", item.expect)
+            doc = {**invalid_document(summary), "summary": summary.to_dict(), "digest": None,
+                   "feasplan_version": __version__}
+            with _Quiet():
+                out.write(stem + ".json", document_bytes(doc))
+                rows[index] = summary
+            continue
+        job = Job(index, item.origin, item.name, item.source, item.expect, item.request.task.value, stem,
+                  problem_digest(item.request, item.expect, outputs))
+        kept = _resumable(out, job) if resume else None
+        if kept is not None:
+            rows[index] = kept
+            resumed += 1
+            continue
+        jobs.append(job)
+        if keep:
+            loaded[index] = item
+    return jobs, loaded, resumed
+
+
+def _resumable(out: OutputDir, job: Job) -> Summary | None:
+    """The row of ``job``'s earlier result, if that was made from the same problem by this
+    feasplan version and is not a transient failure (timeout, lost worker)."""
+    doc = out.read_json(job.stem + ".json")
+    if not doc or doc.get("digest") != job.digest or doc.get("feasplan_version") != __version__:
+        return None
+    if doc.get("transient"):
+        return None
+    return Summary.from_dict(doc.get("summary"))
+
+
+def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeout: float | None,
+            scheduler: str | None, loaded: dict[int, LoadedProblem]):
+    if scheduler is not None:
+        from .engines.dask import DaskEngine
+
+        return DaskEngine(scheduler, timeout)
+    if workers == 0:
+        return InProcess(timeout, loaded)
+    size = workers if workers is not None else default_workers(len(jobs))
+    early.resize(size)
+    return early
+
+
+def _write_result(out: OutputDir, result: JobResult) -> None:
+    """A problem's files, the JSON last (a JSON on disk means the problem is complete)."""
+    for name, data in (*result.files[1:], *result.files[:1]):  # files[0] is the JSON
+        out.write(name, data)
+
+
+def _write_summary(out: OutputDir, summaries: list[Summary]) -> None:
+    out.write(SUMMARY_NAME, summary_csv(summaries))

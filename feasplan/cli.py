@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 from .errors import FeasplanError
 
-EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,11 +113,22 @@ class _Progress:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .batch import run_batch
+    from .errors import BatchInterrupted, OutputError
     from .report import format_table
 
     exports = tuple(e.strip() for e in args.export.split(",") if e.strip()) if args.export else ()
-    result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
-                       progress=_Progress(not args.quiet), rate=args.rate, exports=exports)
+    try:
+        result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
+                           progress=_Progress(not args.quiet), rate=args.rate, exports=exports,
+                           timeout=args.timeout, resume=args.resume, scheduler=args.scheduler)
+    except BatchInterrupted as stop:
+        sys.stderr.write("\n")
+        print(f"feasplan plan: {stop}: {len(stop.summaries)} problems are in {args.out}/summary.csv "
+              "(rerun with --resume to plan the rest)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OutputError as err:
+        print(f"feasplan plan: error: {err}", file=sys.stderr)
+        return EXIT_FAILED
     if not args.quiet:
         print(format_table(result.summaries))
         counts: dict[str, int] = {}
@@ -142,6 +153,7 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``feasplan`` command."""
+    from .engines.local import DEFAULT_TIMEOUT
     from .robots import catalog
 
     models = ", ".join(sorted(catalog()))
@@ -180,6 +192,15 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--workers", type=int, default=None, metavar="N",
                     help="worker processes (default: one per 16 problems, at most the number of CPUs "
                          "and 4; 1 plans in this process)")
+    pp.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="SECONDS",
+                    help=f"seconds a problem may take before it is stopped and reported failed "
+                         f"(default: {DEFAULT_TIMEOUT:g}; 0: no limit)")
+    pp.add_argument("--resume", action="store_true",
+                    help="keep the problems already planned into DIR from the same problem by the same "
+                         "feasplan version; plan only the others")
+    pp.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run the batch on a dask.distributed cluster, e.g. tcp://HOST:8786 "
+                         "(pip install 'feasplan[dask]')")
     pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
     pp.add_argument("--rate", type=float, default=None, metavar="HZ",
                     help="resample the exported trajectory uniformly at HZ samples per second "

@@ -19,6 +19,9 @@ __all__ = [
     "InvalidProblem",
     "NotSingular",
     "PlanningError",
+    "OutputLocked",
+    "OutputError",
+    "BatchInterrupted",
     "did_you_mean",
 ]
 
@@ -75,6 +78,25 @@ class NotSingular(InvalidInput):
 
 class PlanningError(FeasplanError, RuntimeError):
     """A planning stage failed for a reason that is not the user's input."""
+
+
+class OutputLocked(InvalidInput):
+    """Another batch is writing into the same output folder (its lock is held)."""
+
+
+class OutputError(FeasplanError, OSError):
+    """The output folder stopped taking files (full disk, quota, permissions) mid-batch;
+    what was written before stays whole."""
+
+
+class BatchInterrupted(FeasplanError):
+    """SIGINT or SIGTERM stopped a batch; ``summaries`` are the problems whose files are on
+    disk (``summary.csv`` lists exactly those)."""
+
+    def __init__(self, message: str, summaries: list | None = None, signal_name: str = "SIGINT") -> None:
+        super().__init__(message)
+        self.summaries = summaries or []
+        self.signal_name = signal_name
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:

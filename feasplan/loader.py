@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,7 +26,8 @@ from .errors import FeasplanError, InvalidProblem
 from .problem import one_line, problem_from_mapping, usable_name
 from .request import Request
 
-__all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "rebuild", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
+__all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "iter_problems", "rebuild", "MAX_FILE_BYTES",
+           "MAX_DEPTH", "MAX_NODES", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
 
 YAML_SUFFIXES = (".yaml", ".yml")
 """File name endings picked up from a folder."""
@@ -159,10 +160,57 @@ def _load_one(item: object, name: str, source: str, base_dir: str) -> LoadedProb
     return LoadedProblem(request.name, source, request, None, expect, origin)
 
 
+MAX_FILE_BYTES = 16 * 1024 * 1024
+"""A problem file larger than this is refused unread (16 MiB: ~50,000 problems)."""
+
+MAX_DEPTH = 32
+"""Deepest nesting of lists and mappings a problem file may have (a problem needs 4)."""
+
+MAX_NODES = 200_000
+"""Most values one problem may hold once its YAML aliases are expanded (1,000 waypoints of
+a 6-DOF arm are 7,000): bounds the memory and time an alias bomb can take."""
+
+
+def _shape_error(data: object) -> str | None:
+    """Why ``data`` is too deep, too large once expanded, or recursive (``None`` if fine).
+    Walks the expanded tree at most :data:`MAX_NODES` steps."""
+    stack: list[tuple[object, int, tuple[int, ...]]] = [(data, 0, ())]
+    count = 0
+    while stack:
+        value, depth, ancestors = stack.pop()
+        count += 1
+        if count > MAX_NODES:
+            return (f"it expands to more than {MAX_NODES:,} values (YAML aliases repeating data); "
+                    "allowed: plain data without alias bombs")
+        if isinstance(value, (dict, list)):
+            if id(value) in ancestors:
+                return "it holds a recursive YAML alias (a value containing itself); allowed: plain data"
+            if depth >= MAX_DEPTH:
+                return f"it nests lists and mappings deeper than {MAX_DEPTH} levels; allowed: plain problem data"
+            children = list(value.keys()) + list(value.values()) if isinstance(value, dict) else value
+            inner = (*ancestors, id(value))
+            stack.extend((child, depth + 1, inner) for child in children)
+    return None
+
+
+def _load_checked(item: object, name: str, source: str, base_dir: str) -> LoadedProblem:
+    """:func:`_load_one` after the shape limits (:data:`MAX_DEPTH`, :data:`MAX_NODES`): a
+    problem past them is invalid on its own, without its values in the message."""
+    shape = _shape_error(item)
+    if shape is None:
+        return _load_one(item, name, source, base_dir)
+    label = usable_name(item.get("name")) if isinstance(item, Mapping) else None
+    return LoadedProblem(label or name, source, None, one_line(f"problem {label or name!r} ({source}): {shape}"))
+
+
 def _load_file(path: str) -> list[LoadedProblem]:
     stem = Path(path).stem
     base_dir = os.path.dirname(path) or "."
     try:
+        size = os.path.getsize(path)
+        if size > MAX_FILE_BYTES:
+            return [_file_error(path, stem, f"{path}: the file is {size / 2**20:.1f} MiB; allowed: at most "
+                                            f"{MAX_FILE_BYTES // 2**20} MiB per problem file (split it)")]
         text = Path(path).read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         return [_file_error(path, stem, f"{path}: cannot read the file: {exc}")]
@@ -186,10 +234,10 @@ def _load_file(path: str) -> list[LoadedProblem]:
             return [_file_error(path, stem, f"{path}: problems must be a non-empty list of "
                                             f"problems, got {short_repr(items)}; allowed: "
                                             f"{allowed}")]
-        return [_load_one(item, f"{stem}-{i}", f"{path}#{i}", base_dir)
+        return [_load_checked(item, f"{stem}-{i}", f"{path}#{i}", base_dir)
                 for i, item in enumerate(items, start=1)]
     if isinstance(data, Mapping):
-        return [_load_one(data, stem, path, base_dir)]
+        return [_load_checked(data, stem, path, base_dir)]
     return [_file_error(path, stem, f"{path}: expected a mapping, got {short_repr(data)}; "
                                     f"allowed: {allowed}")]
 
@@ -238,6 +286,13 @@ def load_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> lis
         InvalidProblem: a path does not exist (the message names it), or no problem file
             was found at all.
     """
+    return list(iter_problems(paths))
+
+
+def iter_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> Iterator[LoadedProblem]:
+    """:func:`load_problems` one problem at a time (a file at a time in memory): a batch of
+    10,000 problems need not hold 10,000 requests. The paths are checked before the first
+    problem is yielded (the same :class:`InvalidProblem` errors)."""
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     paths = list(paths)
@@ -247,17 +302,19 @@ def load_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> lis
     if not files:
         raise InvalidProblem(f"no problem files ({', '.join('*' + s for s in YAML_SUFFIXES)}) "
                              f"found in {', '.join(repr(os.fspath(p)) for p in paths)}")
-    items = [item for f in files for item in _load_file(f)]
+    return _iter_files(files)
+
+
+def _iter_files(files: list[str]) -> Iterator[LoadedProblem]:
     first: dict[str, str] = {}
-    out = []
-    for item in items:
-        if item.name in first:
-            duplicate = (f"duplicate problem name {item.name!r} (also in {first[item.name]}); "
-                         "names must be unique in a batch")
-            error = (f"problem {item.name!r} ({item.source}): {duplicate}" if item.ok
-                     else f"{item.error}; also: {duplicate}")
-            item = LoadedProblem(item.name, item.source, None, error, item.expect, item.origin)
-        else:
-            first[item.name] = item.source
-        out.append(item)
-    return out
+    for f in files:
+        for item in _load_file(f):
+            if item.name in first:
+                duplicate = (f"duplicate problem name {item.name!r} (also in {first[item.name]}); "
+                             "names must be unique in a batch")
+                error = (f"problem {item.name!r} ({item.source}): {duplicate}" if item.ok
+                         else f"{item.error}; also: {duplicate}")
+                item = LoadedProblem(item.name, item.source, None, error, item.expect, item.origin)
+            else:
+                first[item.name] = item.source
+            yield item

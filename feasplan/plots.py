@@ -9,16 +9,25 @@ import numpy as np
 from .planning.result import PlanResult
 from .report import write_atomic
 
-__all__ = ["plot_result"]
+__all__ = ["plot_result", "plot_png"]
 
 
 def plot_result(result: PlanResult, path: str) -> bool:
-    """``path`` ← PNG of the task path, joint velocities against limits, ``σ_n(t)`` and the
-    task error against time. Returns False when there is nothing to plot."""
+    """``path`` ← :func:`plot_png`. Returns False when there is nothing to plot."""
+    png = plot_png(result)
+    if png is None:
+        return False
+    write_atomic(path, png)
+    return True
+
+
+def plot_png(result: PlanResult) -> bytes | None:
+    """PNG of the task path, joint velocities against limits, ``σ_n(t)`` and the task error
+    against time; ``None`` when there is nothing to plot (no simulation)."""
     ver = result.verification
     sim = ver.simulation if ver is not None else None
     if sim is None or sim.t.size < 2:
-        return False
+        return None
     import matplotlib
 
     matplotlib.use("Agg")
@@ -64,5 +73,4 @@ def plot_result(result: PlanResult, path: str) -> bool:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90)
     plt.close(fig)
-    write_atomic(path, buf.getvalue())
-    return True
+    return buf.getvalue()

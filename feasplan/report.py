@@ -10,14 +10,13 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import InvalidInput
+from .outdir import write_atomic
 from .planning.result import PlanResult
 from .status import Status
 
@@ -115,6 +114,24 @@ class Summary:
         """The row of a problem that was not planned: invalid, or a stage that raised."""
         return cls(name, source, task, Status(status), expect, message)
 
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready fields (non-finite figures as ``None``); :meth:`from_dict` reads it back."""
+        return plain({k: getattr(self, k) for k in self.__dataclass_fields__})
+
+    @classmethod
+    def from_dict(cls, data: object) -> Summary | None:
+        """The row stored by :meth:`to_dict`, or ``None`` if ``data`` is not one."""
+        if not isinstance(data, dict):
+            return None
+        try:
+            fields = {k: data[k] for k in cls.__dataclass_fields__}
+            fields["status"] = Status(fields["status"])
+            for k in ("duration", "max_task_error", "final_task_error", "max_joint_velocity_ratio", "time_taken"):
+                fields[k] = float("nan") if fields[k] is None else float(fields[k])
+            return cls(**fields)
+        except (KeyError, TypeError, ValueError):
+            return None
+
     def row(self) -> dict[str, object]:
         """The row under :data:`SUMMARY_COLUMNS`."""
         return {"name": self.name, "task": self.task, "status": self.status.value,
@@ -156,25 +173,6 @@ def invalid_document(summary: Summary, traceback: str | None = None) -> dict[str
     if traceback:
         doc["traceback"] = traceback
     return doc
-
-
-_UMASK = os.umask(0)
-os.umask(_UMASK)
-
-
-def write_atomic(path: str, data: bytes) -> None:
-    """Write ``data`` to ``path`` whole or not at all (mode as for a plain file: 0666 & ~umask)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        os.fchmod(fd, 0o666 & ~_UMASK)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def write_json(path: str, document: dict[str, object]) -> None:

@@ -538,4 +538,4 @@ def test_anchors_and_merge_keys(tmp_path):
     items = load_problems([write(tmp_path, "m.yaml", text)])
     assert [i.ok for i in items[:2]] == [True, True]
     np.testing.assert_array_equal(items[1].request.goal, [1.0, 0.5])
-    assert "goal: entry 1 is not a number" in items[-1].error and len(items[-1].error) < 400
+    assert "expands to more than 200,000 values" in items[-1].error and len(items[-1].error) < 400

@@ -195,7 +195,7 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
         InvalidInput: unknown suite, ``repeat < 1``, a case not found, or ``out_dir`` not
             writable.
     """
-    from ..batch import prepare_output
+    from ..outdir import prepare_output
     from ..report import write_atomic
 
     if suite not in SUITES:
