@@ -97,7 +97,7 @@ class DaskEngine:
             owner[future.key] = chunk
             self._futures.append(future)
         try:
-            for future in as_completed(self._futures):
+            for future in as_completed(self._futures, loop=self.client.loop):
                 try:
                     results = future.result()
                 except Exception as err:  # the task itself failed (after the scheduler's retries)
