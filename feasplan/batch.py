@@ -41,7 +41,7 @@ from . import __version__
 from .engines.local import DEFAULT_TIMEOUT, InProcess, LocalPool
 from .errors import BatchInterrupted, InvalidInput, OutputError
 from .jobs import Job, JobResult, Outputs, document_bytes, problem_digest
-from .loader import LoadedProblem, iter_problems
+from .loader import LoadedProblem, iter_files, problem_files
 from .outdir import SUMMARY_NAME, OutputDir, file_stem
 from .report import Summary, invalid_document, summary_csv
 from .status import Status
@@ -58,6 +58,11 @@ starting another worker (~0.7 s of imports) costs more than its core saves
 
 MAX_DEFAULT_WORKERS = 4
 """The default worker count is at most this (and the number of CPUs)."""
+
+SUMMARY_EVERY = 2.0
+"""While a batch runs, ``summary.csv`` is rewritten at most this often [s] with the problems
+done so far, so even a batch killed with SIGKILL leaves a summary that lists only files
+on disk; the final one lists every problem."""
 
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -139,7 +144,13 @@ class _Signals:
                 self.engine.kill_now()
             os._exit(130)
         self.received = name
-        raise BatchInterrupted(f"interrupted by {name}", signal_name=name)
+        raise _Stop(name)
+
+
+class _Stop(KeyboardInterrupt):
+    """The first stop signal, raised where the batch is (a KeyboardInterrupt: no ``except
+    Exception`` in a planning stage swallows it); :func:`run_batch` turns it into
+    :class:`BatchInterrupted`."""
 
 
 class _Quiet:
@@ -165,7 +176,8 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
     Args:
         paths: problem files and folders.
         out_dir: output folder (created; locked while the batch runs).
-        workers: worker processes (``None``: :func:`default_workers`; ``0``: in this process).
+        workers: worker processes (``None``: :func:`default_workers`, and a single problem
+            in a single file in this process; ``0``: in this process).
         plots: also write ``<name>.png`` per problem.
         progress: called as ``progress(done, total, summary)`` after each problem.
         rate: resample the exported trajectories uniformly at this rate [Hz].
@@ -185,17 +197,22 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
     started = time.perf_counter()
     timeout = _check_options(workers, timeout)
     outputs = Outputs(plots, rate, tuple(exports))
-    problems = iter_problems(list(paths))  # checks the paths now
+    files = problem_files(list(paths))  # checks the paths now
     rows: dict[int, Summary] = {}
     stems: dict[int, str] = {}
     with OutputDir(out_dir) as out, _Signals() as signals:
         try:
             out.remove(SUMMARY_NAME)  # the summary of an earlier batch is not this batch's
-            early = LocalPool(1, timeout) if workers != 0 and scheduler is None else None
-            if early is not None:
-                early.prestart(1)  # its imports overlap the loading
+            early = None
+            if scheduler is None and (workers or (workers is None and len(files) > 1)):
+                guess = workers or default_workers(len(files))  # at least one problem a file
+                early = LocalPool(guess, timeout)
+                early.prestart(guess)  # the workers' imports overlap the loading
             signals.engine = early
-            jobs, loaded, resumed = _prepare(problems, out, outputs, rows, stems, resume, keep=workers == 0)
+            jobs, loaded, resumed = _prepare(iter_files(files), out, outputs, rows, stems, resume,
+                                             keep=workers == 0 or (workers is None and early is None))
+            if workers is None and early is None and len(jobs) > 1:
+                early = LocalPool(default_workers(len(jobs)), timeout)
             total = len(rows) + len(jobs)
             done = 0
 
@@ -209,20 +226,24 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
                 record(rows[index])
             engine = _engine(early, jobs, workers, timeout, scheduler, loaded)
             signals.engine = engine
+            last_summary = time.monotonic()
             try:
                 for result in engine.run(jobs, outputs):
                     with _Quiet():
                         _write_result(out, result)
                         rows[result.index] = result.summary
+                        if time.monotonic() - last_summary > SUMMARY_EVERY:  # true even if killed -9
+                            _write_summary(out, [rows[i] for i in sorted(rows)])
+                            last_summary = time.monotonic()
                     record(result.summary)
             finally:
                 engine.close()
-        except BatchInterrupted as stop:
+        except _Stop as stop:
             with _Quiet():
                 summaries = [rows[i] for i in sorted(rows)]
                 _write_summary(out, summaries)
-            stop.summaries = summaries
-            raise
+            name = str(stop)
+            raise BatchInterrupted(f"interrupted by {name}", summaries, name) from None
         except OutputError:
             with _Quiet():
                 try:
@@ -286,10 +307,9 @@ def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeo
         from .engines.dask import DaskEngine
 
         return DaskEngine(scheduler, timeout)
-    if workers == 0:
+    if workers == 0 or early is None:  # asked for, or the default for one problem in one file
         return InProcess(timeout, loaded)
-    size = workers if workers is not None else default_workers(len(jobs))
-    early.resize(size)
+    early.resize(workers if workers is not None else default_workers(len(jobs)))
     return early
 
 

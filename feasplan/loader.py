@@ -26,7 +26,8 @@ from .errors import FeasplanError, InvalidProblem
 from .problem import one_line, problem_from_mapping, usable_name
 from .request import Request
 
-__all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "iter_problems", "rebuild", "MAX_FILE_BYTES",
+__all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "iter_problems", "iter_files", "problem_files",
+           "rebuild", "MAX_FILE_BYTES",
            "MAX_DEPTH", "MAX_NODES", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
 
 YAML_SUFFIXES = (".yaml", ".yml")
@@ -289,10 +290,14 @@ def load_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> lis
     return list(iter_problems(paths))
 
 
-def iter_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> Iterator[LoadedProblem]:
-    """:func:`load_problems` one problem at a time (a file at a time in memory): a batch of
-    10,000 problems need not hold 10,000 requests. The paths are checked before the first
-    problem is yielded (the same :class:`InvalidProblem` errors)."""
+def problem_files(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> list[str]:
+    """The problem files of ``paths`` (a folder: its ``*.yaml``/``*.yml``, sorted; each file
+    once).
+
+    Raises:
+        InvalidProblem: a path does not exist (the message names it), or no problem file
+            was found at all.
+    """
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     paths = list(paths)
@@ -302,10 +307,19 @@ def iter_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> Ite
     if not files:
         raise InvalidProblem(f"no problem files ({', '.join('*' + s for s in YAML_SUFFIXES)}) "
                              f"found in {', '.join(repr(os.fspath(p)) for p in paths)}")
-    return _iter_files(files)
+    return files
 
 
-def _iter_files(files: list[str]) -> Iterator[LoadedProblem]:
+def iter_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> Iterator[LoadedProblem]:
+    """:func:`load_problems` one problem at a time (a file at a time in memory): a batch of
+    10,000 problems need not hold 10,000 requests. The paths are checked before the first
+    problem is yielded (the same :class:`InvalidProblem` errors)."""
+    return iter_files(problem_files(paths))
+
+
+def iter_files(files: Sequence[str]) -> Iterator[LoadedProblem]:
+    """The problems of ``files`` (from :func:`problem_files`), one at a time, names checked
+    for uniqueness across them."""
     first: dict[str, str] = {}
     for f in files:
         for item in _load_file(f):

@@ -271,3 +271,39 @@ def test_bad_timeout_is_one_line(tmp_path, value, word):
     src = write_problems(tmp_path / "p", batch_problems(1, seed=9))
     code, _, err = finish(feasplan("plan", str(src), "--out", str(tmp_path / "out"), "--timeout", value))
     assert code == 2 and "--timeout" in err and word in err and "Traceback" not in err
+
+
+def test_kill_9_of_the_batch_leaves_a_true_summary_and_no_workers(tmp_path):
+    """SIGKILL of the batch's own process: the summary written meanwhile lists only files on
+    disk, and the workers notice their parent is gone and end."""
+    src = write_problems(tmp_path / "p", batch_problems(80, seed=10))
+    out = tmp_path / "out"
+    proc = feasplan("plan", str(src), "--out", str(out), "--workers", "2", "--quiet")
+    assert wait_for(lambda: (out / "summary.csv").exists(), timeout=60)
+    workers = workers_of(proc.pid)
+    proc.kill()
+    proc.communicate()
+    assert {r["name"] for r in summary_rows(out)} <= set(results_on_disk(out))
+    assert wait_for(lambda: not any(os.path.exists(f"/proc/{w}") and w in all_workers() for w in workers),
+                    timeout=10)
+
+
+def test_single_problem_runs_in_process_with_its_timeout_and_ctrl_c(tmp_path):
+    """One problem in one file is planned in the command's own process (cold start); the
+    timeout still stops it, and Ctrl-C still writes the summary and exits 130."""
+    (tmp_path / "slow.yaml").write_text(yaml.safe_dump(SLOW_TRACK), encoding="utf-8")
+    out = tmp_path / "out"
+    t0 = time.monotonic()
+    code, _, err = finish(feasplan("plan", str(tmp_path / "slow.yaml"), "--out", str(out), "--timeout", "2",
+                                   "--quiet"))
+    assert code == 1, err
+    assert time.monotonic() - t0 < 20
+    assert [r["message"] for r in summary_rows(out)] == ["timed out after 2 s (--timeout)"]
+    out = tmp_path / "out2"
+    proc = feasplan("plan", str(tmp_path / "slow.yaml"), "--out", str(out), "--quiet")
+    assert wait_for(lambda: out.exists(), timeout=10) and not workers_of(proc.pid)
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGINT)
+    code, _, err = finish(proc, timeout=20)
+    assert code == 130 and "interrupted by SIGINT" in err
+    assert summary_rows(out) == [] and not results_on_disk(out)

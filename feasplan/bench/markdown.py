@@ -22,6 +22,8 @@ TABLE_COLUMNS = {
     "dof": ("robot", "joints", "grid points", "path [s]", "lift [s]", "retime [s]", "verify [s]",
             "total [s]", "duration [s]", "status"),
     "batch": ("workers", "problems", "wall [s]", "problems/s", "statuses"),
+    "engines": ("engine", "workers", "problems", "wall [s]", "problems/s", "overhead [ms/problem]", "statuses"),
+    "memory": ("problems", "wall [s]", "peak RSS [MiB]", "error"),
 }
 """The columns of each markdown table in ``bench.md``."""
 
@@ -138,4 +140,22 @@ def render_markdown(report: BenchReport) -> str:
         two = next((b for b in runs if b["workers"] == "2"), None)
         if one and two and two["wall_s"] > 0:
             out += ["", f"Two workers: {one['wall_s'] / two['wall_s']:.2f}× faster than one."]
+    engines = sc.get("engines")
+    if engines:
+        out += ["", "## Engines: the local pool and Dask", "",
+                (f"{engines['count']} generated planar-2R problems through `feasplan plan DIR` (a fresh process) "
+                 "with `--workers N` and with `--scheduler` on a Dask cluster started here (`dask scheduler`, "
+                 "N × `dask worker --nthreads 1`). Overhead: (wall × workers − Σ plan time) / problems — "
+                 "start-up, loading, transport and writing per problem."), ""]
+        rows = [(e["engine"], e["workers"], e["problems"], _f(e["wall_s"], ".3g"), _f(e["problems_per_s"], ".3g"),
+                 _f(e["overhead_ms"], ".3g"), ", ".join(f"{v} {k}" for k, v in sorted(e["statuses"].items())))
+                for e in engines["runs"]]
+        out += _table(TABLE_COLUMNS["engines"], rows)
+    memory = sc.get("memory")
+    if memory:
+        out += ["", "## Memory of a batch", "",
+                "Peak resident memory of the batch's own process (`ru_maxrss`; 2 workers), a fresh process each.", ""]
+        rows = [(m["problems"], _f(m.get("wall_s"), ".3g"), _f(m.get("peak_rss_mib"), ".4g"), m.get("error", ""))
+                for m in memory]
+        out += _table(TABLE_COLUMNS["memory"], rows)
     return "\n".join(out) + "\n"

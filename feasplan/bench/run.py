@@ -81,6 +81,7 @@ from ..errors import InvalidInput
 from ..loader import load_problems
 from ..request import ExitRequest, Request
 from .cases import run_case
+from .engines import batch_memory, engine_throughput
 from .markdown import render_markdown
 from .report import BenchReport
 from .scaling import batch_throughput, cold_start, dof_scaling, grid_scaling
@@ -107,6 +108,9 @@ class Suite:
         batch_count: problems in the throughput batch.
         batch_workers: worker counts timed (``None``: the default).
         speedup_count: problems in the 1 → 2 workers comparison (0: none).
+        engine_count: problems in the local-pool-against-Dask comparison (0: none).
+        engine_workers: worker counts in that comparison.
+        memory_counts: problem counts whose batch's peak memory is measured.
     """
 
     name: str
@@ -117,6 +121,9 @@ class Suite:
     batch_count: int
     batch_workers: tuple[int | None, ...] = (1, 2, None)
     speedup_count: int = 0
+    engine_count: int = 0
+    engine_workers: tuple[int, ...] = (1, 2)
+    memory_counts: tuple[int, ...] = ()
 
 
 SUITES = {
@@ -126,9 +133,11 @@ SUITES = {
                                  "exit-2r-jerk-limited", "approach-2r-jerk-limited"),
                      "exit-2r-line-up", ((50, 10), (100, 20), (200, 40), (400, 80), (800, 160)),
                      ("exit-2r-line-up", "exit-3r-line", "exit-elbow3-line", "ur5-elbow-exit"), 100,
-                     speedup_count=400),
+                     speedup_count=400, engine_count=200, memory_counts=(200, 2000)),
+    "batch": Suite("batch", (), "exit-2r-line-up", (), (), 100, speedup_count=400, engine_count=1000,
+                   memory_counts=(1000, 10000)),
     "smoke": Suite("smoke", ("exit-2r-radial", "paper-section6"), "exit-2r-line-up", ((50, 10), (100, 20)),
-                   ("exit-2r-line-up", "exit-3r-line"), 4),
+                   ("exit-2r-line-up", "exit-3r-line"), 4, engine_count=4, engine_workers=(1,), memory_counts=(4,)),
 }
 """The suites by name (cases are problem names in ``problems/``)."""
 
@@ -231,6 +240,10 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
     report.scaling["batch"] = batch_throughput(spec.batch_count, spec.batch_workers, progress=say)
     if spec.speedup_count:
         report.scaling["speedup"] = batch_throughput(spec.speedup_count, (1, 2), progress=say)
+    if spec.engine_count:
+        report.scaling["engines"] = engine_throughput(spec.engine_count, spec.engine_workers, progress=say)
+    if spec.memory_counts:
+        report.scaling["memory"] = batch_memory(spec.memory_counts, progress=say)
     report.wall_time = time.perf_counter() - started
     report.markdown = render_markdown(report)
     paths = {"json": os.path.join(out_dir, "bench.json"), "md": os.path.join(out_dir, "bench.md")}

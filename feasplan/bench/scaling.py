@@ -37,7 +37,7 @@ from ..planning.path import plan_line
 from ..planning.retime import retime_toppra
 from ..request import ExitRequest, Request
 
-__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "cold_start"]
+__all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "cold_start", "write_batch_problems"]
 
 def _median(values: Sequence[float]) -> float:
     return float(statistics.median(values))
@@ -129,6 +129,16 @@ def batch_problems(count: int, seed: int = 0) -> list[dict[str, object]]:
     return out
 
 
+def write_batch_problems(problems: list[dict[str, object]], folder: str) -> str:
+    """``folder/problems/<name>.yaml``, one problem each; the folder of them."""
+    src = os.path.join(folder, "problems")
+    os.makedirs(src, exist_ok=True)
+    for p in problems:
+        with open(os.path.join(src, f"{p['name']}.yaml"), "w", encoding="utf-8") as fh:
+            yaml.safe_dump(p, fh, sort_keys=False)
+    return src
+
+
 def _timed_command(args: Sequence[str]) -> float:
     """Wall time [s] of ``python -m feasplan ARGS`` in a fresh process (start-up included)."""
     t0 = time.perf_counter()
@@ -157,11 +167,7 @@ def batch_throughput(count: int, workers: Sequence[int | None] = (1, 2, None), s
     problems = batch_problems(count, seed)
     folder = tempfile.mkdtemp(prefix="feasplan-bench-")
     try:
-        src = os.path.join(folder, "problems")
-        os.makedirs(src)
-        for p in problems:
-            with open(os.path.join(src, f"{p['name']}.yaml"), "w", encoding="utf-8") as fh:
-                yaml.safe_dump(p, fh, sort_keys=False)
+        src = write_batch_problems(problems, folder)
         rows = []
         for w in workers:
             label = "default" if w is None else str(w)

@@ -2,7 +2,7 @@
 
 :class:`LocalPool` keeps ``workers`` processes (:mod:`feasplan.engines.worker`, started with
 ``subprocess`` — allowed inside a Dask worker, unlike ``multiprocessing`` children), hands
-each one job at a time over a pipe and waits on all of them at once
+each its jobs over a pipe (:data:`PREFETCH` ahead) and waits on all of them at once
 (``multiprocessing.connection.wait``):
 
 - **Timeout.** A job running longer than ``timeout`` seconds has its worker killed
@@ -39,6 +39,10 @@ DEFAULT_TIMEOUT = 120.0
 RETRIES = 1
 """A job whose worker died is started again this many times before it is ``failed``."""
 
+PREFETCH = 2
+"""Jobs handed to a worker ahead: the next one waits in its pipe while it plans, so it never
+idles while this process writes a result (its timeout starts when it starts)."""
+
 START_FAILURES = 3
 """Workers that die before their warm-up ends, in a row, before the pool gives up."""
 
@@ -59,12 +63,26 @@ def _ended(returncode: int | None) -> str:
     return f"exit code {returncode}"
 
 
+PIPE_BYTES = 1 << 20
+"""Capacity asked for the pipe a worker sends results through (Linux ``F_SETPIPE_SZ``)."""
+
+
+def _widen(fd: int) -> None:
+    try:
+        import fcntl
+
+        fcntl.fcntl(fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), PIPE_BYTES)
+    except (OSError, ImportError):  # not Linux, or above /proc/sys/fs/pipe-max-size: the default
+        pass
+
+
 class _Worker:
     """One worker process and its two pipe ends."""
 
     def __init__(self) -> None:
         to_child_r, to_child_w = os.pipe()
         from_child_r, from_child_w = os.pipe()
+        _widen(from_child_w)  # a result (~100 kB) fits: the worker never waits for this process to read
         env = dict(os.environ)
         package_root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
         env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH")) if p)
@@ -78,14 +96,37 @@ class _Worker:
         self.outbox = Connection(to_child_w, readable=False)
         self.inbox = Connection(from_child_r, writable=False)
         self.ready = False
-        self.job: Job | None = None
-        self.attempt = 0
+        self.queue: collections.deque[tuple[Job, int]] = collections.deque()  # (job, attempt); the head runs
         self.deadline = float("inf")
+        self.timeout: float | None = None
+
+    @property
+    def job(self) -> Job | None:
+        """The job running now."""
+        return self.queue[0][0] if self.queue else None
+
+    @property
+    def attempt(self) -> int:
+        return self.queue[0][1] if self.queue else 0
 
     def give(self, job: Job, outputs: Outputs, attempt: int, timeout: float | None) -> None:
-        self.job, self.attempt = job, attempt
-        self.deadline = time.monotonic() + timeout if timeout else float("inf")
+        """Queue ``job`` (it starts when the ones before it are done)."""
+        self.timeout = timeout
+        self.queue.append((job, attempt))
+        if len(self.queue) == 1:
+            self._started()
         self.outbox.send((job, outputs))
+
+    def done(self) -> None:
+        """The running job's result arrived: the next one starts now."""
+        self.queue.popleft()
+        if self.queue:
+            self._started()
+        else:
+            self.deadline = float("inf")
+
+    def _started(self) -> None:
+        self.deadline = time.monotonic() + self.timeout if self.timeout else float("inf")
 
     def kill(self) -> int | None:
         """Kill the process (if alive), close the pipes; its return code."""
@@ -135,7 +176,7 @@ class LocalPool:
         """Stop every worker now (a running job is abandoned)."""
         workers, self._workers = self._workers, []
         for w in workers:
-            if w.job is None and w.ready:
+            if not w.queue and w.ready:
                 w.stop()
             else:
                 w.kill()
@@ -171,7 +212,7 @@ class LocalPool:
                 while len(self._workers) < min(self.size, len(pending) + self._busy()):
                     self._workers.append(_Worker())
                 for w in self._workers:
-                    if w.ready and w.job is None and pending:
+                    while w.ready and len(w.queue) < PREFETCH and pending:
                         job, attempt = pending.popleft()
                         w.give(job, outputs, attempt, self.timeout)
                 now = time.monotonic()
@@ -195,15 +236,16 @@ class LocalPool:
                     if message == "ready":
                         w.ready = True
                         continue
-                    w.job, w.deadline = None, float("inf")
+                    w.done()
                     yield message
                 now = time.monotonic()
                 for w in list(self._workers):
                     if w.job is not None and now >= w.deadline:
-                        job = w.job
+                        job, attempt = w.queue.popleft()
                         self._workers.remove(w)
                         w.kill()
-                        yield failed_result(job, timeout_message(self.timeout), w.attempt)
+                        pending.extendleft(reversed(w.queue))  # queued behind it: not started
+                        yield failed_result(job, timeout_message(self.timeout), attempt)
         except BaseException:
             self.close()
             raise
@@ -218,7 +260,8 @@ class LocalPool:
         code = w.kill()
         if w.job is None:
             return None, not w.ready
-        job, attempt = w.job, w.attempt
+        job, attempt = w.queue.popleft()
+        pending.extendleft(reversed(w.queue))  # queued behind it: not started
         if attempt <= RETRIES:
             pending.appendleft((job, attempt + 1))
             return None, False
