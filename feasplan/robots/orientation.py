@@ -193,9 +193,10 @@ def task_robot(name: str, q: ca.SX, T: ca.SX, *, task: str, joint_names: Sequenc
     params = dict(params or {})
     named = {k: np.asarray(v, dtype=float) for k, v in (named_configurations or {}).items()}
     p = T[:3, 3]
+    tip = ca.Function("tip", [q], [p, T[:3, :3]])
     if task == "position":
         return Robot(name, q, p, tuple(joint_names), POSITION_NAMES, limits, params=params,
-                     named_configurations=named)
+                     named_configurations=named, tip=tip)
     n = q.shape[0]
     q_ref = _reference(reference, n, named, name)
     R_of_q = ca.Function("R", [q], [T[:3, :3]])
@@ -209,7 +210,8 @@ def task_robot(name: str, q: ca.SX, T: ca.SX, *, task: str, joint_names: Sequenc
                           reference=np.asarray(centre), chart=chart)
 
     return Robot(name, q, x, tuple(joint_names), POSITION_NAMES + ORIENTATION_NAMES, limits,
-                 params=params, named_configurations=named, recentre=recentre)
+                 params=params, named_configurations=named, recentre=recentre, tip=tip,
+                 chart_centre=R0, chart=chart)
 
 
 def _reference(reference: object, n: int, named: Mapping[str, np.ndarray],

@@ -45,6 +45,11 @@ class Robot:
         spec: the robot spec that rebuilds it with :func:`~feasplan.robots.make_robot`
             (a JSON-ready mapping ``{"model": name, param: value, …}``; set by
             ``make_robot``, ``None`` for robots built by hand).
+        tip: for spatial chains, the casadi Function ``q -> (p (3, 1) [m], R (3, 3))`` of the
+            tip frame in the base frame (``None`` for planar models).
+        chart_centre: for pose tasks, the rotation ``R0`` (3, 3) the orientation chart is
+            centred on (``φ = 0`` there; docs/method.md §1).
+        chart: the orientation chart's name (``"quaternion"`` or ``"skew"``), for pose tasks.
     """
 
     name: str
@@ -57,6 +62,9 @@ class Robot:
     named_configurations: Mapping[str, np.ndarray] = field(default_factory=dict)
     recentre: Callable[[np.ndarray], Robot] | None = None
     spec: Mapping[str, object] | None = None
+    tip: ca.Function | None = None
+    chart_centre: np.ndarray | None = None
+    chart: str | None = None
 
     def __post_init__(self) -> None:
         n, m = self.q.shape[0], self.x.shape[0]
@@ -185,12 +193,25 @@ class Robot:
         return as_vector(value, self.n_joints, name, allowed=allowed)
 
     def centred_at(self, q_ref: object) -> Robot:
-        """This robot with its task chart centred at the pose of ``q_ref`` (or itself)."""
+        """This robot with its task chart centred at the pose of ``q_ref`` (joint values or a
+        named configuration), or itself when its chart has no centre."""
         if self.recentre is None:
             return self
-        robot = self.recentre(self.check_q(q_ref, "q_ref"))
+        robot = self.recentre(self.configuration(q_ref, "q_ref"))
         robot.spec = self.spec
         return robot
+
+    def tip_pose(self, q: object) -> tuple[np.ndarray, np.ndarray]:
+        """The tip frame at ``q``: position ``p`` (3,) [m] and rotation ``R`` (3, 3), in the
+        base frame.
+
+        Raises:
+            InvalidInput: the robot has no spatial tip frame (a planar model).
+        """
+        if self.tip is None:
+            raise InvalidInput(f"robot {self.name} has no spatial tip frame (a planar model)")
+        p, R = self.tip(self.check_q(q))
+        return np.asarray(p, float).ravel(), np.asarray(R, float)
 
     def __repr__(self) -> str:
         def short(v: object) -> str:
