@@ -34,6 +34,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictBool,
     StrictFloat,
     StrictInt,
     StrictStr,
@@ -49,6 +50,7 @@ from .request import (
     DEFAULT_GAIN_K,
     DEFAULT_GAIN_T,
     DEFAULT_TOLERANCE,
+    SERVO_CONDITION_NUMBER,
     ApproachRequest,
     ExitRequest,
     Gains,
@@ -140,7 +142,8 @@ class _ProblemBase(_Section):
                                                           "for a URDF (relative to the problem file)")
     q_singular: Configuration = Field(description="the singular configuration [rad] (n numbers or a "
                                                   "named configuration): start of track/exit, end of "
-                                                  "approach")
+                                                  "approach; an exit may start at a measured "
+                                                  "configuration near a singularity, or a regular one")
     branch: Number | None = Field(None, description="+1 | -1 | null: the root of eq. 7 to leave/arrive "
                                                     "on (default: the planner picks)")
     limits: LimitsModel = Field(default_factory=LimitsModel, description="joint limits")
@@ -167,11 +170,31 @@ class TrackProblem(_ProblemBase):
     trajectory: TrajectoryModel = Field(description="track only: the prescribed task-space trajectory")
 
 
+class EscapeModel(_Section):
+    """``goal: {escape: …}`` — leave the singular region for ``κ ≤ condition_number``."""
+
+    condition_number: Number = Field(SERVO_CONDITION_NUMBER, description="the largest condition number "
+                                     "σ₁/σ_min of the geometric Jacobian at the end, > 1 (default "
+                                     f"{SERVO_CONDITION_NUMBER:g}: MoveIt Servo's slow-down threshold)")
+    direction: Vector | None = Field(None, description="task direction to move in (m numbers; default: "
+                                                       "sign(a)·u_n, or u_n through the self-motion)")
+    hold_orientation: StrictBool = Field(False, description="6-DOF: keep the tool orientation (default "
+                                                            "false)")
+
+
+class EscapeGoalModel(_Section):
+    """``goal: {escape: {condition_number: 17}}``."""
+
+    escape: EscapeModel = Field(description="leave the singular region by the fastest exact motion that ends "
+                                            "at rest where κ ≤ condition_number")
+
+
 class ExitProblem(_ProblemBase):
-    """Leave the singular configuration for a task-space goal."""
+    """Leave the singular configuration (or a measured one near it) for a task-space goal."""
 
     task: Literal["exit"] = Field(description="track | exit | approach (required)")
-    goal: Vector = Field(description="exit only: the task-space goal (m numbers)")
+    goal: Vector | EscapeGoalModel = Field(description="exit only: the task-space goal (m numbers), or "
+                                                       "{escape: {condition_number: 17}}")
     path: Path = Field("line", description="exit/approach: line | free | {waypoints: [[…], …]} "
                                            "(default line)")
 
@@ -222,7 +245,8 @@ def problem_keys() -> tuple[str, ...]:
 
 _SECTIONS: dict[str, type[BaseModel]] = {"limits": LimitsModel, "verify": VerifyModel,
                                          "verify.gains": GainsModel, "trajectory": TrajectoryModel,
-                                         "path": WaypointsModel}
+                                         "path": WaypointsModel, "goal": EscapeGoalModel,
+                                         "goal.escape": EscapeModel}
 
 
 def field_help() -> dict[str, str]:
@@ -265,8 +289,9 @@ _EXPECTS = {
     "path.waypoints[]": "a list of numbers",
 }
 _NOUNS = {"task": "task", "verify.controller": "controller", "path": "path kind", "expect": "outcome"}
-_VECTORS = {"q_singular", "q_start", "goal", "limits.joint_velocity", "limits.joint_acceleration",
-            "limits.joint_jerk", "verify.initial_error", "verify.gains.k", "path.waypoints[]"}
+_VECTORS = {"q_singular", "q_start", "goal", "goal.escape.direction", "limits.joint_velocity",
+            "limits.joint_acceleration", "limits.joint_jerk", "verify.initial_error", "verify.gains.k",
+            "path.waypoints[]"}
 
 
 def _walk(data: object, loc: tuple) -> tuple[list[str | int], object, object]:
@@ -362,7 +387,7 @@ def _message(error: ValidationError, data: Mapping) -> tuple[str, str]:
                            f"allowed: {help_of(_generic(path[:-1]))}")
     expects = _EXPECTS.get(generic) or ("a list of numbers" if generic in _VECTORS else "of another type")
     allowed = help_of(generic)
-    if generic in _SECTIONS and generic != "path":
+    if generic in _SECTIONS and generic not in ("path", "goal"):
         allowed = f"a mapping with keys {', '.join(_SECTIONS[generic].model_fields)}"
     return field, f"{field}: must be {expects}, got {short_repr(value)}; allowed: {allowed}"
 
@@ -431,7 +456,10 @@ def _request(model: TrackProblem | ExitProblem | ApproachProblem, base_dir: str,
         return TrackRequest(trajectory=trajectory, **common)
     path = model.path if isinstance(model.path, str) else {"waypoints": model.path.waypoints}
     if isinstance(model, ExitProblem):
-        return ExitRequest(goal=model.goal, path=path, **common)
+        goal = model.goal
+        if isinstance(goal, EscapeGoalModel):
+            goal = {"escape": goal.escape.model_dump()}
+        return ExitRequest(goal=goal, path=path, **common)
     return ApproachRequest(q_start=model.q_start, path=path, **common)
 
 

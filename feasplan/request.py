@@ -36,11 +36,12 @@ from .analysis import Singularity, analyze
 from .errors import InvalidInput, NotSingular, did_you_mean
 from .robots.limits import LIMIT_FIELDS, JointLimits
 from .robots.robot import Robot
+from .start_state import StartState, classify_start
 from .trajectory import FormulaPath, Trajectory
 
 __all__ = [
     "Task", "PathKind", "Law", "Gains", "VerifySettings", "PathSpec",
-    "Request", "TrackRequest", "ExitRequest", "ApproachRequest",
+    "Request", "TrackRequest", "ExitRequest", "ApproachRequest", "EscapeGoal", "SERVO_CONDITION_NUMBER",
     "DEFAULT_TOLERANCE", "DEFAULT_GAIN_K", "DEFAULT_GAIN_C", "DEFAULT_GAIN_T", "START_RTOL",
     "TRAJECTORY_CHECK_SAMPLES", "limits_from",
 ]
@@ -278,11 +279,16 @@ class Request:
         branch: ``+1`` / ``−1`` (the root of eq. 7 to leave or arrive on, docs/method.md
             §2) or ``None``: both are tried, the shorter verified plan wins.
         name: a label for reports.
-        analysis: the Section 3 analysis at ``q_singular`` (computed).
+        analysis: the Section 3 analysis at ``q_singular`` (computed); for an exit from a
+            near-singular start, that of the nearest singular configuration, moved to the
+            measured start (:mod:`feasplan.start_state`).
+        start_state: where the motion starts: singular, near-singular or regular
+            (:class:`~feasplan.start_state.StartState`; exits only may start off the
+            singular set).
 
     Raises:
         InvalidInput: a value is wrong for this robot (the message names the field).
-        NotSingular: ``q_singular`` is regular.
+        NotSingular: ``q_singular`` is regular in a track or an approach.
     """
 
     task: ClassVar[Task]
@@ -294,6 +300,7 @@ class Request:
     branch: int | None = None
     name: str = ""
     analysis: Singularity = field(init=False, repr=False)
+    start_state: StartState = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if type(self) is Request:
@@ -309,15 +316,20 @@ class Request:
         given = self.q_singular
         q0 = _configuration(base, given, "q_singular")
         robot = base.centred_at(q0)
-        s = analyze(robot, q0)
-        if not s.is_singular:
+        start = classify_start(robot, q0)
+        s = start.analysis
+        if start.kind != "singular" and self.task is not Task.EXIT:
             named = ", ".join(sorted(robot.named_configurations)) or "none"
+            what = "starts a track" if self.task is Task.TRACK else "ends an approach"
             raise NotSingular(f"q_singular: {_describe_q(given, q0)} is not singular: σ_min = "
-                              f"{s.sigma_min:.3g} > tolerance {s.tolerance:.3g}; allowed: a singular "
-                              f"configuration of {robot.name} (named: {named})", field="q_singular")
+                              f"{s.sigma_min:.3g} > tolerance {s.tolerance:.3g} (κ = {start.condition_number:.3g}); "
+                              f"it {what}, so it must be singular; allowed: a singular configuration of "
+                              f"{robot.name} (named: {named}); an exit may start near one or anywhere",
+                              field="q_singular")
         object.__setattr__(self, "robot", robot)
         object.__setattr__(self, "q_singular", q0)
         object.__setattr__(self, "analysis", s)
+        object.__setattr__(self, "start_state", start)
         object.__setattr__(self, "limits", self._checked_limits(robot))
         object.__setattr__(self, "verify", self._checked_verify(robot))
         object.__setattr__(self, "branch", self._checked_branch())
@@ -465,13 +477,76 @@ def _goal(robot: Robot, value: object, q0: np.ndarray) -> np.ndarray:
     return goal
 
 
+SERVO_CONDITION_NUMBER = 17.0
+"""MoveIt Servo's default ``lower_singularity_threshold``: from this condition number of
+the geometric Jacobian it starts slowing down (it halts at 30, the hard stop)."""
+
+
+@dataclass(frozen=True)
+class EscapeGoal:
+    """Leave the singular region: the fastest exact motion that ends at rest where the
+    condition number ``κ = σ₁/σ_min`` of the geometric Jacobian (base-frame linear and
+    angular velocity, what MoveIt Servo measures) is at most ``condition_number`` — the
+    point where Servo or a resolved-rate controller can take over.
+
+    Attributes:
+        condition_number: the largest ``κ`` allowed at the end (> 1).
+        direction: the task direction to move in, shape ``(m,)`` (``None``: the feasible
+            direction ``sign(a)·u_n``, or ``u_n`` through the self-motion where ``a = 0``).
+        hold_orientation: keep the tool orientation (6-DOF): move the position only.
+    """
+
+    condition_number: float = SERVO_CONDITION_NUMBER
+    direction: np.ndarray | None = None
+    hold_orientation: bool = False
+
+    def __post_init__(self) -> None:
+        k = self.condition_number
+        if not is_number(k) or not np.isfinite(float(k)) or float(k) <= 1.0:
+            raise InvalidInput(f"goal.escape.condition_number: must be a number above 1, got {short_repr(k)}; "
+                               f"allowed: e.g. {SERVO_CONDITION_NUMBER:g} (MoveIt Servo's slow-down threshold)",
+                               field="goal.escape.condition_number")
+        object.__setattr__(self, "condition_number", float(k))
+        if not isinstance(self.hold_orientation, (bool, np.bool_)):
+            raise InvalidInput(f"goal.escape.hold_orientation: must be true or false, got "
+                               f"{short_repr(self.hold_orientation)}", field="goal.escape.hold_orientation")
+
+    def checked(self, robot: Robot) -> EscapeGoal:
+        """This goal with its direction checked against ``robot`` (unit length)."""
+        if self.direction is None:
+            if self.hold_orientation and robot.n_task != 6:
+                raise InvalidInput("goal.escape.hold_orientation: needs a pose robot (6 task coordinates)",
+                                   field="goal.escape.hold_orientation")
+            return self
+        m = robot.n_task
+        d = as_vector(self.direction, m, "goal.escape.direction", allowed=f"{m} finite numbers ({_tasks(robot)})")
+        size = float(np.linalg.norm(d))
+        if size == 0:
+            raise InvalidInput("goal.escape.direction: must not be zero; allowed: a task direction",
+                               field="goal.escape.direction")
+        return replace(self, direction=d / size)
+
+    def to_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {"condition_number": self.condition_number}
+        if self.direction is not None:
+            out["direction"] = np.asarray(self.direction).tolist()
+        if self.hold_orientation:
+            out["hold_orientation"] = True
+        return {"escape": out}
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class ExitRequest(Request):
     """Leave ``q_singular`` for a task-space goal, as fast as the joint limits allow.
 
+    ``q_singular`` may be a measured configuration near a singularity, or a regular one
+    (:mod:`feasplan.start_state`): the exit then starts there, exactly, along a line shaped
+    by the nearest singular configuration's analysis.
+
     Attributes:
         goal: the task-space goal ``x_g``, shape ``(m,)`` (6-DOF: position [m] and the
-            orientation chart centred at the singular pose [rad]).
+            orientation chart centred at the singular pose), or an :class:`EscapeGoal`
+            (also as ``{"escape": {"condition_number": 17, …}}``).
         path: ``"line"`` (default), ``"free"``, ``{"waypoints": [[…], …]}`` or a
             :class:`PathSpec`; stored as a PathSpec.
     """
@@ -482,11 +557,29 @@ class ExitRequest(Request):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        object.__setattr__(self, "goal", _goal(self.robot, self.goal, self.q_singular))
+        goal = self.goal
+        if isinstance(goal, Mapping) and set(goal) == {"escape"}:
+            spec = goal["escape"] or {}
+            if not isinstance(spec, Mapping):
+                raise InvalidInput(f"goal.escape: must be a mapping, got {short_repr(spec)}", field="goal.escape")
+            goal = EscapeGoal(**dict(spec))
+        if isinstance(goal, EscapeGoal):
+            object.__setattr__(self, "goal", goal.checked(self.robot))
+        else:
+            object.__setattr__(self, "goal", _goal(self.robot, goal, self.q_singular))
         object.__setattr__(self, "path", PathSpec.parse(self.path, self.robot))
+        if self.start_state.kind != "singular" and self.path.kind is not PathKind.LINE:
+            raise InvalidInput(f"path: {self.path.to_value()!r} is planned from a singular start only; this is a "
+                               f"{self.start_state.describe()}; allowed: line", field="path")
+
+    @property
+    def escape(self) -> EscapeGoal | None:
+        """The escape goal, or ``None`` for a goal pose."""
+        return self.goal if isinstance(self.goal, EscapeGoal) else None
 
     def _task_fields(self) -> dict[str, object]:
-        return {"goal": self.goal.tolist(), "path": self.path.to_value()}
+        goal = self.goal.to_dict() if isinstance(self.goal, EscapeGoal) else self.goal.tolist()
+        return {"goal": goal, "path": self.path.to_value()}
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)

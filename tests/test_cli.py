@@ -112,8 +112,8 @@ BAD = {
                  "joint_velocity"),
     "negative.yaml": (GOOD_EXIT.replace("good-exit", "bad-negative").replace("[2.0, 2.0]", "[-2.0, 2.0]"),
                       "joint_velocity"),
-    "regular.yaml": (GOOD_EXIT.replace("good-exit", "bad-regular").replace("[0.0, 0.0]", "[0.2, 1.0]"),
-                     "σ_min"),
+    "regular.yaml": ("name: bad-regular\nrobot: planar2r\ntask: approach\nq_singular: [0.2, 1.0]\n"
+                     "q_start: [0.5, 1.5]\nlimits: {joint_velocity: [2.0, 2.0]}\n", "σ_min"),
     "formula.yaml": ("""
         name: bad-formula
         robot: planar2r

@@ -82,14 +82,21 @@ def workers_of(pid: int) -> list[int]:
     return found
 
 
-def all_workers() -> list[int]:
+def all_workers(tag: str | None = None) -> list[int]:
+    """Live worker processes (with ``tag``: only those whose environment holds
+    ``FEASPLAN_TEST_TAG=tag``, i.e. started by a batch of this test)."""
     out = []
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             try:
                 with open(f"/proc/{entry}/cmdline", "rb") as fh:
-                    if b"feasplan.engines.worker" in fh.read():
-                        out.append(int(entry))
+                    if b"feasplan.engines.worker" not in fh.read():
+                        continue
+                if tag is not None:
+                    with open(f"/proc/{entry}/environ", "rb") as fh:
+                        if f"FEASPLAN_TEST_TAG={tag}".encode() not in fh.read().split(b"\0"):
+                            continue
+                out.append(int(entry))
             except OSError:
                 pass
     return out
@@ -112,10 +119,10 @@ def test_timeout_stops_the_problem_and_its_worker(tmp_path):
     """A problem past --timeout is failed with the reason; its worker process is killed;
     the other problems are planned."""
     src = write_problems(tmp_path / "p", [SLOW_TRACK, *batch_problems(3, seed=1)])
-    before = set(all_workers())
+    tag = tmp_path.name
     started = time.monotonic()
     code, _, err = finish(feasplan("plan", str(src), "--out", str(tmp_path / "out"), "--timeout", "2",
-                                   "--workers", "2", "--quiet"))
+                                   "--workers", "2", "--quiet", env={**os.environ, "FEASPLAN_TEST_TAG": tag}))
     assert code == 1, err  # the slow problem failed, not as expected
     assert time.monotonic() - started < 30
     rows = {r["name"]: r for r in summary_rows(tmp_path / "out")}
@@ -124,7 +131,7 @@ def test_timeout_stops_the_problem_and_its_worker(tmp_path):
     assert [r["status"] for n, r in rows.items() if n != "slow-track"] == ["ok"] * 3
     docs = results_on_disk(tmp_path / "out")
     assert set(docs) == set(rows) and docs["slow-track"]["transient"] is True
-    assert set(all_workers()) <= before  # nothing left running
+    assert wait_for(lambda: not all_workers(tag), timeout=5)  # nothing left running
 
 
 def test_killed_worker_costs_nothing_but_a_retry(tmp_path):
@@ -182,6 +189,7 @@ def test_second_ctrl_c_exits_at_once_and_sigterm_acts_like_ctrl_c(tmp_path):
     code, _, _ = finish(proc, timeout=15)
     assert code == 130
     assert wait_for(lambda: not workers_of(proc.pid), timeout=5)
+    out = tmp_path / "out2"
     proc = feasplan("plan", str(src), "--out", str(out), "--workers", "2", "--quiet")
     assert wait_for(lambda: len(workers_of(proc.pid)) >= 1)
     time.sleep(1.0)
@@ -284,8 +292,7 @@ def test_kill_9_of_the_batch_leaves_a_true_summary_and_no_workers(tmp_path):
     proc.kill()
     proc.communicate()
     assert {r["name"] for r in summary_rows(out)} <= set(results_on_disk(out))
-    assert wait_for(lambda: not any(os.path.exists(f"/proc/{w}") and w in all_workers() for w in workers),
-                    timeout=10)
+    assert wait_for(lambda: not set(workers) & set(all_workers()), timeout=10)
 
 
 def test_single_problem_runs_in_process_with_its_timeout_and_ctrl_c(tmp_path):

@@ -146,9 +146,11 @@ def test_a_zero_exit_goes_through_the_self_motion():
     assert [p["kind"] for p in res.phases] == ["self_motion", "exit"]
 
 
-def test_regular_q_singular_is_refused(robot):
+def test_regular_q_singular_is_refused_where_it_must_be_singular(robot):
+    """A track starts and an approach ends at the singular configuration: a regular one is
+    refused there (an exit may start anywhere, tests/test_start_state.py)."""
     with pytest.raises(NotSingular, match="σ_min"):
-        plan_exit(robot, [0.2, 1.0], [1.0, 0.0], velocity=V)
+        plan_approach(robot, [0.2, 1.0], [0.5, 1.5], velocity=V)
 
 
 def test_jerk_limited_timing(robot):

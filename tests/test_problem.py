@@ -306,7 +306,8 @@ def test_field_help_covers_every_key_of_the_schema():
     for name, model in schema["$defs"].items():
         for key in model.get("properties", {}):
             prefix = {"LimitsModel": "limits.", "VerifyModel": "verify.", "GainsModel": "verify.gains.",
-                      "TrajectoryModel": "trajectory.", "WaypointsModel": "path."}.get(name, "")
+                      "TrajectoryModel": "trajectory.", "WaypointsModel": "path.", "EscapeGoalModel": "goal.",
+                      "EscapeModel": "goal.escape."}.get(name, "")
             assert prefix + key in help_, (name, key)
 
 
@@ -387,7 +388,7 @@ BAD = [
      ["limits.joint_velocity: is required for task exit"]),
     ("missing-limits-approach", with_lines(APPROACH, ("limits", None)),
      ["limits.joint_velocity: is required for task approach"]),
-    ("not-singular", with_lines(EXIT, ("q_singular", "q_singular: [0.2, 1.0]")),
+    ("not-singular", with_lines(APPROACH, ("q_singular", "q_singular: [0.2, 1.0]")),
      ["q_singular: [0.2, 1] is not singular: σ_min = 0.426 > tolerance 1.97e-08",
       "named: folded, stretched"]),
     ("unknown-named", with_lines(EXIT, ("q_singular", "q_singular: strechted")),

@@ -32,9 +32,9 @@ problems:
     expect: infeasible
   - name: broken
     robot: planar2r
-    task: exit
+    task: approach
     q_singular: [0.2, 1.0]
-    goal: [1.0, 0.0]
+    q_start: [0.5, 1.5]
     limits: {joint_velocity: [1.5, 1.5]}
 """
 

@@ -43,7 +43,7 @@ def test_exit_needs_a_speed_limit(robot):
 @pytest.mark.parametrize("kwargs, field, words", [
     (dict(branch=2), "branch", "must be +1, -1 or null, got 2"),
     (dict(branch=True), "branch", "got True"),
-    (dict(q_singular=[0.2, 1.0]), "q_singular", "is not singular: σ_min"),
+    (dict(q_singular=[0.2, 1.0], path="free"), "path", "is planned from a singular start only"),
     (dict(q_singular="strechted"), "q_singular", "did you mean 'stretched'"),
     (dict(goal=[2.0, 0.0]), "goal", "is the singular pose f(q_singular) itself"),
     (dict(goal=[1.2]), "goal", "has 1 entry, needs 2"),

@@ -117,7 +117,8 @@ def _finish(kind: str, solver: str, s: Singularity, path: Path, objective: float
     if not verdict.feasible:
         return _infeasible(kind, f"the optimised path fails Section 3 at the singularity: {verdict.reason}")
     return TaskPathPlan(Status.OK, f"{kind} path ({solver}); {verdict.reason}", kind, solver, path,
-                        joint_path, branch, d1, float(s.u_n @ d2), objective, time.perf_counter() - t0)
+                        joint_path, branch, d1, float(s.u_n @ d2) if s.is_singular else 0.0, objective,
+                        time.perf_counter() - t0)
 
 
 def _direction_reason(s: Singularity, dn: float) -> str:
@@ -134,7 +135,7 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
     length = float(np.linalg.norm(d))
     if length == 0:
         return _infeasible("line", "the goal is the singular pose itself: nothing to plan")
-    dn = float(s.u_n @ d)
+    dn = float(s.u_n @ d) if s.is_singular else 0.0  # a regular start has no lost direction
     deg = LINE_DEGREE
     D1, D2 = derivative_operator(deg, 1), derivative_operator(deg, 2)
     rows, lo, hi = [], [], []
@@ -159,8 +160,8 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
         add(D1[0], 0.0, 0.0)  # φ'(0) = 0
         add(D2[0], ACCEL_MARGIN, np.inf)  # sign(a)·u_nᵀξ''(0) = |dn|·φ''(0) ≥ ACCEL_MARGIN·|dn|
     else:
-        verdict = s.check(d, np.zeros_like(d))
-        if not verdict.feasible:
+        verdict = s.check(d, np.zeros_like(d)) if s.is_singular else None
+        if verdict is not None and not verdict.feasible:
             return _infeasible("line", f"the line leaves along {fmt_vec(d / length)} inside Im J with "
                                        f"no acceleration along u_n: {verdict.reason}")
         add(D1[0], 0.1, np.inf)  # leave with φ'(0) > 0

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 
@@ -75,6 +76,10 @@ def plan(request: Request) -> PlanResult:
     started = time.perf_counter()
     if isinstance(request, TrackRequest):
         return _plan_track(request, started)
+    if isinstance(request, ExitRequest) and request.escape is not None:
+        from .escape import plan_escape
+
+        return plan_escape(request, plan)
     if isinstance(request, (ExitRequest, ApproachRequest)):
         return _plan_motion(request, started)
     raise TypeError(f"plan() needs a TrackRequest, ExitRequest or ApproachRequest, got {type(request).__name__}")
@@ -151,14 +156,26 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
                 return plan_through_self_motion(request, target, refused, started)
             return refused
     branches = [request.branch] if request.branch is not None else [1, -1]
-    if s.case != "a_nonzero":  # eq. 7 is linear (a = 0): one root, one branch
+    if s.case != "a_nonzero":  # eq. 7 is linear (a = 0), or a regular start: one branch
         branches = branches[:1]
+    side = request.start_state.side
+    if side:  # near-singular: the measured start is on one branch's side already
+        wanted = [b for b in (1, -1) if s.branch_side(b) == side]
+        if request.branch is not None and request.branch not in wanted:
+            return _stopped(request, started, Status.INFEASIBLE, f"the {request.start_state.describe()} lies on "
+                            f"branch {wanted[0]:+d}'s side of the singular set; branch {request.branch:+d} would "
+                            f"cross it; allowed: branch {wanted[0]:+d} or null", timings, shared)
+        branches = wanted
     candidates = [plan_branch(request, s, target, b, shared) for b in branches]
     for c in candidates:
         for key, value in c.timings.items():
             timings[key] = timings.get(key, 0.0) + value
     verdicts = verify_shortest_first(request, candidates, timings)
-    return choose(request, candidates, verdicts, timings, started)
+    result = choose(request, candidates, verdicts, timings, started)
+    start = request.start_state
+    if start.kind != "singular":  # say where it really started
+        result = replace(result, message=f"from a {start.describe()}: {result.message}")
+    return result
 
 
 def _stopped(request: Request, started: float, status: Status, message: str,

@@ -201,6 +201,29 @@ class Robot:
         robot.spec = self.spec
         return robot
 
+    def geometric_jacobian(self, q: object) -> np.ndarray:
+        """The geometric Jacobian ``[J_v; J_ω]`` (6, n) of the tip in the base frame: linear
+        velocity [m/s] and angular velocity [rad/s] per joint speed, ``J_ω`` from
+        ``[ω_i]× = (∂R/∂q_i) Rᵀ`` (by casadi AD). Planar models (no tip frame): the task
+        Jacobian. This is the Jacobian MoveIt Servo takes the condition number of.
+        """
+        if self.tip is None:
+            return self.jacobian(q)
+        if getattr(self, "_geo", None) is None:
+            p, R = self.tip(self.q)
+            dR = ca.jacobian(ca.vec(R), self.q)  # (9, n), vec column-major
+            cols = []
+            for i in range(self.n_joints):
+                W = ca.mtimes(ca.reshape(dR[:, i], 3, 3), R.T)
+                cols.append(0.5 * ca.vertcat(W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]))
+            self._geo = ca.Function("J_geo", [self.q], [ca.vertcat(ca.jacobian(p, self.q), ca.horzcat(*cols))])
+        return np.asarray(self._geo(self.check_q(q)), float)
+
+    def condition_number(self, q: object) -> float:
+        """``κ = σ₁/σ_min`` of :meth:`geometric_jacobian` at ``q`` (``inf`` at a singularity)."""
+        s = np.linalg.svd(self.geometric_jacobian(q), compute_uv=False)
+        return float("inf") if s[-1] <= 0 else float(s[0] / s[-1])
+
     def tip_pose(self, q: object) -> tuple[np.ndarray, np.ndarray]:
         """The tip frame at ``q``: position ``p`` (3,) [m] and rotation ``R`` (3, 3), in the
         base frame.

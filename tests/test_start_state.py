@@ -1,0 +1,124 @@
+"""Exits from measured (near-singular, regular) configurations, and escape goals."""
+
+import numpy as np
+import pytest
+
+from feasplan import InvalidInput, make_robot
+from feasplan.planning import plan, plan_exit
+from feasplan.request import EscapeGoal, ExitRequest
+from feasplan.robots.models import planar2r
+from feasplan.start_state import classify_start, nearest_singular
+
+V2 = [1.5, 1.5]
+
+
+def _fd_geometric_kappa(robot, q, h=1e-7):
+    """κ of the geometric Jacobian by finite differences of the tip pose (independent of AD)."""
+    p, R = robot.tip_pose(q)
+    cols = []
+    for i in range(q.size):
+        dq = np.zeros(q.size)
+        dq[i] = h
+        p2, R2 = robot.tip_pose(q + dq)
+        W = (R2 - R) / h @ R.T
+        cols.append(np.concatenate([(p2 - p) / h, 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0],
+                                                                   W[1, 0] - W[0, 1]])]))
+    s = np.linalg.svd(np.array(cols).T, compute_uv=False)
+    return s[0] / s[-1]
+
+
+def test_nearest_singular_of_the_2r_is_the_stretched_arm():
+    """σ_n of the planar 2R depends on q2 only (σ₁σ₂ = |det J| = l1 l2 |sin q2|): Newton on
+    σ_n lands on q2 = 0 with q1 unchanged."""
+    robot = planar2r(1.0, 0.6)
+    q = nearest_singular(robot, [0.3, 0.02])
+    np.testing.assert_allclose(q, [0.3, 0.0], atol=1e-9)
+    assert nearest_singular(robot, [0.3, 0.5]) is None  # 0.5 rad away: beyond the distance
+
+
+def test_classify_start():
+    """Singular, near-singular (with the nearest configuration and κ) and regular starts."""
+    robot = planar2r(1.0, 0.6)
+    assert classify_start(robot, [0.0, 0.0]).kind == "singular"
+    near = classify_start(robot, [0.0, 0.01])
+    assert near.kind == "near_singular" and near.distance == pytest.approx(0.01, rel=1e-6)
+    J = robot.jacobian([0.0, 0.01])
+    s = np.linalg.svd(J, compute_uv=False)
+    assert near.condition_number == pytest.approx(s[0] / s[1], rel=1e-9)
+    assert near.analysis.case == "a_nonzero" and np.allclose(near.analysis.q, [0.0, 0.01])
+    assert near.side != 0
+    assert classify_start(robot, [0.2, 1.0]).kind == "regular"
+
+
+def test_near_singular_2r_exit_starts_exactly_at_the_measured_configuration():
+    """From q2 = 0.01 (κ ≈ 280) the exit starts at the measured q itself, follows the line
+    exactly, and takes about as long as the exit from the exact singularity (the path is
+    shaped by its analysis); the branch on the other side is refused with the reason."""
+    robot = planar2r(1.0, 0.6)
+    q = np.array([0.0, 0.01])
+    goal = [1.2, 0.6]
+    res = plan_exit(robot, q, goal, velocity=V2)
+    assert res.status == "ok", res.message
+    sim = res.verification.simulation
+    np.testing.assert_allclose(sim.q[0], q, atol=0)
+    assert sim.max_task_error < 1e-9
+    np.testing.assert_allclose(robot.fk(sim.q[-1]), goal, atol=1e-9)
+    exact = plan_exit(robot, [0.0, 0.0], goal, velocity=V2)
+    assert exact.status == "ok"
+    assert res.duration == pytest.approx(exact.duration, rel=0.05)
+    side = res.branch
+    other = plan_exit(robot, q, goal, velocity=V2, branch=-side)
+    assert other.status == "infeasible" and "side of the singular set" in other.message
+
+
+def test_regular_start_is_a_plain_line():
+    robot = planar2r(1.0, 0.6)
+    res = plan_exit(robot, [0.2, 1.0], [1.0, 0.3], velocity=V2)
+    assert res.status == "ok", res.message
+    assert res.request.start_state.kind == "regular"
+    np.testing.assert_allclose(robot.fk(res.verification.simulation.q[-1]), [1.0, 0.3], atol=1e-9)
+
+
+def test_ur5_exit_from_a_measured_wrist_configuration():
+    """The UR5 with the wrist 0.001 rad from aligned (κ ≈ 2.4e4): the exit plans and
+    verifies from the measured q; the report says how near the singularity it started."""
+    ur5 = make_robot("ur5")
+    q = ur5.named_configurations["wrist"].copy()
+    q[4] += 0.001
+    x = ur5.centred_at(q).fk(q)
+    res = plan_exit(ur5, q, x + np.array([0.02, 0.02, 0.0, 0.0, 0.0, 0.0]), velocity=[2.0] * 6)
+    assert res.status == "ok", res.message
+    st = res.request.start_state
+    assert st.kind == "near_singular" and st.distance == pytest.approx(0.001, rel=0.05)
+    assert "near-singular" in st.describe()
+    np.testing.assert_allclose(res.verification.simulation.q[0], q, atol=0)
+
+
+@pytest.mark.parametrize("where", ["elbow", "wrist"])
+def test_escape_ends_at_rest_where_servo_takes_over(where):
+    """goal: escape κ ≤ 17 from the UR5 elbow (a ≠ 0) and wrist (a = 0, through the
+    self-motion): ok, at rest, exact, and κ at the end — recomputed independently by finite
+    differences of the tip pose — is at most 17 but not far below (the fastest escape
+    stops as soon as it may)."""
+    ur5 = make_robot("ur5")
+    limits = ur5.limits.replace(velocity=np.full(6, 2.0))
+    res = plan(ExitRequest(robot=ur5, q_singular=where, goal={"escape": {"condition_number": 17}}, limits=limits))
+    assert res.status == "ok", res.message
+    sim = res.verification.simulation
+    assert res.verification.check("escape_condition_number").passed
+    kappa = _fd_geometric_kappa(ur5, sim.q[-1])
+    assert 16.0 < kappa <= 17.0 + 1e-3
+    assert np.linalg.norm(sim.qd[-1]) < 1e-6  # at rest
+    assert sim.max_task_error < 1e-8
+    assert res.request.escape is not None and "escape from κ" in res.message
+
+
+def test_escape_goal_validation():
+    ur5 = make_robot("ur5")
+    limits = ur5.limits.replace(velocity=np.full(6, 2.0))
+    with pytest.raises(InvalidInput, match="condition_number"):
+        ExitRequest(robot=ur5, q_singular="elbow", goal={"escape": {"condition_number": 0.5}}, limits=limits)
+    with pytest.raises(InvalidInput, match="direction"):
+        ExitRequest(robot=ur5, q_singular="elbow", goal=EscapeGoal(17, direction=[0, 0, 0, 0, 0, 0]), limits=limits)
+    with pytest.raises(InvalidInput, match="direction"):
+        ExitRequest(robot=ur5, q_singular="elbow", goal=EscapeGoal(17, direction=[1, 0]), limits=limits)
