@@ -4,6 +4,22 @@ The models are builder functions marked with
 :func:`~feasplan.robots.spec.catalog_model` in :mod:`.models` and :mod:`.urdf`; this module
 lists them explicitly (no registration by import side effect). :func:`register` adds a
 model of your own.
+
+Every built-in model takes two more keys (:mod:`feasplan.robots.modifiers`), in the mapping
+form of a spec:
+
+- ``lock: {joint: value, …}``: joints held at constants [rad] or [m], by name or 1-based
+  index (``{3: 0.0}`` or ``{"3": 0.0}``; ``q1 … qn`` are the names of the non-URDF models).
+  They are substituted in the chain before the task map is built; the robot's joints, limits
+  and named configurations are the free ones (a named configuration whose locked entries
+  differ from the lock is dropped). The free joints must be as many as the task coordinates:
+  ``{urdf: panda.urdf, task: pose, lock: {panda_joint3: 0.0}}`` is a square 6×6 Panda.
+- ``tool: {xyz: [x, y, z], rpy: [r, p, y]}`` [m], [rad]: the tip frame becomes
+  ``T(q) · Trans(xyz) Rot(rpy)`` (URDF rpy); for planar2r/planar3r an offset ``[dx, dy]`` in
+  the last link's frame.
+
+``robot.spec`` holds both in canonical JSON-ready form (``lock`` by joint name, ``tool`` with
+both keys), so ``make_robot(robot.spec)`` rebuilds the same robot.
 """
 
 from __future__ import annotations
@@ -12,6 +28,7 @@ from collections.abc import Callable, Mapping
 
 from ..errors import InvalidRobotSpec, did_you_mean
 from . import models, urdf
+from .modifiers import MODIFIER_PARAMETERS
 from .robot import Robot
 from .spec import CatalogEntry, check_parameter, parse_robot_spec
 
@@ -43,8 +60,11 @@ def register(build: Callable[..., Robot]) -> Callable[..., Robot]:
 def make_robot(spec: object, **overrides: object) -> Robot:
     """Build a robot from a spec (a name, a ``"name:k=v"`` string, a mapping or a Robot).
 
+    A mapping may hold ``lock`` and ``tool`` (see the module docstring).
+
     Raises:
-        InvalidRobotSpec: unknown model or parameter, or a bad parameter value; the
+        InvalidRobotSpec: unknown model or parameter, or a bad parameter value (``lock``,
+            ``tool`` included; their messages name ``robot.lock`` and ``robot.tool``); the
             message lists what is allowed.
     """
     if isinstance(spec, Robot):
@@ -80,5 +100,9 @@ def make_robot(spec: object, **overrides: object) -> Robot:
     for key, p in entry.parameters.items():
         values.setdefault(key, p.default)
     robot = entry.build(**values)
-    robot.spec = {"model": name, **{k: values[k] for k in params}}
+    spec = {"model": name, **{k: values[k] for k in params}}
+    for key in MODIFIER_PARAMETERS:  # canonical, JSON-ready: lock by joint name, tool in full
+        if key in spec and key in robot.params:
+            spec[key] = robot.params[key]
+    robot.spec = spec
     return robot

@@ -14,7 +14,8 @@ urdf       3 or 6  position or pose    none (see :mod:`feasplan.robots.urdf`)
 6-DOF models take the pose task of :mod:`feasplan.robots.orientation` (position plus an
 orientation chart centred at ``reference``, default ``q = 0``; ``robot.centred_at(q)``
 recentres it). Every model's joint limits are documented on its builder; override them
-with ``robot.limits.replace(...)``.
+with ``robot.limits.replace(...)``. Every model also takes ``lock`` (joints held fixed) and
+``tool`` (a fixed offset of the tip frame), see :mod:`feasplan.robots.modifiers`.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import numpy as np
 from ..errors import InvalidRobotSpec
 from .chains import DHLink, dh_chain
 from .limits import JointLimits
-from .orientation import check_task, task_robot
+from .modifiers import MODIFIER_PARAMETERS, Lock, Tool, chain_robot, elbow3_frame, planar_tool
 from .robot import Robot, symbols
 from .spec import ModelParameter, catalog_model
 
@@ -49,31 +50,55 @@ def _names(n: int) -> tuple[str, ...]:
 # -- planar 2R (the paper's robot) -----------------------------------------------------
 
 @catalog_model("planar2r", {"l1": ModelParameter(1.0, "first link length [m]"),
-                            "l2": ModelParameter(1.0, "second link length [m]")},
+                            "l2": ModelParameter(1.0, "second link length [m]"),
+                            **MODIFIER_PARAMETERS},
                "planar 2R arm, task (x, y); the paper's example (singular at q2 = 0 and q2 = π)")
-def planar2r(l1: float = 1.0, l2: float = 1.0) -> Robot:
+def planar2r(l1: float = 1.0, l2: float = 1.0, lock: object = None, tool: object = None) -> Robot:
     """Planar 2R arm: ``x = (l1 cos q1 + l2 cos(q1+q2), l1 sin q1 + l2 sin(q1+q2))``.
 
     Singular where ``sin q2 = 0``: stretched (``q2 = 0``, reach ``l1 + l2``) and folded
-    (``q2 = π``, reach ``|l1 − l2|``).
+    (``q2 = π``, reach ``|l1 − l2|``). ``tool: {xyz: [dx, dy]}`` [m] moves the tip point in the
+    second link's frame (``x`` along the link), see :func:`~feasplan.robots.modifiers.planar_tool`.
     """
     q = symbols(2)
-    x = ca.vertcat(l1 * ca.cos(q[0]) + l2 * ca.cos(q[0] + q[1]),
-                   l1 * ca.sin(q[0]) + l2 * ca.sin(q[0] + q[1]))
+    frame = Tool.parse(tool, "planar2r", planar=True)
+    x = ca.vertcat(*planar_tool(frame, l1 * ca.cos(q[0]) + l2 * ca.cos(q[0] + q[1]),
+                                l1 * ca.sin(q[0]) + l2 * ca.sin(q[0] + q[1]), q[0] + q[1]))
     limits = JointLimits(np.full(2, -2 * np.pi), np.full(2, 2 * np.pi),
                          np.full(2, 2.0), np.full(2, 20.0))
-    return Robot("planar2r", q, x, ("q1", "q2"), ("x [m]", "y [m]"), limits,
-                 params={"l1": l1, "l2": l2},
-                 named_configurations={"stretched": [0.0, 0.0], "folded": [0.0, np.pi]})
+    return _task_map_robot("planar2r", q, x, ("q1", "q2"), ("x [m]", "y [m]"), limits,
+                           {"l1": l1, "l2": l2},
+                           {"stretched": [0.0, 0.0], "folded": [0.0, np.pi]}, lock, frame)
+
+
+def _task_map_robot(name: str, q: ca.SX, x: ca.SX, joint_names: tuple[str, ...],
+                    task_names: tuple[str, ...], limits: JointLimits, params: dict[str, object],
+                    named: dict[str, list[float]], lock: object, frame: Tool | None,
+                    tip: tuple[ca.SX, ca.SX] | None = None) -> Robot:
+    """A Robot of a task map ``x(q)`` built directly (no chain), with ``lock`` substituted in
+    ``x`` (and in the tip frame ``(p (3, 1) [m], R (3, 3))`` when given) and the tool recorded
+    in ``params`` (the builder has applied it to ``x``)."""
+    locked = Lock.resolve(lock, joint_names, limits, name)
+    locked.check_square(x.shape[0])
+    reduced = locked.reduce(q, x, limits, named)
+    tip_function = None
+    if tip is not None:
+        tip_function = ca.Function("tip", [reduced.q], [locked.substitute(e, q, reduced.q) for e in tip])
+    extra = {**locked.params(), **(frame.params() if frame is not None else {})}
+    return Robot(name, reduced.q, reduced.expr, reduced.joint_names, task_names, reduced.limits,
+                 params={**params, **extra}, named_configurations=reduced.named_configurations,
+                 tip=tip_function)
 
 
 # -- planar 3R ----------------------------------------------------------------------------
 
 @catalog_model("planar3r", {"l1": ModelParameter(1.0, "first link length [m]"),
                             "l2": ModelParameter(1.0, "second link length [m]"),
-                            "l3": ModelParameter(0.5, "third link length [m]")},
+                            "l3": ModelParameter(0.5, "third link length [m]"),
+                            **MODIFIER_PARAMETERS},
                "planar 3R arm, task (x, y, φ); singular where sin q2 = 0")
-def planar3r(l1: float = 1.0, l2: float = 1.0, l3: float = 0.5) -> Robot:
+def planar3r(l1: float = 1.0, l2: float = 1.0, l3: float = 0.5, lock: object = None,
+             tool: object = None) -> Robot:
     """Planar 3R arm with task ``(x, y, φ)``, ``φ = q1 + q2 + q3`` [rad].
 
     .. math::
@@ -86,25 +111,30 @@ def planar3r(l1: float = 1.0, l2: float = 1.0, l3: float = 0.5) -> Robot:
     default) the folded wrist point sits on the base joint, so the null direction there is
     a self-motion and the paper's ``a`` is 0.
     Limits: ``|q| ≤ 2π`` [rad], ``|q̇| ≤ 2`` [rad/s], ``|q̈| ≤ 20`` [rad/s²].
+    ``tool: {xyz: [dx, dy], rpy: [0, 0, yaw]}`` moves the tip point by ``(dx, dy)`` [m] in the
+    third link's frame and adds ``yaw`` [rad] to ``φ``.
     """
     q = symbols(3)
     a1, a12, a123 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
-    x = ca.vertcat(l1 * ca.cos(a1) + l2 * ca.cos(a12) + l3 * ca.cos(a123),
-                   l1 * ca.sin(a1) + l2 * ca.sin(a12) + l3 * ca.sin(a123),
-                   a123)
+    frame = Tool.parse(tool, "planar3r", planar=True)
+    x, y = planar_tool(frame, l1 * ca.cos(a1) + l2 * ca.cos(a12) + l3 * ca.cos(a123),
+                       l1 * ca.sin(a1) + l2 * ca.sin(a12) + l3 * ca.sin(a123), a123)
+    phi = a123 if frame is None or frame.rpy[2] == 0 else a123 + frame.rpy[2]
     limits = JointLimits.uniform(3, 2.0, 20.0, (-2 * np.pi, 2 * np.pi))
-    return Robot("planar3r", q, x, _names(3), ("x [m]", "y [m]", "φ [rad]"), limits,
-                 params={"l1": l1, "l2": l2, "l3": l3},
-                 named_configurations={"stretched": [0.0, 0.0, 0.0], "folded": [0.0, np.pi, 0.0]})
+    return _task_map_robot("planar3r", q, ca.vertcat(x, y, phi), _names(3),
+                           ("x [m]", "y [m]", "φ [rad]"), limits, {"l1": l1, "l2": l2, "l3": l3},
+                           {"stretched": [0.0, 0.0, 0.0], "folded": [0.0, np.pi, 0.0]}, lock, frame)
 
 
 # -- anthropomorphic 3-DOF arm --------------------------------------------------------------
 
 @catalog_model("elbow3", {"d1": ModelParameter(0.5, "shoulder height above the base [m]", "real"),
                           "l2": ModelParameter(1.0, "upper arm length [m]"),
-                          "l3": ModelParameter(0.8, "forearm length [m]")},
+                          "l3": ModelParameter(0.8, "forearm length [m]"),
+                          **MODIFIER_PARAMETERS},
                "3-DOF anthropomorphic arm (yaw, shoulder, elbow), task = tip position")
-def elbow3(d1: float = 0.5, l2: float = 1.0, l3: float = 0.8) -> Robot:
+def elbow3(d1: float = 0.5, l2: float = 1.0, l3: float = 0.8, lock: object = None,
+           tool: object = None) -> Robot:
     """Anthropomorphic arm: base yaw ``q1`` about ``z``, shoulder ``q2`` and elbow ``q3``
     pitch joints; task = tip position ``(x, y, z)`` [m].
 
@@ -123,18 +153,25 @@ def elbow3(d1: float = 0.5, l2: float = 1.0, l3: float = 0.8) -> Robot:
       ``q2 = atan2(l2, l3)``; ``v_n`` turns ``q1`` alone, an exact self-motion (``a = 0``).
 
     Limits: ``|q| ≤ 2π`` [rad], ``|q̇| ≤ 2`` [rad/s], ``|q̈| ≤ 20`` [rad/s²].
+    The tip frame (``robot.tip``) has ``x`` along the forearm
+    (:func:`~feasplan.robots.modifiers.elbow3_frame`); ``tool: {xyz, rpy}`` is an offset in it.
     """
     q = symbols(3)
     r = l2 * ca.cos(q[1]) + l3 * ca.cos(q[1] + q[2])
     x = ca.vertcat(r * ca.cos(q[0]), r * ca.sin(q[0]),
                    d1 + l2 * ca.sin(q[1]) + l3 * ca.sin(q[1] + q[2]))
+    R = elbow3_frame(q)
+    frame = Tool.parse(tool, "elbow3")
+    if frame is not None:
+        x = x + ca.mtimes(R, ca.DM(frame.xyz))
+        R = ca.mtimes(R, ca.DM(frame.transform()[:3, :3]))
     named = {"elbow": [0.0, np.pi / 6, 0.0],
              "shoulder": [0.0, math.atan2(l2, l3), np.pi / 2]}
     if abs(l2 - l3) > 1e-9 * max(l2, l3):
         named["folded"] = [0.0, np.pi / 6, np.pi]
     limits = JointLimits.uniform(3, 2.0, 20.0, (-2 * np.pi, 2 * np.pi))
-    return Robot("elbow3", q, x, _names(3), ("x [m]", "y [m]", "z [m]"), limits,
-                 params={"d1": d1, "l2": l2, "l3": l3}, named_configurations=named)
+    return _task_map_robot("elbow3", q, x, _names(3), ("x [m]", "y [m]", "z [m]"), limits,
+                           {"d1": d1, "l2": l2, "l3": l3}, named, lock, frame, tip=(x, R))
 
 
 # -- PUMA 560 --------------------------------------------------------------------------------
@@ -159,9 +196,9 @@ def _puma_named() -> dict[str, list[float]]:
     }
 
 
-@catalog_model("puma560", {"reference": _REFERENCE},
+@catalog_model("puma560", {"reference": _REFERENCE, **MODIFIER_PARAMETERS},
                "Unimation PUMA 560 (standard DH, Corke), task = pose (position + centred chart)")
-def puma560(reference: object = None) -> Robot:
+def puma560(reference: object = None, lock: object = None, tool: object = None) -> Robot:
     """Unimation PUMA 560, standard DH (Corke's Robotics Toolbox model):
 
     ``d = [0.672, 0, 0.15005, 0.4318, 0, 0]`` [m], ``a = [0, 0.4318, 0.0203, 0, 0, 0]`` [m],
@@ -189,9 +226,9 @@ def puma560(reference: object = None) -> Robot:
     upper = np.array([160, 225, 45, 170, 100, 266]) * deg
     limits = JointLimits(lower, upper, np.array([2.5, 2.5, 2.5, 5.0, 5.0, 5.0]),
                          np.array([10.0, 10.0, 10.0, 20.0, 20.0, 20.0]))
-    return task_robot("puma560", q, dh_chain(q, PUMA560_DH), task="pose", joint_names=_names(6),
-                      limits=limits, params=_centre(reference),
-                      named_configurations=_puma_named(), reference=reference)
+    return chain_robot("puma560", q, dh_chain(q, PUMA560_DH), task="pose", model="puma560",
+                       joint_names=_names(6), limits=limits, params=_centre(reference),
+                       named_configurations=_puma_named(), reference=reference, lock=lock, tool=tool)
 
 
 # -- UR5 -------------------------------------------------------------------------------------
@@ -216,9 +253,9 @@ def _ur5_named() -> dict[str, list[float]]:
     }
 
 
-@catalog_model("ur5", {"reference": _REFERENCE},
+@catalog_model("ur5", {"reference": _REFERENCE, **MODIFIER_PARAMETERS},
                "Universal Robots UR5 (standard DH), task = pose (position + centred chart)")
-def ur5(reference: object = None) -> Robot:
+def ur5(reference: object = None, lock: object = None, tool: object = None) -> Robot:
     """Universal Robots UR5, standard DH:
 
     ``d = [0.089159, 0, 0, 0.10915, 0.09465, 0.0823]`` [m],
@@ -242,9 +279,9 @@ def ur5(reference: object = None) -> Robot:
     """
     q = symbols(6)
     limits = JointLimits.uniform(6, np.pi, 15.0, (-2 * np.pi, 2 * np.pi))
-    return task_robot("ur5", q, dh_chain(q, UR5_DH), task="pose", joint_names=_names(6),
-                      limits=limits, params=_centre(reference),
-                      named_configurations=_ur5_named(), reference=reference)
+    return chain_robot("ur5", q, dh_chain(q, UR5_DH), task="pose", model="ur5",
+                       joint_names=_names(6), limits=limits, params=_centre(reference),
+                       named_configurations=_ur5_named(), reference=reference, lock=lock, tool=tool)
 
 
 # -- a DH table from the spec ----------------------------------------------------------------
@@ -258,17 +295,20 @@ def ur5(reference: object = None) -> Robot:
                                                           "P (prismatic); default all R", "any"),
                       "task": ModelParameter(None, "position (3 joints) or pose (6 joints); "
                                                    "default from the joint count", "any"),
-                      "reference": _REFERENCE},
+                      "reference": _REFERENCE, **MODIFIER_PARAMETERS},
                "serial arm from a standard DH table given in the spec (3 joints + position "
-               "or 6 joints + pose)")
+               "or 6 joints + pose, after any lock)")
 def dh(d: object = None, a: object = None, alpha: object = None, offset: object = None,
-       joint_types: object = None, task: object = None, reference: object = None) -> Robot:
+       joint_types: object = None, task: object = None, reference: object = None,
+       lock: object = None, tool: object = None) -> Robot:
     """A serial arm from a standard DH table (see :mod:`feasplan.robots.chains`).
 
     ``d``, ``a``, ``alpha`` (and ``offset``) are lists of ``n`` finite numbers, or strings
     of numbers separated by spaces or ``;`` (for the ``name:key=value`` syntax);
     ``joint_types`` is a string such as ``"RRP"``. The task must be square: 3 joints with
-    ``position`` or 6 joints with ``pose``.
+    ``position`` or 6 joints with ``pose``, counting the joints left free by ``lock`` (joint
+    names ``q1 … qn``, see :mod:`feasplan.robots.modifiers`); ``reference`` has one value a
+    free joint.
 
     Limits: revolute ``|q| ≤ 2π`` [rad], prismatic ``|q| ≤ 1`` [m]; ``|q̇| ≤ 2`` [rad/s or
     m/s], ``|q̈| ≤ 20`` [rad/s² or m/s²].
@@ -287,18 +327,19 @@ def dh(d: object = None, a: object = None, alpha: object = None, offset: object 
         raise InvalidRobotSpec(f"robot dh: joint_types must be a string of {n} letters R "
                                f"(revolute) or P (prismatic), got {joint_types!r}")
     kinds = kinds.upper()
-    task = check_task(task, n, "dh")
+    bound = np.array([1.0 if k == "P" else 2 * np.pi for k in kinds])
+    limits = JointLimits(-bound, bound, np.full(n, 2.0), np.full(n, 20.0))
+    locked = Lock.resolve(lock, _names(n), limits, "dh", ["m" if k == "P" else "rad" for k in kinds])
+    task = locked.task(task, "dh")
     links = [DHLink(table["d"][i], table["a"][i], table["alpha"][i], offsets[i], kinds[i])
              for i in range(n)]
     q = symbols(n)
-    bound = np.array([1.0 if k == "P" else 2 * np.pi for k in kinds])
-    limits = JointLimits(-bound, bound, np.full(n, 2.0), np.full(n, 20.0))
     params = {"d": table["d"], "a": table["a"], "alpha": table["alpha"], "offset": offsets,
               "joint_types": kinds, "task": task}
     if task == "pose":
         params.update(_centre(reference))
-    return task_robot("dh", q, dh_chain(q, links), task=task, joint_names=_names(n),
-                      limits=limits, params=params, reference=reference)
+    return chain_robot("dh", q, dh_chain(q, links), task=task, model="dh", joint_names=_names(n),
+                       limits=limits, params=params, reference=reference, lock=locked, tool=tool)
 
 
 def _numbers(key: str, value: object) -> list[float]:

@@ -1,9 +1,13 @@
 """Robots from URDF files: the serial chain between two links, as a catalog model.
 
-Spec: ``{urdf: path/to/robot.urdf, base: link, tip: link, task: position|pose}``
-(``base`` defaults to the root link, ``tip`` to the only leaf link, ``task`` to
-``position`` for 3 joints and ``pose`` for 6). Parsed with :mod:`xml.etree`; only the
-kinematic elements are read:
+Spec: ``{urdf: path/to/robot.urdf, base: link, tip: link, task: position|pose, lock: {…},
+tool: {…}}`` (``base`` defaults to the root link, ``tip`` to the only leaf link, ``task`` to
+``position`` for 3 free joints and ``pose`` for 6). A redundant chain is made square by
+holding joints fixed, by name: a 7-joint Panda with ``lock: {panda_joint3: 0.0}`` [rad] has 6
+free joints and the pose task; ``tool: {xyz: [0, 0, 0.1034], rpy: [0, 0, -0.785]}`` [m],
+[rad] offsets the tip frame (``T(q) · T_tool``). Both are described in
+:mod:`feasplan.robots.modifiers`. Parsed with :mod:`xml.etree`; only the kinematic elements
+are read:
 
 - ``<joint type=…>`` with ``revolute``, ``continuous``, ``prismatic`` or ``fixed`` on the
   chain (``floating``, ``planar`` and ``mimic`` joints are rejected there, allowed
@@ -30,7 +34,7 @@ import numpy as np
 from ..errors import InvalidInput, InvalidRobotSpec, did_you_mean
 from .chains import JOINT_KINDS, ChainJoint, joint_chain
 from .limits import JointLimits
-from .orientation import check_task, task_robot
+from .modifiers import MODIFIER_PARAMETERS, Lock, chain_robot
 from .robot import Robot, symbols
 from .spec import ModelParameter, catalog_model
 
@@ -273,16 +277,19 @@ def _triple(element: ET.Element | None, key: str, default: tuple[float, float, f
 # -- the robot -------------------------------------------------------------------------------
 
 def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
-              task: str | None = None, reference: object = None) -> Robot:
+              task: str | None = None, reference: object = None, lock: object = None,
+              tool: object = None) -> Robot:
     """Build the Robot of the serial chain ``base → tip`` of a URDF file.
 
     Args:
         urdf: path of the URDF file.
         base: the base link (default: the root link).
         tip: the tip link (default: the only leaf link).
-        task: ``"position"`` (3 joints) or ``"pose"`` (6 joints); default from the count.
-        reference: where the orientation chart is centred (pose task), see
-            :func:`feasplan.robots.orientation.task_robot`.
+        task: ``"position"`` (3 free joints) or ``"pose"`` (6); default from the count.
+        reference: where the orientation chart is centred (pose task): the free joints'
+            values [rad], see :func:`feasplan.robots.orientation.task_robot`.
+        lock: ``{joint name or 1-based index: value}`` [rad] or [m], joints held fixed.
+        tool: ``{xyz: [m], rpy: [rad]}``, a fixed offset of the tip frame.
 
     Raises:
         InvalidRobotSpec: see the module docstring; each message names the file, the
@@ -311,20 +318,22 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
                                    f"supported")
     movable = [j for j in path if j.type != "fixed"]
     n = len(movable)
+    names = tuple(j.name for j in movable)
     label = (f"urdf ({model.source}, chain {base} → {tip}: "
-             f"{', '.join(j.name for j in movable) or 'no movable joints'})")
-    task = check_task(task, n, label)
-    q = symbols(n)
-    T = joint_chain(q, [j.joint for j in path])  # type: ignore[misc]
+             f"{', '.join(names) or 'no movable joints'})")
     speed = np.array([j.velocity or DEFAULT_VELOCITY for j in movable])
     limits = JointLimits(np.array([j.lower for j in movable]), np.array([j.upper for j in movable]),
                          speed, ACCELERATION_PER_VELOCITY * speed)
+    locked = Lock.resolve(lock, names, limits, f"urdf ({model.source}, chain {base} → {tip})",
+                          ["m" if j.type == "prismatic" else "rad" for j in movable])
+    task = locked.task(task, label)
+    q = symbols(n)
+    T = joint_chain(q, [j.joint for j in path])  # type: ignore[misc]
     params: dict[str, object] = {"urdf": str(urdf), "base": base, "tip": tip, "task": task}
     if task == "pose" and reference is not None:
         params["reference"] = reference
-    return task_robot(f"urdf:{model.name}", q, T, task=task,
-                      joint_names=tuple(j.name for j in movable), limits=limits,
-                      params=params, reference=reference)
+    return chain_robot(f"urdf:{model.name}", q, T, task=task, model=label, joint_names=names,
+                       limits=limits, params=params, reference=reference, lock=locked, tool=tool)
 
 
 @catalog_model("urdf", {"urdf": ModelParameter(None, "path of the URDF file", "any"),
@@ -333,11 +342,13 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
                         "task": ModelParameter(None, "position (3 joints) or pose (6 joints); "
                                                      "default from the joint count", "any"),
                         "reference": ModelParameter(None, "where the orientation chart is centred "
-                                                          "(n joint values, default q = 0)", "any")},
+                                                          "(n joint values, default q = 0)", "any"),
+                        **MODIFIER_PARAMETERS},
                "serial chain between two links of a URDF file")
 def urdf_model(urdf: object = None, base: object = None, tip: object = None,
-               task: object = None, reference: object = None) -> Robot:
+               task: object = None, reference: object = None, lock: object = None,
+               tool: object = None) -> Robot:
     """The catalog entry ``urdf``: see :func:`load_urdf`."""
     if urdf is None:
         raise InvalidRobotSpec("robot urdf: urdf is required (the path of a URDF file)")
-    return load_urdf(urdf, base, tip, task, reference)  # type: ignore[arg-type]
+    return load_urdf(urdf, base, tip, task, reference, lock, tool)  # type: ignore[arg-type]
