@@ -11,6 +11,8 @@ dh         3 or 6  position or pose    none (a DH table given in the spec)
 urdf       3 or 6  position or pose    none (see :mod:`feasplan.robots.urdf`)
 =========  ======  ==================  ===================================================
 
+(``dh`` and ``urdf``: 3 or 6 free joints, after any ``lock``.)
+
 6-DOF models take the pose task of :mod:`feasplan.robots.orientation` (position plus an
 orientation chart centred at ``reference``, default ``q = 0``; ``robot.centred_at(q)``
 recentres it). Every model's joint limits are documented on its builder; override them

@@ -218,7 +218,7 @@ class Lock:
                              f"({', '.join(self.spec())}) leaves {n_free} free joints, but feasplan "
                              f"needs a square task map "
                              f"({', '.join(f'{k}: {d} joints' for k, d in TASKS.items())}); "
-                             f"lock {options + ' in all' if options else 'none'}")
+                             f"{'lock, in all, ' + options if options else 'lock none'}")
             if isinstance(task, str) and task in TASKS:
                 self.check_square(TASKS[task], task)
         return check_task(task, n_free, model, joint_names=self.free_names)
