@@ -473,14 +473,14 @@ def test_check_chart_goal_accepts_goals_inside_the_chart_and_checks_shape(centre
 
 
 def test_robots_without_an_orientation_chart():
-    """A robot without a tip frame (planar2r, catalog elbow3) takes no pose goal; a position robot
-    (elbow3.urdf) takes no orientation and has no pose_of_chart; check_chart_goal of a position
-    robot checks the length only."""
+    """A robot without a tip frame (planar2r) takes no pose goal; a position robot (elbow3,
+    elbow3.urdf) takes a position but no orientation and has no pose_of_chart;
+    check_chart_goal of a position robot checks the length only."""
     with pytest.raises(InvalidInput, match="^goal: robot planar2r has no spatial tip frame") as info:
         chart_goal(make_robot("planar2r"), [0, 0.5], PoseGoal(position=[1, 0, 0]))
     assert info.value.field == "goal"
-    with pytest.raises(InvalidInput, match="^goal: robot elbow3 has no spatial tip frame"):
-        chart_goal(make_robot("elbow3"), [0, 0.5, 0.3], PoseGoal(position=[1, 0, 0]))
+    catalog_elbow3 = make_robot("elbow3")
+    np.testing.assert_allclose(chart_goal(catalog_elbow3, [0, 0.5, 0.3], PoseGoal(position=[1, 0, 0])), [1, 0, 0])
     elbow3 = make_robot({"urdf": ELBOW_URDF, "tip": "tool"})
     with pytest.raises(InvalidInput, match=r"^goal.rpy: robot \S+ has task x \[m\], y \[m\], z \[m\] "
                                            r"\(no orientation\); allowed: a goal with a position only"):
