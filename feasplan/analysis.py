@@ -44,6 +44,7 @@ __all__ = [
     "RANK_RTOL", "COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL",
     "CASES", "Singularity", "Feasibility", "analyze", "canonical_svd", "signed_sigma_n",
     "signed_sigma_n_many",
+    "analyze_in_chart",
 ]
 
 RANK_RTOL = 1e-8
@@ -470,12 +471,29 @@ class Singularity:
         return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def analyze(robot: Robot, q: object, assume_rank: int | None = None) -> Singularity:
-    """Analyse configuration ``q`` of ``robot`` (Section 3).
+def analyze(robot: Robot, q: object) -> Singularity:
+    """Analyse configuration ``q`` of ``robot`` (Section 3), in the convention of the planner
+    and the ``feasplan analyze`` command: a robot with an orientation chart is centred at
+    ``q`` first (``robot.centred_at(q)``), so ``u_n``, ``a``, ``B`` and ``C`` are those a plan
+    from ``q`` uses, with ``φ`` in the axes of the tip orientation at ``q``.
 
     Args:
-        robot: the robot (its task chart is used as is; for orientation charts pass
-            ``robot.centred_at(q)``).
+        robot: the robot.
+        q: joint configuration, shape ``(n,)``, or the name of a named configuration.
+
+    Returns:
+        The :class:`Singularity` (its ``robot`` is the centred one).
+    """
+    q = robot.configuration(q)
+    return analyze_in_chart(robot.centred_at(q), q)
+
+
+def analyze_in_chart(robot: Robot, q: object, assume_rank: int | None = None) -> Singularity:
+    """Analyse configuration ``q`` of ``robot`` (Section 3) in the robot's task chart as it
+    is (wherever its orientation chart is centred; :func:`analyze` centres it at ``q``).
+
+    Args:
+        robot: the robot (its task chart is used as is).
         q: joint configuration, shape ``(n,)``, or the name of a named configuration.
         assume_rank: use this rank instead of the numerical one (the controllers use
             ``n − 1`` at configurations that are singular to within numerical noise).

@@ -54,7 +54,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         robot = make_robot(args.robot)
         q = args.q[0] if len(args.q) == 1 and not _is_number(args.q[0]) else [_number(v) for v in args.q]
         qv = robot.configuration(q, "--q")
-        results.append((None, analyze(robot.centred_at(qv), qv)))
+        results.append((None, analyze(robot, qv)))
     from .self_motion import trace_self_motion
 
     motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.startswith("a_zero")}

@@ -30,6 +30,7 @@ import re
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal, Union
 
+import numpy as np
 from pydantic import (
     BaseModel,
     ConfigDict,
@@ -73,7 +74,8 @@ EXPECTATIONS = ("ok", "infeasible", "failed")
 
 Number = Annotated[Union[StrictInt, StrictFloat], Field(description="a number")]
 Vector = list[Number]
-Configuration = Union[Vector, StrictStr]
+Formula = Annotated[StrictStr, Field(description="a constant formula, e.g. '-pi/4'")]
+Configuration = Union[list[Union[Number, Formula]], StrictStr]
 
 _NAME_RE = re.compile(r"^[^\x00-\x1f\x7f/\\]{1,100}$")
 _MAX_SPEC_NODES = 10_000
@@ -83,15 +85,27 @@ class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class LimitsModel(_Section):
-    """``limits:`` — symmetric joint limits, one number per joint."""
+class PositionLimitsModel(_Section):
+    """``limits.joint_position:`` — joint position bounds."""
 
-    joint_velocity: Vector | None = Field(None, description="n positive numbers [rad/s] (required for "
-                                                            "exit/approach)")
-    joint_acceleration: Vector | None = Field(None, description="n positive numbers [rad/s²] (default: "
-                                                                "the robot's)")
-    joint_jerk: Vector | None = Field(None, description="n positive numbers [rad/s³] (default: none; "
-                                                        "selects the jerk-limited timing)")
+    lower: Number | Vector | None = Field(None, description="n numbers or one for all [rad] (default: the "
+                                                            "robot's)")
+    upper: Number | Vector | None = Field(None, description="n numbers or one for all [rad] (default: the "
+                                                            "robot's)")
+
+
+class LimitsModel(_Section):
+    """``limits:`` — symmetric joint limits, one number per joint, or one number for all."""
+
+    joint_velocity: Number | Vector | None = Field(None, description="n positive numbers or one for all "
+                                                   "[rad/s] (default for exit/approach: the robot's — a URDF's "
+                                                   "<limit velocity>, a catalog model's)")
+    joint_acceleration: Number | Vector | None = Field(None, description="n positive numbers or one for all "
+                                                       "[rad/s²] (default: the robot's)")
+    joint_jerk: Number | Vector | None = Field(None, description="n positive numbers or one for all [rad/s³] "
+                                               "(default: none; selects the jerk-limited timing)")
+    joint_position: PositionLimitsModel | None = Field(None, description="{lower, upper} [rad] (default: the "
+                                                                         "robot's)")
 
 
 class GainsModel(_Section):
@@ -146,6 +160,9 @@ class _ProblemBase(_Section):
                                                   "configuration near a singularity, or a regular one")
     branch: Number | None = Field(None, description="+1 | -1 | null: the root of eq. 7 to leave/arrive "
                                                     "on (default: the planner picks)")
+    unit: Literal["rad", "deg"] = Field("rad", description="rad | deg: the unit of every joint angle and "
+                                        "joint limit of this problem (q_singular, q_start, limits [unit/s…], "
+                                        "verify.initial_error) and of rpy/rotvec goals (default rad)")
     limits: LimitsModel = Field(default_factory=LimitsModel, description="joint limits")
     verify: VerifyModel = Field(default_factory=VerifyModel, description="how the plan is checked in "
                                                                          "simulation")
@@ -189,12 +206,28 @@ class EscapeGoalModel(_Section):
                                             "at rest where κ ≤ condition_number")
 
 
+class PoseGoalModel(_Section):
+    """``goal: {position: …, rpy | quaternion | rotvec: …}`` — a pose as people write it."""
+
+    position: Vector | None = Field(None, description="tip position [m] in the base frame (3 numbers); with "
+                                                      "relative: the displacement (default: keep the start's)")
+    rpy: Vector | None = Field(None, description="roll, pitch, yaw [rad] (R = Rz(y) Ry(p) Rx(r), URDF/ROS)")
+    quaternion: Vector | None = Field(None, description="unit quaternion [w, x, y, z] (scalar first)")
+    rotvec: Vector | None = Field(None, description="rotation vector [rx, ry, rz] = angle·axis [rad] "
+                                                    "(Universal Robots)")
+    relative: StrictBool = Field(False, description="relative to the start pose (default false: absolute, "
+                                                    "in the base frame)")
+    frame: Literal["base", "tool"] = Field("base", description="relative goals: base | tool (default base)")
+
+
 class ExitProblem(_ProblemBase):
     """Leave the singular configuration (or a measured one near it) for a task-space goal."""
 
     task: Literal["exit"] = Field(description="track | exit | approach (required)")
-    goal: Vector | EscapeGoalModel = Field(description="exit only: the task-space goal (m numbers), or "
-                                                       "{escape: {condition_number: 17}}")
+    goal: Vector | EscapeGoalModel | PoseGoalModel = Field(
+        description="exit only: a pose {position: [x, y, z], rpy | quaternion | rotvec: […], relative, frame}, "
+                    "the task coordinates (m numbers; 6-DOF orientation in the chart centred at q_singular), "
+                    "or {escape: {condition_number: 17}}")
     path: Path = Field("line", description="exit/approach: line | free | {waypoints: [[…], …]} "
                                            "(default line)")
 
@@ -237,16 +270,18 @@ def json_schema() -> dict[str, Any]:
 
 def problem_keys() -> tuple[str, ...]:
     """Every key a problem may have, in the order of the README."""
-    order = ("name", "robot", "task", "q_singular", "trajectory", "goal", "path", "q_start", "branch",
+    order = ("name", "robot", "task", "unit", "q_singular", "trajectory", "goal", "path", "q_start", "branch",
              "limits", "verify", "expect")
     known = {k for model in _TASK_MODELS.values() for k in model.model_fields}
     return tuple(k for k in order if k in known)
 
 
 _SECTIONS: dict[str, type[BaseModel]] = {"limits": LimitsModel, "verify": VerifyModel,
+                                         "limits.joint_position": PositionLimitsModel,
                                          "verify.gains": GainsModel, "trajectory": TrajectoryModel,
                                          "path": WaypointsModel, "goal": EscapeGoalModel,
                                          "goal.escape": EscapeModel}
+_POSE_KEYS = tuple(PoseGoalModel.model_fields)
 
 
 def field_help() -> dict[str, str]:
@@ -261,6 +296,8 @@ def field_help() -> dict[str, str]:
                 if f"{key}.{sub}" in _SECTIONS:
                     for leaf, leaf_info in _SECTIONS[f"{key}.{sub}"].model_fields.items():
                         out[f"{key}.{sub}.{leaf}"] = leaf_info.description or ""
+    for sub, info in PoseGoalModel.model_fields.items():  # the other mapping a goal may be
+        out[f"goal.{sub}"] = info.description or ""
     return out
 
 
@@ -352,6 +389,8 @@ def _message(error: ValidationError, data: Mapping) -> tuple[str, str]:
                 return "", (f"{key} is only used by task{'s' if len(users) > 1 else ''} {' and '.join(users)} "
                             f"(this problem's task is {task})")
             keys = problem_keys()
+        elif _generic(path) == "goal":  # a goal mapping: an escape or a pose
+            keys = ("escape", *_POSE_KEYS)
         else:
             keys = tuple(_SECTIONS[_generic(path)].model_fields)
         where = f"{section}: " if section else ""
@@ -443,14 +482,51 @@ def _robot(spec: object, base_dir: str) -> Robot:
         raise InvalidInput(f"robot: {text}", field="robot") from None
 
 
+def _constant(text: str, field: str) -> float:
+    """A constant formula (``"-pi/4"``) as a number."""
+    import casadi as ca
+
+    from .formula import parse_formula
+
+    symbol = ca.SX.sym("t")
+    try:
+        expr = parse_formula(text, "t", symbol)
+    except InvalidFormula as exc:
+        raise InvalidInput(f"{field}: {exc.short or str(exc).splitlines()[0]}", field=field) from None
+    if ca.depends_on(expr, symbol):
+        raise InvalidInput(f"{field}: {text!r} depends on t; allowed: a constant formula, e.g. '-pi/4'",
+                           field=field)
+    return float(ca.Function("c", [symbol], [expr])(0.0))
+
+
+def _configuration(value: object, field: str, scale: float) -> object:
+    """A configuration from a problem: a name, or numbers and constant formulas (× ``scale``)."""
+    if isinstance(value, str) or (scale == 1.0 and not any(isinstance(v, str) for v in value)):
+        return value
+    return [scale * (_constant(v, f"{field}[{i + 1}]") if isinstance(v, str) else float(v))
+            for i, v in enumerate(value)]
+
+
+def _scaled(value: object, scale: float) -> object:
+    """A number or a list of numbers, × ``scale`` (``None`` stays)."""
+    if value is None or scale == 1.0:
+        return value
+    return scale * float(value) if not isinstance(value, list) else [scale * float(v) for v in value]
+
+
 def _request(model: TrackProblem | ExitProblem | ApproachProblem, base_dir: str, name: str) -> Request:
     robot = _robot(model.robot, base_dir)
+    deg = np.pi / 180.0 if model.unit == "deg" else 1.0
     lim = model.limits
-    limits = limits_from(robot, lim.joint_velocity, lim.joint_acceleration, lim.joint_jerk)
+    position = lim.joint_position or PositionLimitsModel()
+    limits = limits_from(robot, _scaled(lim.joint_velocity, deg), _scaled(lim.joint_acceleration, deg),
+                         _scaled(lim.joint_jerk, deg), robot_velocity=not isinstance(model, TrackProblem),
+                         position_lower=_scaled(position.lower, deg), position_upper=_scaled(position.upper, deg))
     v = model.verify
     gains = None if v.gains is None else Gains(v.gains.k, v.gains.c, v.gains.T)
-    common = dict(robot=robot, q_singular=model.q_singular, limits=limits, branch=model.branch, name=name,
-                  verify=VerifySettings(v.controller, v.initial_error, gains, v.tolerance))
+    q_singular = _configuration(model.q_singular, "q_singular", deg)
+    common = dict(robot=robot, q_singular=q_singular, limits=limits, branch=model.branch, name=name,
+                  verify=VerifySettings(v.controller, _scaled(v.initial_error, deg), gains, v.tolerance))
     if isinstance(model, TrackProblem):
         trajectory = formula_trajectory(model.trajectory.x, model.trajectory.duration)
         return TrackRequest(trajectory=trajectory, **common)
@@ -459,8 +535,15 @@ def _request(model: TrackProblem | ExitProblem | ApproachProblem, base_dir: str,
         goal = model.goal
         if isinstance(goal, EscapeGoalModel):
             goal = {"escape": goal.escape.model_dump()}
+        elif isinstance(goal, PoseGoalModel):
+            goal = goal.model_dump(exclude_none=True)
+            for key in ("rpy", "rotvec"):
+                if key in goal:
+                    goal[key] = _scaled(goal[key], deg)
+        # chart goals in a file are written in the chart centred at q_singular
+        common["robot"] = robot.centred_at(robot.configuration(q_singular, "q_singular"))
         return ExitRequest(goal=goal, path=path, **common)
-    return ApproachRequest(q_start=model.q_start, path=path, **common)
+    return ApproachRequest(q_start=_configuration(model.q_start, "q_start", deg), path=path, **common)
 
 
 def problem_from_mapping(data: object, *, name: str, source: str,

@@ -24,6 +24,7 @@ pose (docs/method.md §1), and ``f(q_singular)`` has orientation coordinates 0.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from enum import Enum
@@ -32,9 +33,10 @@ from typing import ClassVar
 import numpy as np
 
 from ._arrays import as_scalar, as_vector, entries, fmt_vec, is_number, short_repr
-from .analysis import Singularity, analyze
+from .analysis import Singularity, analyze_in_chart
 from .errors import InvalidInput, NotSingular, did_you_mean
 from .robots.limits import LIMIT_FIELDS, JointLimits
+from .robots.orientation import chart_coordinates
 from .robots.robot import Robot
 from .start_state import StartState, classify_start
 from .trajectory import FormulaPath, Trajectory
@@ -326,11 +328,19 @@ class Request:
                               f"it {what}, so it must be singular; allowed: a singular configuration of "
                               f"{robot.name} (named: {named}); an exit may start near one or anywhere",
                               field="q_singular")
+        object.__setattr__(self, "_given_robot", base)  # for goals written in its own chart
         object.__setattr__(self, "robot", robot)
         object.__setattr__(self, "q_singular", q0)
         object.__setattr__(self, "analysis", s)
         object.__setattr__(self, "start_state", start)
-        object.__setattr__(self, "limits", self._checked_limits(robot))
+        limits = self._checked_limits(robot)
+        object.__setattr__(self, "limits", limits)
+        if not (np.array_equal(limits.position_lower, robot.limits.position_lower)
+                and np.array_equal(limits.position_upper, robot.limits.position_upper)):
+            robot = copy.copy(robot)  # the planner checks positions against robot.limits
+            robot.limits = robot.limits.replace(position_lower=limits.position_lower,
+                                                position_upper=limits.position_upper)
+            object.__setattr__(self, "robot", robot)
         object.__setattr__(self, "verify", self._checked_verify(robot))
         object.__setattr__(self, "branch", self._checked_branch())
         if not isinstance(self.name, str):
@@ -340,8 +350,9 @@ class Request:
     def _checked_limits(self, robot: Robot) -> JointLimits:
         n = robot.n_joints
         limits = self.limits
-        if limits is None:
-            limits = robot.limits.replace(velocity=None, jerk=None)
+        if limits is None:  # the robot's, with its speed limit for a motion that needs one
+            limits = robot.limits.replace(velocity=None if self.task is Task.TRACK else robot.limits.velocity,
+                                          jerk=None)
         elif not isinstance(limits, JointLimits):
             raise InvalidInput(f"limits: must be JointLimits (e.g. robot.limits.replace(velocity=…)), got "
                                f"{short_repr(limits)}", field="limits")
@@ -465,9 +476,25 @@ class TrackRequest(Request):
         return {"trajectory": traj}
 
 
-def _goal(robot: Robot, value: object, q0: np.ndarray) -> np.ndarray:
+def _goal(given: Robot, robot: Robot, value: object, q0: np.ndarray) -> np.ndarray:
+    """The chart goal of ``robot`` (centred at ``q0``) for ``value``: a pose goal
+    (:class:`~feasplan.pose_goals.PoseGoal` or its mapping), or task coordinates in the
+    chart of the robot the caller gave (``given``: what its ``fk`` returns), re-expressed in
+    the centred chart when the two charts differ."""
+    from .pose_goals import PoseGoal, chart_goal, check_chart_goal, pose_of_chart
+
     m = robot.n_task
-    goal = as_vector(value, m, "goal", allowed=f"{m} finite numbers ({_tasks(robot)})")
+    if isinstance(value, (PoseGoal, Mapping)):
+        goal = chart_goal(robot, q0, value)
+    else:
+        goal = as_vector(value, m, "goal", allowed=f"{m} finite numbers ({_tasks(robot)}), or a pose "
+                                                  "{position, rpy | quaternion | rotvec, relative, frame}")
+        if robot.chart_centre is not None:
+            goal = check_chart_goal(given, goal)  # degrees typed into φ: refused here, not a hang
+            if given.chart_centre is not None and not np.allclose(given.chart_centre, robot.chart_centre,
+                                                                    atol=1e-14):
+                p, R = pose_of_chart(given, goal)
+                goal = np.concatenate([p, chart_coordinates(R, robot.chart_centre, robot.chart)])
     f0 = robot.fk(q0)
     with np.errstate(over="ignore"):
         gap = float(np.linalg.norm(goal - f0))
@@ -544,9 +571,12 @@ class ExitRequest(Request):
     by the nearest singular configuration's analysis.
 
     Attributes:
-        goal: the task-space goal ``x_g``, shape ``(m,)`` (6-DOF: position [m] and the
-            orientation chart centred at the singular pose), or an :class:`EscapeGoal`
-            (also as ``{"escape": {"condition_number": 17, …}}``).
+        goal: the task-space goal ``x_g``, shape ``(m,)``, in the task coordinates of the
+            robot given (what its ``fk`` returns; 6-DOF: position [m] and the orientation
+            chart of that robot), stored in the chart centred at ``q_singular``; or a pose
+            goal (:class:`~feasplan.pose_goals.PoseGoal`, or ``{"position": …, "rpy" |
+            "quaternion" | "rotvec": …, "relative": …, "frame": …}``); or an
+            :class:`EscapeGoal` (also as ``{"escape": {"condition_number": 17, …}}``).
         path: ``"line"`` (default), ``"free"``, ``{"waypoints": [[…], …]}`` or a
             :class:`PathSpec`; stored as a PathSpec.
     """
@@ -558,7 +588,10 @@ class ExitRequest(Request):
     def __post_init__(self) -> None:
         super().__post_init__()
         goal = self.goal
-        if isinstance(goal, Mapping) and set(goal) == {"escape"}:
+        if isinstance(goal, Mapping) and "escape" in goal:
+            if set(goal) != {"escape"}:
+                raise InvalidInput(f"goal: an escape goal has only the key escape, got {sorted(goal)}",
+                                   field="goal")
             spec = goal["escape"] or {}
             if not isinstance(spec, Mapping):
                 raise InvalidInput(f"goal.escape: must be a mapping, got {short_repr(spec)}", field="goal.escape")
@@ -566,7 +599,7 @@ class ExitRequest(Request):
         if isinstance(goal, EscapeGoal):
             object.__setattr__(self, "goal", goal.checked(self.robot))
         else:
-            object.__setattr__(self, "goal", _goal(self.robot, goal, self.q_singular))
+            object.__setattr__(self, "goal", _goal(self._given_robot, self.robot, goal, self.q_singular))
         object.__setattr__(self, "path", PathSpec.parse(self.path, self.robot))
         if self.start_state.kind != "singular" and self.path.kind is not PathKind.LINE:
             raise InvalidInput(f"path: {self.path.to_value()!r} is planned from a singular start only; this is a "
@@ -601,7 +634,7 @@ class ApproachRequest(Request):
         super().__post_init__()
         given = self.q_start
         q_start = _configuration(self.robot, given, "q_start")
-        regular = analyze(self.robot, q_start)
+        regular = analyze_in_chart(self.robot, q_start)
         if regular.is_singular:
             raise InvalidInput(f"q_start: {_describe_q(given, q_start)} is singular: σ_min = "
                                f"{regular.sigma_min:.3g} ≤ tolerance {regular.tolerance:.3g}; allowed: a "
@@ -619,17 +652,42 @@ class ApproachRequest(Request):
 
 
 def limits_from(robot: Robot, velocity: object = None, acceleration: object = None,
-                jerk: object = None) -> JointLimits:
-    """``robot.limits`` with the given speed, acceleration and jerk bounds (``None``: no
-    speed or jerk limit, the robot's acceleration limit)."""
+                jerk: object = None, *, robot_velocity: bool = False, position_lower: object = None,
+                position_upper: object = None) -> JointLimits:
+    """``robot.limits`` with the given bounds. A single number stands for every joint.
+
+    Args:
+        robot: the robot (its limits are the defaults).
+        velocity, acceleration, jerk: ``|q̇|``, ``|q̈|``, ``|q⃛|`` bounds, ``(n,)`` or one number
+            [rad/s], [rad/s²], [rad/s³]; ``None``: no speed limit (the robot's with
+            ``robot_velocity``: a URDF's ``<limit velocity>``, a catalog model's), the
+            robot's acceleration limit, no jerk limit.
+        position_lower, position_upper: joint position bounds, ``(n,)`` or one number [rad]
+            (``None``: the robot's).
+    """
     changes: dict[str, object] = {"velocity": velocity, "jerk": jerk}
+    if velocity is None and robot_velocity:
+        changes["velocity"] = robot.limits.velocity
     if acceleration is not None:
         changes["acceleration"] = acceleration
     n = robot.n_joints
-    for attr, value in changes.items():  # name the joints in the message
+    for attr in ("velocity", "acceleration", "jerk"):  # name the joints in the message
+        value = changes.get(attr)
         key, unit = LIMIT_FIELDS[attr]
         if value is not None:
-            changes[attr] = as_vector(value, n, f"limits.{key}", positive=True,
-                                      allowed=f"{n} positive finite numbers ({_joints(robot)}) [{unit}]")
+            changes[attr] = _per_joint(value, n, f"limits.{key}", positive=True,
+                                       allowed=f"{n} positive finite numbers ({_joints(robot)}) or one for all "
+                                               f"[{unit}]")
+    for attr, value in (("position_lower", position_lower), ("position_upper", position_upper)):
+        if value is not None:
+            changes[attr] = _per_joint(value, n, f"limits.joint_position.{attr.split('_')[1]}",
+                                       allowed=f"{n} finite numbers ({_joints(robot)}) or one for all [rad]")
     return robot.limits.replace(**changes)
+
+
+def _per_joint(value: object, n: int, field_name: str, **kw) -> np.ndarray:
+    """``value`` as ``(n,)``; one number stands for every joint."""
+    if is_number(value):
+        value = [float(value)] * n
+    return as_vector(value, n, field_name, **kw)
 

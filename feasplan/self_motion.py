@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._arrays import fmt_vec
-from .analysis import Singularity, analyze, canonical_svd
+from .analysis import Singularity, analyze_in_chart, canonical_svd
 from .robots.robot import Robot
 from .trajectory import SplinePath
 
@@ -261,7 +261,7 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
         kept along ``±v_n``.
     """
     q = robot.configuration(q_singular, "q_singular")
-    s = analyze(robot, q)
+    s = analyze_in_chart(robot, q)
     if s.rank != s.n - 1:
         return SelfMotion(s, False, f"no self-motion is traced at rank {s.rank} (case {s.case})", {})
     if s.case == "a_nonzero":

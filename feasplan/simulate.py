@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._arrays import as_vector
-from .analysis import analyze, signed_sigma_n_many
+from .analysis import analyze_in_chart, signed_sigma_n_many
 from .control.base import Controller
 from .control.compiled import dop853_open_loop_steps
 from .control.dop853 import dop853_tableau
@@ -313,7 +313,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     ts = np.linspace(0.0, T, max(int(n_samples), 2)) if t_eval is None else np.asarray(t_eval, float)
     sign_ref = 1.0
     if q_singular is not None:
-        sign_ref = analyze(robot, q_singular).sign_reference
+        sign_ref = analyze_in_chart(robot, q_singular).sign_reference
 
     def rhs(t: float, q: np.ndarray) -> np.ndarray:
         return controller(t, q, trajectory.sample(t))

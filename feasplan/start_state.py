@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .analysis import Singularity, analyze, signed_sigma_n
+from .analysis import Singularity, analyze_in_chart, signed_sigma_n
 from .robots.robot import Robot
 
 __all__ = ["StartState", "classify_start", "nearest_singular", "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
@@ -128,14 +128,14 @@ def classify_start(robot: Robot, q: object) -> StartState:
     """The :class:`StartState` of an exit from the measured configuration ``q`` (the robot's
     chart centred wherever the caller centred it)."""
     q = robot.check_q(q)
-    s = analyze(robot, q)
+    s = analyze_in_chart(robot, q)
     ratio = float(s.singular_values[-1] / s.singular_values[0]) if s.singular_values[0] > 0 else 0.0
     if s.is_singular:
         return StartState("singular", q, ratio, q.copy(), 0.0, s)
     near = nearest_singular(robot, q)
     if near is None:
         return StartState("regular", q, ratio, None, float("nan"), s)
-    s_near = analyze(robot, near, assume_rank=robot.n_joints - 1)
+    s_near = analyze_in_chart(robot, near, assume_rank=robot.n_joints - 1)
     distance = float(np.linalg.norm(q - near))
     if s_near.case != "a_nonzero":  # a = 0 there: no side to shape for; a plain line from q
         return StartState("near_singular", q, ratio, near, distance, s)

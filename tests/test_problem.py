@@ -307,7 +307,8 @@ def test_field_help_covers_every_key_of_the_schema():
         for key in model.get("properties", {}):
             prefix = {"LimitsModel": "limits.", "VerifyModel": "verify.", "GainsModel": "verify.gains.",
                       "TrajectoryModel": "trajectory.", "WaypointsModel": "path.", "EscapeGoalModel": "goal.",
-                      "EscapeModel": "goal.escape."}.get(name, "")
+                      "EscapeModel": "goal.escape.", "PoseGoalModel": "goal.",
+                      "PositionLimitsModel": "limits.joint_position."}.get(name, "")
             assert prefix + key in help_, (name, key)
 
 
@@ -379,15 +380,11 @@ BAD = [
      ["goal: must be a list of numbers", "got 'far'"]),
     ("negative-limit", with_lines(EXIT, ("limits", "limits: {joint_velocity: [-1, 2]}")),
      ["limits.joint_velocity: entry 1 is not positive", "got [-1, 2]",
-      "allowed: 2 positive finite numbers (q1, q2) [rad/s]"]),
+      "allowed: 2 positive finite numbers (q1, q2) or one for all [rad/s]"]),
     ("zero-acceleration", EXIT.replace("  joint_velocity: [2.0, 2.0]\n",
                                        "  joint_velocity: [2.0, 2.0]\n"
                                        "  joint_acceleration: [0, 2]\n"),
      ["limits.joint_acceleration: entry 1 is not positive"]),
-    ("missing-velocity-exit", with_lines(EXIT, ("limits", "limits: {joint_acceleration: [5, 5]}")),
-     ["limits.joint_velocity: is required for task exit"]),
-    ("missing-limits-approach", with_lines(APPROACH, ("limits", None)),
-     ["limits.joint_velocity: is required for task approach"]),
     ("not-singular", with_lines(APPROACH, ("q_singular", "q_singular: [0.2, 1.0]")),
      ["q_singular: [0.2, 1] is not singular: σ_min = 0.426 > tolerance 1.97e-08",
       "named: folded, stretched"]),

@@ -141,7 +141,8 @@ def test_request_round_trips_through_a_problem_mapping(robot):
     d = json.loads(json.dumps(req.to_dict()))
     assert d["verify"]["gains"] == {"k": [5.0, 5.0], "c": 50.0, "T": 0.2}
     assert d["limits"] == {"joint_velocity": [2.0, 2.0], "joint_acceleration": [20.0, 20.0],
-                           "joint_jerk": [200.0, 200.0]}
+                           "joint_jerk": [200.0, 200.0],
+                           "joint_position": {"lower": [-2 * np.pi] * 2, "upper": [2 * np.pi] * 2}}
     again, _ = problem_from_mapping(d, name="x", source="memory")
     assert again.to_dict() == d and isinstance(again, ApproachRequest)
 

@@ -16,7 +16,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..analysis import RANK_RTOL, analyze
+from ..analysis import RANK_RTOL, analyze_in_chart
 from ..robots.robot import Robot
 from ..trajectory import ReferenceSample
 
@@ -53,7 +53,7 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
     Returns:
         ``w_s``, shape ``(n,)``.
     """
-    s0 = analyze(robot, q, assume_rank=robot.n_joints - 1)
+    s0 = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)
     u = s0.u_n
     xd = x_s - (u @ x_s) * u
     a, b, c = s0.eq7(xd)

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._arrays import as_vector
-from ..analysis import analyze
+from ..analysis import analyze_in_chart
 from ..errors import InvalidInput
 from ..robots.robot import Robot
 from ..trajectory import ReferenceSample
@@ -63,7 +63,7 @@ class ClosedLoop(Controller):
         self.branch = 1 if branch >= 0 else -1
         self.end_time = end_time
         self.start_time = float(start_time)
-        self.U0 = analyze(robot, q_singular).U
+        self.U0 = analyze_in_chart(robot, q_singular).U
         self.u_n0 = self.U0[:, -1]
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:

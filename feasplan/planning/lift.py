@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._arrays import fmt_vec
-from ..analysis import analyze, signed_sigma_n_many
+from ..analysis import analyze_in_chart, signed_sigma_n_many
 from ..control.open_loop import OpenLoop
 from ..robots.robot import Robot
 from ..status import Status
@@ -170,7 +170,7 @@ def path_size(task_path: Path, s: np.ndarray) -> float:
 def _stop_reason(robot: Robot, task_path: Path, sigma: float, q: np.ndarray, message: str) -> str:
     """Why the lift cannot go on: which Section 3 condition fails where it stops."""
     where = f"the lift stops at σ = {sigma:.3f}"
-    s = analyze(robot, q, assume_rank=robot.n_joints - 1)
+    s = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)
     ratio = s.singular_values[-1] / s.singular_values[0]
     if ratio > STOP_SINGULAR_RTOL:
         return f"{where}: the path runs into a singularity or out of the workspace ({message})"

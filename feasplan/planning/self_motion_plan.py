@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from .._arrays import fmt_vec
-from ..analysis import analyze
+from ..analysis import analyze_in_chart
 from ..request import ApproachRequest, ExitRequest
 from ..self_motion import MAX_ARC, ROOT_ATOL, SelfMotionPoint, trace_self_motion
 from ..status import Status
@@ -97,7 +97,7 @@ def _candidate(request: ExitRequest | ApproachRequest, joint_path, point: SelfMo
     """The self-motion to ``point``, then stages 1–3 from there; one candidate."""
     s, robot = request.analysis, request.robot
     t0 = time.perf_counter()
-    s_star = analyze(robot, point.q, assume_rank=robot.n_joints - 1)
+    s_star = analyze_in_chart(robot, point.q, assume_rank=robot.n_joints - 1)
     line = plan_line(s_star, target)
     if not line.ok:
         return Candidate(point.direction, Status.INFEASIBLE, f"from the self-motion at {fmt_vec(point.q)}: "

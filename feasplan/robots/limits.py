@@ -94,7 +94,12 @@ class JointLimits:
         q = np.asarray(q)
         return bool(np.all(q >= self.position_lower - slack) and np.all(q <= self.position_upper + slack))
 
-    def to_dict(self) -> dict[str, list[float] | None]:
-        """The symmetric limits under their problem-file keys (``None`` where not limited)."""
-        return {key: (None if getattr(self, attr) is None else getattr(self, attr).tolist())
-                for attr, (key, _) in LIMIT_FIELDS.items()}
+    def to_dict(self) -> dict[str, object]:
+        """The limits under their problem-file keys (``None`` where not limited); the position
+        bounds as ``joint_position: {lower, upper}`` when they are finite."""
+        out: dict[str, object] = {key: (None if getattr(self, attr) is None else getattr(self, attr).tolist())
+                                  for attr, (key, _) in LIMIT_FIELDS.items()}
+        finite = np.all(np.isfinite(self.position_lower)) and np.all(np.isfinite(self.position_upper))
+        out["joint_position"] = ({"lower": self.position_lower.tolist(), "upper": self.position_upper.tolist()}
+                                 if finite else None)
+        return out
