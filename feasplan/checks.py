@@ -39,12 +39,14 @@ class Check:
     unit: str
     passed: bool
     note: str = ""
+    subject: str = ""
 
     @classmethod
-    def at_most(cls, name: str, value: float, bound: float, unit: str = "") -> Check:
-        """``value ≤ bound`` (a NaN value fails)."""
+    def at_most(cls, name: str, value: float, bound: float, unit: str = "", subject: str = "") -> Check:
+        """``value ≤ bound`` (a NaN value fails); ``subject`` names what was measured where
+        that helps (``"joint q2"``)."""
         value, bound = float(value), float(bound)
-        return cls(name, value, bound, unit, bool(value <= bound))
+        return cls(name, value, bound, unit, bool(value <= bound), subject=subject)
 
     @property
     def label(self) -> str:
@@ -52,13 +54,22 @@ class Check:
         return self.name.replace("_", " ")
 
     def describe(self) -> str:
-        """One phrase: ``"task error 2.1e-05 m exceeds 1e-06 m"`` (or ``"… within …"``)."""
+        """One phrase in plain words, with units: ``"task error 2.1e-05 m exceeds the allowed
+        1e-06 m"``, ``"joint q2 would need 5.12 × its velocity limit (allowed 1.001 ×)"``,
+        ``"the motion ends 1.9e-05 rad from the singular configuration (allowed 1e-06 rad)"``."""
         if not self.passed and self.note:
             return self.note
-        unit = f" {self.unit}" if self.unit and not self.unit.startswith("×") else self.unit
-        verb = "is within" if self.passed else "exceeds"
-        value = "nan" if math.isnan(self.value) else f"{self.value:.6g}"
-        return f"{self.label} {value}{unit} {verb} {self.bound:.6g}{unit}"
+        value = "nan" if math.isnan(self.value) else f"{self.value:.3g}"
+        if self.unit.startswith("×"):
+            what = self.label.replace("joint ", "", 1)
+            who = self.subject or "a joint"
+            verb = "needs" if self.passed else "would need"
+            return f"{who} {verb} {value} × its {what} limit (allowed {self.bound:.4g} ×)"
+        unit = f" {self.unit}" if self.unit else ""
+        if self.name == "arrival":
+            return f"the motion ends {value}{unit} from the singular configuration (allowed {self.bound:.3g}{unit})"
+        verb = "is within the allowed" if self.passed else "exceeds the allowed"
+        return f"{self.label} {value}{unit} {verb} {self.bound:.3g}{unit}"
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready: ``value``, ``bound``, ``unit``, ``passed`` (and ``note`` if any)."""

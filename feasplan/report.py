@@ -201,8 +201,17 @@ def summary_csv(summaries: Sequence[Summary]) -> bytes:
     return buf.getvalue().encode()
 
 
+def _short(message: str, width: int) -> str:
+    """``message`` if it fits ``width``, else cut at a word boundary, with "…"."""
+    if len(message) <= width:
+        return message
+    cut = message[:width - 2].rsplit(" ", 1)[0].rstrip(",;:(")
+    return f"{cut} …"
+
+
 def format_table(summaries: Sequence[Summary], width: int = 60) -> str:
-    """The human table: one row per problem, the message cut to ``width``."""
+    """The human table: one row per problem, the message cut at a word to ``width`` (the
+    whole message is in each problem's JSON and in ``summary.csv``)."""
     head = ("problem", "task", "status", "expected", "T [s]", "max err", "final err", "|q̇|/lim",
             "verified", "time [s]", "message")
     rows = [head]
@@ -213,8 +222,10 @@ def format_table(summaries: Sequence[Summary], width: int = 60) -> str:
                      "yes" if s.as_expected else "NO", _fmt(r["duration_s"], ".4g"),
                      _fmt(r["max_task_error"], ".2e"), _fmt(r["final_task_error"], ".2e"),
                      _fmt(r["max_joint_velocity_ratio"], ".4f"), str(r["verified"]),
-                     _fmt(r["time_taken_s"], ".2f"), msg if len(msg) <= width else msg[:width - 1] + "…"))
+                     _fmt(r["time_taken_s"], ".2f"), _short(msg, width)))
     widths = [max(len(row[i]) for row in rows) for i in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
+    if any(len(str(s.message)) > width for s in summaries):
+        lines.append("(messages cut at a word: the whole of each is in <name>.json and summary.csv)")
     return "\n".join(lines)

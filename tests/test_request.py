@@ -109,7 +109,7 @@ def test_track_checks_speed_only_when_limited(robot):
     assert res.status is Status.FAILED
     check = res.verification.check("joint_velocity")
     assert not check.passed and check.value == pytest.approx(2 / np.sqrt(0.75) / 2.2, rel=1e-6)
-    assert res.message.startswith("branch +1: verification failed: joint velocity 1.04")
+    assert res.message.startswith("branch +1: verification failed: joint q2 would need 1.05 × its velocity limit")
 
 
 def test_open_loop_keeps_an_initial_error(robot):

@@ -75,13 +75,13 @@ def plan(request: Request) -> PlanResult:
     """
     started = time.perf_counter()
     if isinstance(request, TrackRequest):
-        return _plan_track(request, started)
+        return with_next_step(_plan_track(request, started))
     if isinstance(request, ExitRequest) and request.escape is not None:
         from .escape import plan_escape
 
-        return plan_escape(request, plan)
+        return with_next_step(plan_escape(request, plan))
     if isinstance(request, (ExitRequest, ApproachRequest)):
-        return _plan_motion(request, started)
+        return with_next_step(_plan_motion(request, started))
     raise TypeError(f"plan() needs a TrackRequest, ExitRequest or ApproachRequest, got {type(request).__name__}")
 
 
@@ -183,6 +183,32 @@ def _stopped(request: Request, started: float, status: Status, message: str,
     """A plan that stopped before its branches were planned."""
     timings = {**(timings or {}), "total": time.perf_counter() - started}
     return PlanResult(request, status, message, path_plan=path_plan, timings=timings)
+
+
+NEXT_STEPS = (
+    ("needs acceleration along", "a goal on the feasible side sign(a)·u_n, or path: {waypoints: …} through it"),
+    ("out of reach", "a goal within the arm's reach"),
+    ("leaves its limits", "the other branch, or path: free (it keeps the joint position limits)"),
+    ("crosses another singular configuration", "path: free or {waypoints: …} around that configuration"),
+    ("Proposition 3.2", "a line (the self-motion is planned for lines), or a direction inside Im J"),
+    ("lift stops", "path: free, or a nearer goal"),
+    ("side of the singular set", "the branch named, or branch: null"),
+    ("fails Section 3 at t = 0", "a trajectory that starts at rest with its acceleration along sign(a)·u_n"),
+)
+"""Keyword of an infeasible result's reason → what to try next."""
+
+
+def with_next_step(result: PlanResult) -> PlanResult:
+    """An infeasible ``result`` with what to try next appended to its message (the first
+    matching :data:`NEXT_STEPS`; else the other branch, ``path: free`` or a nearer goal)."""
+    if result.status is not Status.INFEASIBLE or "; next: " in result.message:
+        return result
+    step = next((hint for key, hint in NEXT_STEPS if key in result.message),
+                "the other branch, path: free, or a nearer goal")
+    message = result.message
+    if isinstance(result.request, ApproachRequest):  # the path planner speaks of exits; this arrives
+        message = message.replace("no exit from rest", "no approach that arrives at rest")
+    return replace(result, message=f"{message}; next: {step}")
 
 
 # -- conveniences --------------------------------------------------------------------------

@@ -210,7 +210,9 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
     else:  # the open loop keeps an initial error: only its end is judged
         checks.append(Check.at_most("final_task_error", sim.final_task_error, tol, unit))
     if limits is not None:
-        checks.append(Check.at_most("joint_velocity", sim.max_velocity_ratio, 1 + LIMIT_SLACK, "×limit"))
+        worst = int(np.argmax(sim.max_joint_speed / limits)) if sim.t.size else 0
+        checks.append(Check.at_most("joint_velocity", sim.max_velocity_ratio, 1 + LIMIT_SLACK, "×limit",
+                                    f"joint {robot.joint_names[worst]}"))
     scale = float(np.max(limits)) if limits is not None else float(np.max(sim.max_joint_speed, initial=0.0))
     probed = dict(sim.velocity_jumps)
     jumps = [sim.velocity_jump_at_start if t == 0.0 else sim.velocity_jump_at_end if t == T else probed.get(t, np.nan)
