@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 
-__all__ = ["DHLink", "ChainJoint", "JOINT_KINDS", "dh_chain", "dh_link_transform",
+__all__ = ["DHLink", "ChainJoint", "JOINT_KINDS", "dh_chain", "dh_link_transform", "skeleton_of",
            "joint_chain", "origin_transform", "rpy_matrix", "axis_rotation"]
 
 #: Joint kinds of a generic chain; ``fixed`` joints use no joint coordinate.
@@ -174,8 +174,13 @@ def dh_link_transform(link: DHLink, qi: ca.SX) -> ca.SX:
                       ca.DM(_dh_constant(link.d, link.a, link.alpha))])
 
 
+def skeleton_of(origins: Sequence[ca.SX]) -> ca.SX:
+    """The frame origins ``(3, 1)`` of a chain, side by side: ``(3, k)`` [m]."""
+    return ca.horzcat(*origins)
+
+
 def dh_chain(q: ca.SX, links: Sequence[DHLink], base: np.ndarray | None = None,
-             tool: np.ndarray | None = None) -> ca.SX:
+             tool: np.ndarray | None = None, origins: list | None = None) -> ca.SX:
     """Tip transform ``base · T_1(q_1) ⋯ T_n(q_n) · tool`` of a standard DH chain.
 
     Args:
@@ -183,14 +188,20 @@ def dh_chain(q: ca.SX, links: Sequence[DHLink], base: np.ndarray | None = None,
         links: the DH table, one :class:`DHLink` a joint.
         base: optional constant ``(4, 4)`` transform before the first link.
         tool: optional constant ``(4, 4)`` transform after the last link.
+        origins: if a list, the frame origins ``(3, 1)`` are appended to it (the base and
+            each link's frame): the arm's skeleton.
 
     Returns:
         ``T(q)``, casadi SX of shape ``(4, 4)``.
     """
     q = _check_symbol(q, len(links), "dh_chain")
     T = ca.SX.eye(4) if base is None else ca.SX(ca.DM(_check_transform(base, "base")))
+    if origins is not None:  # the skeleton: every frame origin, base first
+        origins.append(T[:3, 3])
     for i, link in enumerate(links):
         T = ca.mtimes(T, dh_link_transform(link, q[i]))
+        if origins is not None:
+            origins.append(T[:3, 3])
     if tool is not None:
         T = ca.mtimes(T, ca.DM(_check_transform(tool, "tool")))
     return T
@@ -253,13 +264,15 @@ def _motion(joint: ChainJoint, qi: ca.SX) -> ca.SX:
     return _homogeneous(axis_rotation(joint.axis, qi), ca.DM.zeros(3, 1))
 
 
-def joint_chain(q: ca.SX, joints: Sequence[ChainJoint]) -> ca.SX:
+def joint_chain(q: ca.SX, joints: Sequence[ChainJoint], origins: list | None = None) -> ca.SX:
     """Tip transform of a generic chain: ``Π_i origin_i · motion_i(q_i)``.
 
     Args:
         q: joint symbol, casadi SX of shape ``(n, 1)``, ``n`` = number of movable joints,
             in chain order.
         joints: the joints from base to tip (fixed ones included).
+        origins: if a list, the frame origins ``(3, 1)`` are appended to it (the base, each
+            movable joint, the tip): the arm's skeleton.
 
     Returns:
         ``T(q)``, casadi SX of shape ``(4, 4)``.
@@ -267,10 +280,14 @@ def joint_chain(q: ca.SX, joints: Sequence[ChainJoint]) -> ca.SX:
     n = sum(joint.movable for joint in joints)
     q = _check_symbol(q, n, "joint_chain")
     T = ca.SX.eye(4)
+    if origins is not None:  # the skeleton: the base and every joint's origin
+        origins.append(T[:3, 3])
     i = 0
     for joint in joints:
         T = ca.mtimes(T, ca.DM(origin_transform(joint.xyz, joint.rpy)))
         if joint.movable:
             T = ca.mtimes(T, _motion(joint, q[i]))
             i += 1
+        if origins is not None and (joint.movable or joint is joints[-1]):
+            origins.append(T[:3, 3])
     return T

@@ -28,7 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InvalidRobotSpec
-from .chains import DHLink, dh_chain
+from .chains import DHLink, dh_chain, skeleton_of
 from .limits import JointLimits
 from .modifiers import MODIFIER_PARAMETERS, Lock, Tool, chain_robot, elbow3_frame, planar_tool
 from .robot import Robot, symbols
@@ -68,15 +68,17 @@ def planar2r(l1: float = 1.0, l2: float = 1.0, lock: object = None, tool: object
                                 l1 * ca.sin(q[0]) + l2 * ca.sin(q[0] + q[1]), q[0] + q[1]))
     limits = JointLimits(np.full(2, -2 * np.pi), np.full(2, 2 * np.pi),
                          np.full(2, 2.0), np.full(2, 20.0))
+    elbow = (l1 * ca.cos(q[0]), l1 * ca.sin(q[0]))
+    bones = ca.horzcat(ca.DM.zeros(3, 1), ca.vertcat(*elbow, 0), ca.vertcat(x[0], x[1], 0))
     return _task_map_robot("planar2r", q, x, ("q1", "q2"), ("x [m]", "y [m]"), limits,
                            {"l1": l1, "l2": l2},
-                           {"stretched": [0.0, 0.0], "folded": [0.0, np.pi]}, lock, frame)
+                           {"stretched": [0.0, 0.0], "folded": [0.0, np.pi]}, lock, frame, skeleton=bones)
 
 
 def _task_map_robot(name: str, q: ca.SX, x: ca.SX, joint_names: tuple[str, ...],
                     task_names: tuple[str, ...], limits: JointLimits, params: dict[str, object],
                     named: dict[str, list[float]], lock: object, frame: Tool | None,
-                    tip: tuple[ca.SX, ca.SX] | None = None) -> Robot:
+                    tip: tuple[ca.SX, ca.SX] | None = None, skeleton: ca.SX | None = None) -> Robot:
     """A Robot of a task map ``x(q)`` built directly (no chain), with ``lock`` substituted in
     ``x`` (and in the tip frame ``(p (3, 1) [m], R (3, 3))`` when given) and the tool recorded
     in ``params`` (the builder has applied it to ``x``)."""
@@ -86,10 +88,13 @@ def _task_map_robot(name: str, q: ca.SX, x: ca.SX, joint_names: tuple[str, ...],
     tip_function = None
     if tip is not None:
         tip_function = ca.Function("tip", [reduced.q], [locked.substitute(e, q, reduced.q) for e in tip])
+    bones = None
+    if skeleton is not None:
+        bones = ca.Function("skeleton", [reduced.q], [locked.substitute(skeleton, q, reduced.q)])
     extra = {**locked.params(), **(frame.params() if frame is not None else {})}
     return Robot(name, reduced.q, reduced.expr, reduced.joint_names, task_names, reduced.limits,
                  params={**params, **extra}, named_configurations=reduced.named_configurations,
-                 tip=tip_function)
+                 tip=tip_function, skeleton=bones)
 
 
 # -- planar 3R ----------------------------------------------------------------------------
@@ -123,9 +128,13 @@ def planar3r(l1: float = 1.0, l2: float = 1.0, l3: float = 0.5, lock: object = N
                        l1 * ca.sin(a1) + l2 * ca.sin(a12) + l3 * ca.sin(a123), a123)
     phi = a123 if frame is None or frame.rpy[2] == 0 else a123 + frame.rpy[2]
     limits = JointLimits.uniform(3, 2.0, 20.0, (-2 * np.pi, 2 * np.pi))
+    bones = ca.horzcat(ca.DM.zeros(3, 1), ca.vertcat(l1 * ca.cos(a1), l1 * ca.sin(a1), 0),
+                       ca.vertcat(l1 * ca.cos(a1) + l2 * ca.cos(a12), l1 * ca.sin(a1) + l2 * ca.sin(a12), 0),
+                       ca.vertcat(x, y, 0))
     return _task_map_robot("planar3r", q, ca.vertcat(x, y, phi), _names(3),
                            ("x [m]", "y [m]", "φ [rad]"), limits, {"l1": l1, "l2": l2, "l3": l3},
-                           {"stretched": [0.0, 0.0, 0.0], "folded": [0.0, np.pi, 0.0]}, lock, frame)
+                           {"stretched": [0.0, 0.0, 0.0], "folded": [0.0, np.pi, 0.0]}, lock, frame,
+                           skeleton=bones)
 
 
 # -- anthropomorphic 3-DOF arm --------------------------------------------------------------
@@ -172,8 +181,10 @@ def elbow3(d1: float = 0.5, l2: float = 1.0, l3: float = 0.8, lock: object = Non
     if abs(l2 - l3) > 1e-9 * max(l2, l3):
         named["folded"] = [0.0, np.pi / 6, np.pi]
     limits = JointLimits.uniform(3, 2.0, 20.0, (-2 * np.pi, 2 * np.pi))
+    elbow = ca.vertcat(l2 * ca.cos(q[1]) * ca.cos(q[0]), l2 * ca.cos(q[1]) * ca.sin(q[0]), d1 + l2 * ca.sin(q[1]))
+    bones = ca.horzcat(ca.DM.zeros(3, 1), ca.DM([0, 0, d1]), elbow, x)
     return _task_map_robot("elbow3", q, x, _names(3), ("x [m]", "y [m]", "z [m]"), limits,
-                           {"d1": d1, "l2": l2, "l3": l3}, named, lock, frame, tip=(x, R))
+                           {"d1": d1, "l2": l2, "l3": l3}, named, lock, frame, tip=(x, R), skeleton=bones)
 
 
 # -- PUMA 560 --------------------------------------------------------------------------------
@@ -228,7 +239,9 @@ def puma560(reference: object = None, lock: object = None, tool: object = None) 
     upper = np.array([160, 225, 45, 170, 100, 266]) * deg
     limits = JointLimits(lower, upper, np.array([2.5, 2.5, 2.5, 5.0, 5.0, 5.0]),
                          np.array([10.0, 10.0, 10.0, 20.0, 20.0, 20.0]))
-    return chain_robot("puma560", q, dh_chain(q, PUMA560_DH), task="pose", model="puma560",
+    origins: list = []
+    T = dh_chain(q, PUMA560_DH, origins=origins)
+    return chain_robot("puma560", q, T, task="pose", model="puma560", skeleton=skeleton_of(origins),
                        joint_names=_names(6), limits=limits, params=_centre(reference),
                        named_configurations=_puma_named(), reference=reference, lock=lock, tool=tool)
 
@@ -281,7 +294,9 @@ def ur5(reference: object = None, lock: object = None, tool: object = None) -> R
     """
     q = symbols(6)
     limits = JointLimits.uniform(6, np.pi, 15.0, (-2 * np.pi, 2 * np.pi))
-    return chain_robot("ur5", q, dh_chain(q, UR5_DH), task="pose", model="ur5",
+    origins: list = []
+    T = dh_chain(q, UR5_DH, origins=origins)
+    return chain_robot("ur5", q, T, task="pose", model="ur5", skeleton=skeleton_of(origins),
                        joint_names=_names(6), limits=limits, params=_centre(reference),
                        named_configurations=_ur5_named(), reference=reference, lock=lock, tool=tool)
 
@@ -340,7 +355,9 @@ def dh(d: object = None, a: object = None, alpha: object = None, offset: object 
               "joint_types": kinds, "task": task}
     if task == "pose":
         params.update(_centre(reference))
-    return chain_robot("dh", q, dh_chain(q, links), task=task, model="dh", joint_names=_names(n),
+    origins: list = []
+    T = dh_chain(q, links, origins=origins)
+    return chain_robot("dh", q, T, task=task, model="dh", joint_names=_names(n), skeleton=skeleton_of(origins),
                        limits=limits, params=params, reference=reference, lock=locked, tool=tool)
 
 

@@ -401,7 +401,7 @@ def chain_robot(name: str, q: ca.SX, T: ca.SX, *, task: str | None, model: str,
                 params: Mapping[str, object] | None = None,
                 named_configurations: Mapping[str, object] | None = None,
                 reference: object = None, lock: Lock | object = None, tool: Tool | object = None,
-                units: Sequence[str] | None = None) -> Robot:
+                units: Sequence[str] | None = None, skeleton: ca.SX | None = None) -> Robot:
     """The Robot of a spatial chain ``T(q)`` with ``lock`` and ``tool`` applied.
 
     The locked joints are substituted in ``T``, the tool appended (``T · T_tool``), then the task
@@ -421,6 +421,8 @@ def chain_robot(name: str, q: ca.SX, T: ca.SX, *, task: str | None, model: str,
         lock: a ``lock`` spec value or a resolved :class:`Lock`.
         tool: a ``tool`` spec value or a parsed :class:`Tool`.
         units: each joint's unit (``"rad"`` or ``"m"``), for lock messages.
+        skeleton: the chain's frame origins ``(3, k)`` of ``q`` [m], for drawings (the
+            locked joints substituted and the tool point appended like ``T``).
 
     Raises:
         InvalidRobotSpec: a bad ``lock`` or ``tool``, or no square task map.
@@ -428,9 +430,15 @@ def chain_robot(name: str, q: ca.SX, T: ca.SX, *, task: str | None, model: str,
     locked = lock if isinstance(lock, Lock) else Lock.resolve(lock, joint_names, limits, model, units)
     frame = tool if isinstance(tool, Tool) or tool is None else Tool.parse(tool, model)
     task = locked.task(task, model)
-    reduced = locked.reduce(q, T, limits, named_configurations)
-    T_tool = reduced.expr if frame is None else frame.apply(reduced.expr)
+    k = 0 if skeleton is None else skeleton.shape[1]
+    packed = ca.vertcat(ca.vec(T), ca.vec(skeleton)) if k else T  # one substitution for both
+    reduced = locked.reduce(q, packed, limits, named_configurations)
+    T_free = ca.reshape(reduced.expr[:16], 4, 4) if k else reduced.expr
+    bones = ca.reshape(reduced.expr[16:], 3, k) if k else None
+    T_tool = T_free if frame is None else frame.apply(T_free)
+    if bones is not None and frame is not None:
+        bones = ca.horzcat(bones, T_tool[:3, 3])
     extra = {**locked.params(), **(frame.params() if frame is not None else {})}
     return task_robot(name, reduced.q, T_tool, task=task, joint_names=reduced.joint_names,
                       limits=reduced.limits, params={**(params or {}), **extra},
-                      named_configurations=reduced.named_configurations, reference=reference)
+                      named_configurations=reduced.named_configurations, reference=reference, skeleton=bones)

@@ -183,7 +183,7 @@ def check_task(task: object, n_joints: int, model: str,
 def task_robot(name: str, q: ca.SX, T: ca.SX, *, task: str, joint_names: Sequence[str],
                limits: JointLimits, params: Mapping[str, object] | None = None,
                named_configurations: Mapping[str, object] | None = None,
-               reference: object = None, chart: str = "quaternion") -> Robot:
+               reference: object = None, chart: str = "quaternion", skeleton: ca.SX | None = None) -> Robot:
     """A :class:`Robot` whose task is the position or the pose of the tip transform ``T(q)``.
 
     Args:
@@ -208,9 +208,10 @@ def task_robot(name: str, q: ca.SX, T: ca.SX, *, task: str, joint_names: Sequenc
     named = {k: np.asarray(v, dtype=float) for k, v in (named_configurations or {}).items()}
     p = T[:3, 3]
     tip = ca.Function("tip", [q], [p, T[:3, :3]])
+    bones = None if skeleton is None else ca.Function("skeleton", [q], [skeleton])
     if task == "position":
         return Robot(name, q, p, tuple(joint_names), POSITION_NAMES, limits, params=params,
-                     named_configurations=named, tip=tip)
+                     named_configurations=named, tip=tip, skeleton=bones)
     n = q.shape[0]
     q_ref = _reference(reference, n, named, name)
     R_of_q = ca.Function("R", [q], [T[:3, :3]])
@@ -221,11 +222,11 @@ def task_robot(name: str, q: ca.SX, T: ca.SX, *, task: str, joint_names: Sequenc
         centre = [float(v) for v in np.asarray(q_new, dtype=float).ravel()]
         return task_robot(name, q, T, task=task, joint_names=joint_names, limits=limits,
                           params={**params, "reference": centre}, named_configurations=named,
-                          reference=np.asarray(centre), chart=chart)
+                          reference=np.asarray(centre), chart=chart, skeleton=skeleton)
 
     return Robot(name, q, x, tuple(joint_names), POSITION_NAMES + ORIENTATION_NAMES, limits,
                  params=params, named_configurations=named, recentre=recentre, tip=tip,
-                 chart_centre=R0, chart=chart)
+                 chart_centre=R0, chart=chart, skeleton=bones)
 
 
 def _reference(reference: object, n: int, named: Mapping[str, np.ndarray],

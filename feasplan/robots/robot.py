@@ -50,6 +50,9 @@ class Robot:
         chart_centre: for pose tasks, the rotation ``R0`` (3, 3) the orientation chart is
             centred on (``φ = 0`` there; docs/method.md §1).
         chart: the orientation chart's name (``"quaternion"`` or ``"skew"``), for pose tasks.
+        skeleton: the casadi Function ``q -> (3, k)`` of the arm's frame origins in the base
+            frame [m], base first, tip last (planar models: ``z = 0``): what a drawing of the
+            arm connects.
     """
 
     name: str
@@ -65,6 +68,7 @@ class Robot:
     tip: ca.Function | None = None
     chart_centre: np.ndarray | None = None
     chart: str | None = None
+    skeleton: ca.Function | None = None
 
     def __post_init__(self) -> None:
         n, m = self.q.shape[0], self.x.shape[0]
@@ -223,6 +227,16 @@ class Robot:
         """``κ = σ₁/σ_min`` of :meth:`geometric_jacobian` at ``q`` (``inf`` at a singularity)."""
         s = np.linalg.svd(self.geometric_jacobian(q), compute_uv=False)
         return float("inf") if s[-1] <= 0 else float(s[0] / s[-1])
+
+    def skeleton_points(self, q: object) -> np.ndarray:
+        """The frame origins at ``q``, shape ``(k, 3)`` [m] (base first); the tip alone
+        (planar: ``(x, y, 0)``) when the model has no skeleton."""
+        if self.skeleton is not None:
+            return np.asarray(self.skeleton(self.check_q(q)), float).T
+        if self.tip is not None:
+            return self.tip_pose(q)[0][None, :]
+        x = self.fk(q)
+        return np.array([[x[0], x[1] if x.size > 1 else 0.0, 0.0]])
 
     def tip_pose(self, q: object) -> tuple[np.ndarray, np.ndarray]:
         """The tip frame at ``q``: position ``p`` (3,) [m] and rotation ``R`` (3, 3), in the

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput, InvalidRobotSpec, did_you_mean
-from .chains import JOINT_KINDS, ChainJoint, joint_chain
+from .chains import JOINT_KINDS, ChainJoint, joint_chain, skeleton_of
 from .limits import JointLimits
 from .modifiers import MODIFIER_PARAMETERS, Lock, chain_robot
 from .robot import Robot, symbols
@@ -328,11 +328,13 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
                           ["m" if j.type == "prismatic" else "rad" for j in movable])
     task = locked.task(task, label)
     q = symbols(n)
-    T = joint_chain(q, [j.joint for j in path])  # type: ignore[misc]
+    origins: list = []
+    T = joint_chain(q, [j.joint for j in path], origins=origins)  # type: ignore[misc]
     params: dict[str, object] = {"urdf": str(urdf), "base": base, "tip": tip, "task": task}
     if task == "pose" and reference is not None:
         params["reference"] = reference
     return chain_robot(f"urdf:{model.name}", q, T, task=task, model=label, joint_names=names,
+                       skeleton=skeleton_of(origins),
                        limits=limits, params=params, reference=reference, lock=locked, tool=tool)
 
 
