@@ -1,0 +1,82 @@
+"""PNG plots and the data behind them, on shipped problems."""
+
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from feasplan.figures import figure_data
+from feasplan.loader import load_problems
+from feasplan.planning import plan
+from feasplan.plots import draw, plot_png
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+@pytest.fixture(scope="module")
+def results():
+    wanted = {"exit-2r-waypoints", "approach-2r-jerk-limited", "ur5-escape-wrist", "puma560-wrist-exit",
+              "infeasible-outward", "exit-elbow3-line"}
+    return {p.name: plan(p.request) for p in load_problems([PROBLEMS]) if p.ok and p.name in wanted}
+
+
+def _png_size(png: bytes) -> tuple[int, int]:
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = struct.unpack(">II", png[16:24])
+    return width, height
+
+
+def test_figure_data_follows_the_kinematics(results):
+    """The tip path is the forward kinematics of the planned q; the skeleton's last point is
+    the tip; an approach's joint distance to q_singular ends below the arrival tolerance."""
+    for name, res in results.items():
+        data = figure_data(res)
+        if res.status == "infeasible":
+            assert data is None
+            continue
+        robot = res.request.robot
+        k = len(data.t) // 2
+        if data.spatial:
+            np.testing.assert_allclose(data.tip[k], robot.tip_pose(data.q[k])[0], atol=1e-12)
+        else:
+            np.testing.assert_allclose(data.tip[k, :2], robot.fk(data.q[k])[:2], atol=1e-12)
+        np.testing.assert_allclose(data.skeletons[-1][-1], data.tip[-1], atol=1e-9)
+        if data.task == "approach":
+            assert data.joint_distance[-1] < 1e-6 and data.joint_distance[0] > 0.1
+    assert [p[0] for p in figure_data(results["ur5-escape-wrist"]).phases] == ["self_motion", "exit"]
+    assert "waypoints" in figure_data(results["exit-2r-waypoints"]).marks
+
+
+def test_pngs_fit_the_robot(results):
+    """3-D task path for spatial arms, 2-D for planar ones; a jerk panel only with jerk
+    limits; the title is the whole name; the PNG parses."""
+    for name, res in results.items():
+        png = plot_png(res)
+        if res.status == "infeasible":
+            assert png is None
+            continue
+        width, height = _png_size(png)
+        assert width > 800 and height > 800
+        data = figure_data(res)
+        fig = draw(data)
+        kinds = {ax.name for ax in fig.axes}
+        assert ("3d" in kinds) == data.spatial
+        titles = [ax.get_title() for ax in fig.axes]
+        assert any("jerk" in t for t in titles) == (data.limits["jerk"] is not None)
+        assert name in fig._suptitle.get_text()
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+
+def test_log_axes_have_labelled_decades(results):
+    """The task-error axis spans whole decades (at least two) so its ticks are labelled."""
+    data = figure_data(results["approach-2r-jerk-limited"])
+    fig = draw(data)
+    ax = next(a for a in fig.axes if a.get_title().startswith("task error"))
+    lo, hi = ax.get_ylim()
+    assert hi / lo >= 100 and np.isclose(np.log10(lo), round(np.log10(lo)))
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
