@@ -30,7 +30,7 @@ def _png_size(png: bytes) -> tuple[int, int]:
 def test_figure_data_follows_the_kinematics(results):
     """The tip path is the forward kinematics of the planned q; the skeleton's last point is
     the tip; an approach's joint distance to q_singular ends below the arrival tolerance."""
-    for name, res in results.items():
+    for res in results.values():
         data = figure_data(res)
         if res.status == "infeasible":
             assert data is None
