@@ -170,7 +170,7 @@ class _Quiet:
 def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | None = None, plots: bool = False,
               progress: Callable[[int, int, Summary], None] | None = None, rate: float | None = None,
               exports: Sequence[str] = (), timeout: float | None = DEFAULT_TIMEOUT, resume: bool = False,
-              scheduler: str | None = None) -> BatchResult:
+              scheduler: str | None = None, report: bool = False) -> BatchResult:
     """Plan every problem found in ``paths`` and write the results into ``out_dir``.
 
     Args:
@@ -185,6 +185,8 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
         timeout: seconds a problem may take (``None`` or 0: no limit).
         resume: keep the problems already planned into ``out_dir`` from the same problem.
         scheduler: a ``dask.distributed`` scheduler address: run the batch there.
+        report: also write ``<name>.html`` per problem, ``report.html`` (the index, rewritten
+            with ``summary.csv``) and ``plotly.min.js`` (once, first) — :mod:`feasplan.html_report`.
 
     Raises:
         InvalidProblem: a path does not exist or holds no problem.
@@ -196,13 +198,18 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
     """
     started = time.perf_counter()
     timeout = _check_options(workers, timeout)
-    outputs = Outputs(plots, rate, tuple(exports))
+    outputs = Outputs(plots, rate, tuple(exports), report)
     files = problem_files(list(paths))  # checks the paths now
     rows: dict[int, Summary] = {}
     stems: dict[int, str] = {}
     with OutputDir(out_dir) as out, _Signals() as signals:
         try:
             out.remove(SUMMARY_NAME)  # the summary of an earlier batch is not this batch's
+            if report:
+                from .html_report import INDEX_NAME, PLOTLY_JS, plotly_js
+
+                out.remove(INDEX_NAME)
+                out.write(PLOTLY_JS, plotly_js())  # once, first: pages can be opened while the batch runs
             early = None
             if scheduler is None and (workers or (workers is None and len(files) > 1)):
                 guess = workers or default_workers(len(files))  # at least one problem a file
@@ -230,10 +237,10 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
             try:
                 for result in engine.run(jobs, outputs):
                     with _Quiet():
-                        _write_result(out, result)
+                        _write_result(out, result, report)
                         rows[result.index] = result.summary
                         if time.monotonic() - last_summary > SUMMARY_EVERY:  # true even if killed -9
-                            _write_summary(out, [rows[i] for i in sorted(rows)])
+                            _write_summary(out, rows, stems, report)
                             last_summary = time.monotonic()
                     record(result.summary)
             finally:
@@ -241,18 +248,18 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
         except _Stop as stop:
             with _Quiet():
                 summaries = [rows[i] for i in sorted(rows)]
-                _write_summary(out, summaries)
+                _write_summary(out, rows, stems, report)
             name = str(stop)
             raise BatchInterrupted(f"interrupted by {name}", summaries, name) from None
         except OutputError:
             with _Quiet():
                 try:
-                    _write_summary(out, [rows[i] for i in sorted(rows)])
+                    _write_summary(out, rows, stems, report)
                 except OutputError:
                     pass
             raise
         summaries = [rows[i] for i in sorted(rows)]
-        _write_summary(out, summaries)
+        _write_summary(out, rows, stems, report)
     files: dict[str, str] = {}
     for i, s in sorted(rows.items()):
         files[s.name if s.name not in files else f"{s.name}#{i}"] = out.file(stems[i] + ".json")
@@ -274,6 +281,8 @@ def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs
             doc = {**invalid_document(summary), "summary": summary.to_dict(), "digest": None,
                    "feasplan_version": __version__}
             with _Quiet():
+                if outputs.report:
+                    _write_page(out, summary, stem)
                 out.write(stem + ".json", document_bytes(doc))
                 rows[index] = summary
             continue
@@ -313,11 +322,34 @@ def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeo
     return early
 
 
-def _write_result(out: OutputDir, result: JobResult) -> None:
-    """A problem's files, the JSON last (a JSON on disk means the problem is complete)."""
-    for name, data in (*result.files[1:], *result.files[:1]):  # files[0] is the JSON
+def _write_result(out: OutputDir, result: JobResult, report: bool = False) -> None:
+    """A problem's files, the JSON last (a JSON on disk means the problem is complete); with
+    ``report``, a header-only page for a result that brought none (timed out, lost worker)."""
+    json_name = result.files[0][0]  # files[0] is the JSON
+    if report and not any(name.endswith(".html") for name, _ in result.files):
+        _write_page(out, result.summary, json_name.removesuffix(".json"))
+    for name, data in (*result.files[1:], *result.files[:1]):
         out.write(name, data)
 
 
-def _write_summary(out: OutputDir, summaries: list[Summary]) -> None:
-    out.write(SUMMARY_NAME, summary_csv(summaries))
+def _write_page(out: OutputDir, summary: Summary, stem: str) -> None:
+    """``<stem>.html`` with the header and the message only (nothing planned to draw)."""
+    from .html_report import problem_page
+
+    out.write(stem + ".html", problem_page(summary, None, stem + ".json"))
+
+
+def _write_summary(out: OutputDir, rows: dict[int, Summary], stems: dict[int, str], report: bool) -> None:
+    """``summary.csv`` of the problems in ``rows`` (index → row, in input order) and, with
+    ``report``, ``report.html`` linking each problem whose page is on disk."""
+    order = sorted(rows)
+    out.write(SUMMARY_NAME, summary_csv([rows[i] for i in order]))
+    if report:
+        from .html_report import INDEX_NAME, index_page
+
+        pages = {}
+        for i in order:
+            page = stems[i] + ".html"
+            if rows[i].name not in pages and os.path.exists(out.file(page)):
+                pages[rows[i].name] = page
+        out.write(INDEX_NAME, index_page([rows[i] for i in order], pages))

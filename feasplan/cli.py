@@ -120,7 +120,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     try:
         result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
                            progress=_Progress(not args.quiet), rate=args.rate, exports=exports,
-                           timeout=args.timeout, resume=args.resume, scheduler=args.scheduler)
+                           timeout=args.timeout, resume=args.resume, scheduler=args.scheduler,
+                           report=args.report)
     except BatchInterrupted as stop:
         sys.stderr.write("\n")
         print(f"feasplan plan: {stop}: {len(stop.summaries)} problems are in {args.out}/summary.csv "
@@ -183,7 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Plan, retime and verify every problem in the given YAML files and folders "
                     "(a folder means its *.yaml files). Writes DIR/<name>.json per problem, "
-                    "DIR/summary.csv and, with --plots, DIR/<name>.png; prints a table.",
+                    "DIR/summary.csv, with --plots DIR/<name>.png, with --report DIR/report.html and "
+                    "DIR/<name>.html; prints a table.",
         epilog="exit code: 0 when every problem shows its expected outcome (ok unless it says "
                "expect:), 1 when one is infeasible or fails verification unexpectedly, 2 when an "
                f"input is invalid (the valid ones are still planned).\n\nproblem fields:\n{fields}")
@@ -202,6 +204,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="run the batch on a dask.distributed cluster, e.g. tcp://HOST:8786 "
                          "(pip install 'feasplan[dask]')")
     pp.add_argument("--plots", action="store_true", help="also write DIR/<name>.png per problem")
+    pp.add_argument("--report", action="store_true",
+                    help="write DIR/report.html (a sortable index) and DIR/<name>.html per problem: the arm "
+                         "moving, interactive plots; works offline (one shared DIR/plotly.min.js)")
     pp.add_argument("--rate", type=float, default=None, metavar="HZ",
                     help="resample the exported trajectory uniformly at HZ samples per second "
                          "(t = 0, 1/HZ, …, ending exactly at T, at rest); default: the plan's own nodes")

@@ -46,11 +46,14 @@ class Outputs:
             plan's own nodes).
         exports: any of :data:`~feasplan.export.EXPORT_FORMATS`: ``<name>.csv``,
             ``<name>.joint_trajectory.json``.
+        report: ``<name>.html`` (:func:`~feasplan.html_report.problem_page`); the batch adds
+            ``report.html`` and ``plotly.min.js``.
     """
 
     plots: bool = False
     rate: float | None = None
     exports: tuple[str, ...] = ()
+    report: bool = False
 
     def __post_init__(self) -> None:
         unknown = [e for e in self.exports if e not in EXPORT_FORMATS]
@@ -103,7 +106,7 @@ class JobResult:
 def problem_digest(request: Request, expect: str, outputs: Outputs) -> str:
     """SHA-256 (hex) of the problem as understood, the feasplan version and the outputs."""
     canonical = {"request": plain(request.to_dict()), "expect": expect, "version": __version__,
-                 "outputs": [outputs.plots, outputs.rate, list(outputs.exports)]}
+                 "outputs": [outputs.plots, outputs.rate, list(outputs.exports), outputs.report]}
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":")).encode())
     urdf = (request.robot.spec or {}).get("urdf") if isinstance(request.robot.spec, dict) else None
     if isinstance(urdf, str) and os.path.isfile(urdf):
@@ -139,7 +142,8 @@ def run_job(job: Job, outputs: Outputs, loaded: LoadedProblem | None = None) -> 
     if item.request is None:  # cannot happen for a job the loader accepted; a guard
         summary = Summary.failure(job.name, job.source, Status.INVALID, item.error or "invalid", job.expect)
         doc = _with_batch_fields(invalid_document(summary), summary, job.digest)
-        return JobResult(job.index, summary, ((job.stem + ".json", document_bytes(doc)),))
+        files = [(job.stem + ".json", document_bytes(doc)), *_page(summary, None, job.stem, outputs)]
+        return JobResult(job.index, summary, tuple(files))
     from .planning import plan
 
     try:
@@ -148,7 +152,8 @@ def run_job(job: Job, outputs: Outputs, loaded: LoadedProblem | None = None) -> 
         status = Status.INVALID if isinstance(err, InvalidInput) else Status.FAILED
         summary = Summary.failure(job.name, job.source, status, str(err).splitlines()[0], job.expect, job.task)
         doc = _with_batch_fields(invalid_document(summary), summary, job.digest)
-        return JobResult(job.index, summary, ((job.stem + ".json", document_bytes(doc)),))
+        files = [(job.stem + ".json", document_bytes(doc)), *_page(summary, None, job.stem, outputs)]
+        return JobResult(job.index, summary, tuple(files))
     except Exception as err:  # a bug must not stop the batch
         log.exception("problem %s failed", job.name)
         return failed_result(job, f"internal error: {type(err).__name__}: {err}", trace=traceback.format_exc(),
@@ -157,6 +162,7 @@ def run_job(job: Job, outputs: Outputs, loaded: LoadedProblem | None = None) -> 
     doc = _with_batch_fields(result_document(result, job.source, job.expect, outputs.rate), summary, job.digest)
     files = [(job.stem + ".json", document_bytes(doc))]
     files += _exports(result, job.stem, outputs)
+    files += _page(summary, result, job.stem, outputs)
     return JobResult(job.index, summary, tuple(files))
 
 
@@ -182,3 +188,29 @@ def _exports(result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
         if png is not None:
             files.append((stem + ".png", png))
     return files
+
+
+def _page(summary: Summary, result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
+    """``<stem>.html`` when the report is asked for: the arm and the plots of ``result``
+    (a :class:`~feasplan.planning.result.PlanResult`, or ``None``: the header only). A page
+    that cannot be drawn must not lose the result: logged, and the header-only page instead."""
+    if not outputs.report:
+        return []
+    from .html_report import problem_page
+
+    data = None
+    if result is not None:
+        try:
+            from .figures import figure_data
+
+            data = figure_data(result)
+        except Exception:
+            log.exception("figures of %s failed", summary.name)
+    try:
+        return [(stem + ".html", problem_page(summary, data, stem + ".json"))]
+    except Exception:
+        log.exception("HTML page of %s failed", summary.name)
+        try:
+            return [(stem + ".html", problem_page(summary, None, stem + ".json"))]
+        except Exception:
+            return []

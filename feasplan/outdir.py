@@ -38,6 +38,9 @@ MAX_STEM_BYTES = 150
 rest is room for suffixes such as ``.joint_trajectory.json`` and temporary prefixes). A
 longer name is cut and given a hash of the whole name, so stems stay distinct."""
 
+RESERVED_STEMS = ("summary", "report")
+"""Stems never given to a problem: ``summary.csv`` and the report's ``report.html`` are the batch's."""
+
 _SAFE_PUNCTUATION = "-_.+"
 
 _UMASK = os.umask(0)
@@ -46,15 +49,16 @@ os.umask(_UMASK)
 
 def file_stem(name: str, used: set[str]) -> str:
     """A file stem for problem ``name``: letters, digits and ``-_.+`` (anything else becomes
-    ``_``), at most :data:`MAX_STEM_BYTES` bytes, not starting with a dot, and not in
-    ``used`` (compared case-insensitively; ``~2``, ``~3`` … appended), which it joins."""
+    ``_``), at most :data:`MAX_STEM_BYTES` bytes, not starting with a dot, not one of
+    :data:`RESERVED_STEMS` and not in ``used`` (compared case-insensitively; ``~2``, ``~3`` …
+    appended), which it joins."""
     stem = "".join(c if (c.isalnum() or c in _SAFE_PUNCTUATION) else "_" for c in name).lstrip(".") or "problem"
     if len(stem.encode()) > MAX_STEM_BYTES:
         digest = hashlib.sha256(name.encode()).hexdigest()[:10]
         cut = stem.encode()[:MAX_STEM_BYTES - 11].decode(errors="ignore")
         stem = f"{cut}-{digest}"
     base, k = stem, 2
-    while stem.lower() in used or stem.lower() == "summary":
+    while stem.lower() in used or stem.lower() in RESERVED_STEMS:
         stem, k = f"{base}~{k}", k + 1
     used.add(stem.lower())
     return stem
