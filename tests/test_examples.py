@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -34,5 +35,12 @@ def test_paper_section6(tmp_path):
 @pytest.mark.parametrize("name", sorted(f for f in os.listdir(EXAMPLES)
                                         if f.endswith(".py") and f != "paper_section6.py"))
 def test_other_examples(name, tmp_path):
-    """Every other example runs to the end."""
+    """Every other example runs to the end (the report screenshot needs Chromium: skipped
+    without it, as tests/test_report_html.py's browser tests are)."""
+    if name == "report_screenshot.py":
+        if shutil.which("chromium") is None:
+            pytest.skip("chromium is not on PATH (.ci/run installs it)")
+        run_example(name, tmp_path)
+        assert (tmp_path / "report-page.png").stat().st_size > 20_000
+        return
     run_example(name, tmp_path)
