@@ -51,6 +51,11 @@ INDEX_NAME = "report.html"
 DIGITS = 5
 """Significant digits of the floats embedded in a page."""
 
+FEW_DECADES = 2.0
+"""A log axis spanning fewer decades than this is ticked at 1, 2 and 5 of each decade
+(plotly's ``dtick="D2"``); otherwise plotly's own decades. Without it plotly labels every
+digit of a narrow range and the labels overlap."""
+
 DATA_ID = "feasplan-data"
 """The id of the ``<script type="application/json">`` holding a page's figures."""
 
@@ -217,8 +222,17 @@ def _time_layout(title: str, data: FigureData, ytitle: str, log: bool = False,
             "margin": {"l": 60, "r": 60, "t": 36, "b": 40}, "hovermode": "x unified",
             "xaxis": {"title": {"text": "t [s]"}, "range": [0, end], "zeroline": False},
             "yaxis": {"title": {"text": ytitle}, "type": "log" if log else "linear", "exponentformat": "e"},
-            "legend": {"orientation": "h", "x": 0, "y": -0.22, "yanchor": "top", "font": {"size": 11}},
+            "legend": {"orientation": "h", "x": 0, "y": -0.3, "yanchor": "top", "font": {"size": 11}},
             "shapes": [*bands, *shapes, cursor], "annotations": annotations}
+
+
+def _log_ticks(values: np.ndarray) -> dict[str, str]:
+    """Tick settings of a log axis showing ``values`` (see :data:`FEW_DECADES`)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v) & (v > 0)]
+    if v.size and np.log10(v.max() / v.min()) < FEW_DECADES:
+        return {"dtick": "D2"}
+    return {}
 
 
 def _limit_lines(values: np.ndarray | None, symmetric: bool, colours: Sequence[str],
@@ -262,24 +276,29 @@ def _time_figures(data: FigureData) -> dict[str, dict[str, object]]:
         figures["jerk"] = _joint_figure(data, "jerk", "joint jerk (finite differences; dashed: limits)",
                                         "jerk [rad/s³]", _limit_lines(lim["jerk"], True, JOINT_COLOURS))
     if data.sim_t.size:
-        sigma = [{"type": "scatter", "mode": "lines", "name": "σ_n", "x": _ref("sim_t"),
-                  "y": _num(data.sigma_n, positive=True), "line": {"color": "#1f77b4"}},
+        # σ_n is signed (its sign tells the branch); a log axis shows its magnitude.
+        sigma = [{"type": "scatter", "mode": "lines", "name": "|σ_n|", "x": _ref("sim_t"),
+                  "y": _num(np.abs(data.sigma_n), positive=True), "line": {"color": "#1f77b4"}},
                  {"type": "scatter", "mode": "lines", "name": "κ (geometric Jacobian)", "x": _ref("sim_t"),
                   "y": _num(data.kappa, positive=True), "yaxis": "y2", "line": {"color": "#d62728"}}]
-        layout = _time_layout("smallest singular value σ_n and condition number κ", data, "σ_n", log=True)
+        layout = _time_layout("smallest singular value |σ_n| and condition number κ", data, "|σ_n|", log=True)
+        layout["yaxis"].update(_log_ticks(np.abs(data.sigma_n)))
         layout["yaxis2"] = {"title": {"text": "κ"}, "type": "log", "overlaying": "y", "side": "right",
-                            "exponentformat": "e", "showgrid": False, "tickmode": "auto"}
+                            "exponentformat": "e", "showgrid": False, "tickmode": "auto",
+                            **_log_ticks(data.kappa)}
         figures["sigma"] = {"data": sigma, "layout": layout}
         error = [{"type": "scatter", "mode": "lines", "name": "task error ‖x − ξ‖", "x": _ref("sim_t"),
                   "y": _num(data.task_error, positive=True), "line": {"color": "#2ca02c"}}]
         layout = _time_layout("task error of the verifying simulation", data,
                               "‖x − ξ‖ (position [m], chart [rad])", log=True)
+        layout["yaxis"].update(_log_ticks(data.task_error))
         if data.joint_distance is not None:
             error.append({"type": "scatter", "mode": "lines", "name": "‖q − q_singular‖ [rad]", "x": _ref("sim_t"),
                           "y": _num(data.joint_distance, positive=True), "yaxis": "y2",
                           "line": {"color": "#9467bd"}})
             layout["yaxis2"] = {"title": {"text": "‖q − q_singular‖ [rad]"}, "type": "log", "overlaying": "y",
-                                "side": "right", "exponentformat": "e", "showgrid": False, "tickmode": "auto"}
+                                "side": "right", "exponentformat": "e", "showgrid": False, "tickmode": "auto",
+                                **_log_ticks(data.joint_distance)}
         figures["error"] = {"data": error, "layout": layout}
     if data.orientation is not None:
         rot = [{"type": "scatter", "mode": "lines", "name": f"r{axis}", "x": _ref("t"),
@@ -315,7 +334,8 @@ a{color:#0969da}
 .facts{display:grid;grid-template-columns:repeat(auto-fill,minmax(190px,1fr));gap:4px 16px;margin:.5em 0}
 .facts div{display:flex;justify-content:space-between;gap:8px;border-bottom:1px dotted #d0d7de}
 .facts dt{color:#59636e;white-space:nowrap}
-.facts dd{margin:0;font-variant-numeric:tabular-nums;text-align:right;overflow-wrap:anywhere;min-width:0}
+.facts dd{margin:0;font-variant-numeric:tabular-nums;text-align:right;white-space:nowrap}
+.facts dd.text{white-space:normal;overflow-wrap:anywhere;min-width:0}
 .message{white-space:pre-wrap;word-break:break-word;margin:.5em 0 0}
 #arm{width:100%;height:min(78vh,640px);min-height:380px}
 .grid{display:grid;grid-template-columns:repeat(auto-fit,minmax(min(100%,520px),1fr));gap:10px}
@@ -425,6 +445,9 @@ def _json_script(document: object) -> str:
     return text.replace("<", "\\u003c")  # no "</script>" inside the element
 
 
+TEXT_CLASS = ' class="text"'
+
+
 def problem_page(summary: Summary, data: FigureData | None, json_name: str) -> bytes:
     """The standalone HTML page of one problem (UTF-8 bytes), to be written beside
     :data:`PLOTLY_JS` and :data:`INDEX_NAME`.
@@ -442,7 +465,9 @@ def problem_page(summary: Summary, data: FigureData | None, json_name: str) -> b
              ("max |q̇|/limit", _fmt(summary.max_joint_velocity_ratio, ".4f")),
              ("verified", _verified(summary)), ("branch", "" if summary.branch is None else f"{summary.branch:+d}"),
              ("planning time [s]", _fmt(summary.time_taken, ".2f")), ("source", summary.source)]
-    dl = "".join(f"<div><dt>{html.escape(k)}</dt><dd>{html.escape(str(v))}</dd></div>" for k, v in facts if v != "")
+    wrap = {"source"}  # free text may wrap anywhere; numbers never break
+    dl = "".join(f"<div><dt>{html.escape(k)}</dt><dd{TEXT_CLASS if k in wrap else ''}>{html.escape(str(v))}</dd></div>"
+                 for k, v in facts if v != "")
     header = (f'<div class="card"><p class="note"><a href="{INDEX_NAME}">← all problems</a> · '
               f'<a href="{html.escape(json_name)}">{html.escape(json_name)}</a></p>'
               f"<h1>{html.escape(summary.name)} {_badge(summary.status.value)}</h1>"

@@ -210,6 +210,19 @@ def test_the_plots_follow_the_png(report):
     assert len(ur5["qd"]["data"][0]["x"]) == len(ur5["qd"]["data"][0]["y"]) == 400
 
 
+def test_sigma_on_the_log_axis_is_its_magnitude(report):
+    """σ_n is signed (negative on branch −1); its log plot must show |σ_n| leaving 0 on either
+    branch, not drop the negative half."""
+    for name in ("exit-2r-line-up", "exit-2r-line-down"):
+        doc = page_document(report / f"{name}.html")
+        trace = doc["figures"]["sigma"]["data"][0]
+        assert trace["name"] == "|σ_n|"
+        values = trace["y"]
+        assert len(values) == len(doc["arrays"]["sim_t"]) > 50
+        assert all(v is not None and v > 0 for v in values[1:]), name
+        assert values[-1] > 1e3 * values[1] and values[-1] > 0.1  # it leaves the singularity
+
+
 def test_header_only_pages_and_the_index_in_python():
     """No figures: the header and the whole message; the index: counts, links only where a
     page exists, sort keys that blank out NaN."""
