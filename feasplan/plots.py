@@ -135,6 +135,13 @@ def draw(data: FigureData):
              f"joints: {', '.join(data.joint_names)}"]
     ax.text(0.0, 1.0, "\n".join(lines) + "\n\n" + "\n".join(textwrap.wrap(data.message, 60 if jerk else 110)[:8]),
             va="top", fontsize=8, family="monospace", transform=ax.transAxes)
+    if data.phases:  # what the shaded bands are
+        from matplotlib.patches import Patch
+        handles = [Patch(color=_PHASE_COLOURS.get(kind, "#eeeeee"), alpha=0.5,
+                         label=f"{kind.replace('_', ' ')}: {start:.4g}–{end:.4g} s")
+                   for kind, start, end in data.phases]
+        ax.legend(handles=handles, title="phases (shaded)", loc="lower left", fontsize=8, title_fontsize=8,
+                  frameon=False)
     title = "\n".join(textwrap.wrap(f"{data.name}: {data.task}, {data.status}", 110))
     fig.suptitle(title, fontsize=12)
     fig.tight_layout(rect=(0, 0, 1, 0.97))

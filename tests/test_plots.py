@@ -65,6 +65,11 @@ def test_pngs_fit_the_robot(results):
         titles = [ax.get_title() for ax in fig.axes]
         assert any("jerk" in t for t in titles) == (data.limits["jerk"] is not None)
         assert name in fig._suptitle.get_text()
+        legends = [text.get_text() for ax in fig.axes if ax.get_legend() for text in ax.get_legend().get_texts()]
+        phase_labels = [t for t in legends if t.endswith(" s") and "–" in t]
+        assert len(phase_labels) == len(data.phases)  # the shaded bands are named, with their times
+        if data.phases:
+            assert phase_labels[0].startswith(data.phases[0][0].replace("_", " ") + ": 0–")
         import matplotlib.pyplot as plt
 
         plt.close(fig)

@@ -130,6 +130,8 @@ def test_puma_wrist_exit_and_approach_along_the_lost_axis():
     back = plan_approach(robot, q0, q_end, velocity=v)
     assert back.status == "ok", back.message
     assert [p["kind"] for p in back.phases] == ["approach", "self_motion"]
+    first, second = back.phases  # in time order: from 0 exactly, end to end
+    assert first["start"] == 0.0 and second["start"] == first["duration"]
     assert back.duration == pytest.approx(res.duration, rel=1e-6)
     assert back.verification.check("arrival").value < 1e-6
     assert back.verification.simulation.max_task_error < 1e-9

@@ -124,11 +124,9 @@ class Timeline:
 
     def in_time_order(self) -> list[tuple[float, Phase]]:
         """``(start time [s], phase)`` as the motion runs them."""
-        starts = self.piece_starts()
-        if not self.reverse:
-            return [(float(t), p) for t, p in zip(starts, self.pieces)]
-        T = self.duration
-        return [(T - float(t) - p.duration, p) for t, p in zip(starts, self.pieces)][::-1]
+        ordered = self.pieces[::-1] if self.reverse else self.pieces  # the first run starts at 0 exactly
+        run_starts = np.concatenate([[0.0], np.cumsum([p.duration for p in ordered])])[:-1]
+        return [(float(t), p) for t, p in zip(run_starts, ordered)]
 
     def describe(self, joint_names: tuple[str, ...]) -> list[dict[str, object]]:
         """One JSON-ready entry per phase in time order: ``kind``, ``start``, ``duration`` [s],
