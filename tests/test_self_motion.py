@@ -218,6 +218,33 @@ def test_where_the_lift_breaks_it_says_which_condition_fails():
     assert "along the degenerate direction u_n" in res.message and "no finite joint velocity" in res.message
 
 
+def test_a_lift_that_hovers_at_a_singular_configuration_gives_up(monkeypatch):
+    """UR5 shoulder, the goal 5 cm along u_n in the default chart: the line meets another
+    singular configuration at σ ≈ 0.526 with a velocity along its u_n. The DOP853 lift used to
+    hover there (or pass it by the limit form and hover further on) for 200 000 evaluations;
+    it stops after MAX_SINGULAR_EVALUATIONS in the limit form and says where."""
+    from feasplan.control.open_loop import OpenLoop
+    from feasplan.planning import lift
+
+    calls = {"law": 0, "limit": 0}
+    original = OpenLoop.path_velocity
+
+    def counted(self, q, ref):
+        w = original(self, q, ref)
+        calls["law"] += 1
+        calls["limit"] += self.used_limit
+        return w
+
+    monkeypatch.setattr(OpenLoop, "path_velocity", counted)
+    robot = make_robot("ur5")
+    s = analyze(robot, "shoulder")
+    res = plan_exit(robot, "shoulder", s.x + 0.05 * s.u_n, velocity=[2.0] * 6, branch=-1)
+    assert res.status == "infeasible"
+    assert "the lift stops at σ = 0.526" in res.message and "at the singular configuration q = " in res.message
+    assert calls["limit"] <= lift.MAX_SINGULAR_EVALUATIONS + 2  # + the start's own w0
+    assert calls["law"] <= lift.MAX_LIFT_EVALUATIONS
+
+
 # -- the third order (a = ẋᵀB = C = 0) ---------------------------------------------------------
 
 @pytest.mark.parametrize("z", [0.3, -1.2])

@@ -32,14 +32,17 @@ class OpenLoop(Controller):
     def __init__(self, robot: Robot, branch: int = 1) -> None:
         super().__init__(robot)
         self.branch = 1 if branch >= 0 else -1
+        self.used_limit = False  # whether the last path_velocity took the limit form
 
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
         jac, det, sq = self.robot.jacobian_det_unchecked(q)
+        self.used_limit = False
         if self.clearly_regular(det, sq, jac.shape[0]):  # cheap: no SVD, J⁻¹ by LU
             return np.linalg.solve(jac, ref.x_s)
         U, s, V = svd(jac)
         if self.numerically_singular(s):
+            self.used_limit = True
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
         return V @ ((U.T @ ref.x_s) / s)
 

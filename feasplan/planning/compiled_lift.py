@@ -68,7 +68,8 @@ def _integrator(robot: Robot, degree: int, points: np.ndarray) -> ca.Function:
     Q, R = ca.qr(J + singular * ca.DM.eye(n))
     rhs = ca.if_else(singular, w0, ca.solve(R, Q.T @ xs))
     opts = {"abstol": ATOL, "reltol": RTOL, "linear_multistep_method": "adams",
-            "nonlinear_solver_iteration": "functional", "max_num_steps": 20000}
+            "nonlinear_solver_iteration": "functional", "max_num_steps": 20000,
+            "disable_internal_warnings": True}  # a stop is reported by the result, not printed
     dae = {"x": q, "t": s, "p": ca.vertcat(ca.vec(cp), w0), "ode": rhs}
     integrator = ca.integrator("lift", "cvodes", dae, 0.0, points[1:], opts)
     if len(_CACHE) >= CACHE_SIZE:

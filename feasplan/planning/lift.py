@@ -57,6 +57,17 @@ STOP_SINGULAR_RTOL = 1e-3
 """Where the lift stops at ``σ_n/σ₁`` below this it is at a singular configuration, and the
 reason names the failing condition (the path's velocity along ``u_n`` there)."""
 
+MAX_SINGULAR_EVALUATIONS = 200
+"""The DOP853 lift gives up after this many evaluations of the law's limit form (``σ_n``
+numerically 0): a lift that stays there is hovering at a singular configuration it cannot
+pass — the path's velocity has a component along ``u_n`` — where the step size shrinks
+to nothing (measured: 200 000 evaluations, 50 s, on a UR5 shoulder exit). A lift leaves
+its singular start in a handful (6 on the 2R) and passes an interior crossing in none."""
+
+MAX_LIFT_EVALUATIONS = 20_000
+"""The DOP853 lift gives up after this many evaluations of the law in all (a lift of a
+shipped problem takes 300–1300)."""
+
 CROSSING_RTOL = 1e-6
 """An interior ``|σ_n| ≤ CROSSING_RTOL·σ₁`` (or a sign change of σ_n) is a singularity crossing."""
 
@@ -181,6 +192,14 @@ def _stop_reason(robot: Robot, task_path: Path, sigma: float, q: np.ndarray, mes
             f"degenerate direction u_n = {fmt_vec(s.u_n)} there: no finite joint velocity produces it")
 
 
+class _Hovering(Exception):
+    """The DOP853 lift's step size collapsed (see :data:`MAX_SINGULAR_EVALUATIONS`)."""
+
+    def __init__(self, s: float, q: np.ndarray, calls: int, limit_calls: int) -> None:
+        super().__init__(s)
+        self.s, self.q, self.calls, self.limit_calls = s, q, calls, limit_calls
+
+
 def _with_midpoints(s: np.ndarray) -> np.ndarray:
     return np.sort(np.concatenate([s, 0.5 * (s[:-1] + s[1:])]))
 
@@ -215,10 +234,16 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
             if plan is not None and plan.status is Status.OK and not plan.crossings:
                 return plan
 
+    calls = {"law": 0, "limit": 0}
+
     def rhs(s: float, q: np.ndarray) -> np.ndarray:
         x, x_s, x_ss = task_path.evaluate(s)
         w = law.path_velocity(q, ReferenceSample(s, s, x, x_s, x_ss, 1.0, 0.0))
         law._remember(w, 1.0)
+        calls["law"] += 1
+        calls["limit"] += law.used_limit
+        if calls["limit"] > MAX_SINGULAR_EVALUATIONS or calls["law"] > MAX_LIFT_EVALUATIONS:
+            raise _Hovering(s, np.array(q, float), calls["law"], calls["limit"])
         return w
 
     from scipy.integrate import solve_ivp  # lazily (start-up): only where the compiled lift gives no answer
@@ -231,6 +256,11 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     except (FloatingPointError, np.linalg.LinAlgError) as err:
         return JointPathPlan(Status.FAILED, f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
+    except _Hovering as stop:
+        message = (f"{stop.limit_calls} evaluations at a singular configuration" if stop.limit_calls >
+                   MAX_SINGULAR_EVALUATIONS else f"{stop.calls} evaluations of the law")
+        return JointPathPlan(Status.INFEASIBLE, _stop_reason(robot, task_path, stop.s, stop.q, message), branch,
+                             None, grid, empty, np.inf, np.zeros(0), time.perf_counter() - t0)
     if not sol.success:
         return JointPathPlan(Status.INFEASIBLE, _stop_reason(robot, task_path, float(sol.t[-1]), sol.y[:, -1],
                                                              sol.message), branch, None, grid, empty, np.inf,
