@@ -109,3 +109,33 @@ def test_simulation_failing_in_the_first_step_is_reported():
     law = TabulatedTime(np.array([0.0, 0.5, 1.0]), np.array([0.0, 0.25, 1.0]), np.array([0.0, 1.0, 2.0]))
     res = simulate(robot, Trajectory(path, law), Broken(robot), [0.0, 0.0])
     assert not res.success and "non-finite" in res.message
+
+
+@pytest.mark.parametrize("length", [3e-3, 1e-4])
+def test_toppra_on_a_short_path_in_the_rescaled_parameter(length, monkeypatch):
+    """A path slower than TOPPRA_MIN_PATH_SPEED is timed in u = c·σ; the time law, mapped
+    back to σ, is the bang-bang optimum (triangular here) and the same as toppra in σ."""
+    from feasplan.planning import retime
+
+    path = BezierPath(np.array([[0.0, 0.0], [0.5 * length, 0.5 * length + 1e-3 * length], [length, 0.7 * length]]))
+    v, a = np.full(2, 2.0), np.full(2, 10.0)
+    scaled = retime_toppra(path, v, a, path_grid())
+    monkeypatch.setattr(retime, "TOPPRA_MIN_PATH_SPEED", 0.0)
+    plain = retime_toppra(path, v, a, path_grid())
+    assert scaled.ok and plain.ok
+    assert scaled.duration == pytest.approx(2 * np.sqrt(length / 10), rel=3e-3)
+    assert scaled.duration == pytest.approx(plain.duration, rel=1e-3)
+    s, sd, _ = scaled.time_law.evaluate(scaled.duration)
+    assert s == pytest.approx(1.0) and abs(sd) < 1e-9
+    assert max(scaled.ratios.values()) <= 1.001
+
+
+def test_an_approach_from_next_to_a_self_motion():
+    """2R folded, the start 4 mrad from q_s: the line meets the self-motion 1.8 mrad from q_s;
+    the lifted line is a few mrad long (toppra in σ called it 'not controllable')."""
+    from feasplan import make_robot, plan_approach
+
+    res = plan_approach(make_robot("planar2r"), "folded", [0.00377191, 3.13762951], velocity=[2, 2])
+    assert res.status == "ok", res.message
+    assert [p["kind"] for p in res.phases] == ["approach", "self_motion"]
+    assert res.verification.check("arrival").value < 1e-6

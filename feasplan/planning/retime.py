@@ -87,15 +87,27 @@ def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | 
     return out
 
 
-class _ToppraPath:
-    """Adapter: a feasplan Path seen as toppra's ``AbstractGeometricPath``."""
+TOPPRA_MIN_PATH_SPEED = 0.05
+"""A joint path slower than this in its parameter (``max_σ ‖q'(σ)‖∞`` [rad]) is handed to
+toppra in the rescaled parameter ``u = c·σ`` with ``c`` that speed, so that ``q_u`` is of
+order 1. toppra's seidel solver reports a short path (a few mrad: an approach from a start
+near a self-motion) as "not controllable" in σ; the time law is the same in either
+parameter (``σ̇ = u̇/c``)."""
 
-    def __init__(self, path: Path) -> None:
+
+class _ToppraPath:
+    """Adapter: a feasplan Path seen as toppra's ``AbstractGeometricPath``, in the parameter
+    ``u = scale·σ`` (``q_u = q_σ/scale``, ``q_uu = q_σσ/scale²``)."""
+
+    def __init__(self, path: Path, scale: float = 1.0) -> None:
         self._path = path
+        self._scale = float(scale)
 
     def __call__(self, s, order=0):
         scalar = np.isscalar(s)
-        vals = self._path.evaluate_many(np.atleast_1d(s))[order]
+        vals = self._path.evaluate_many(np.atleast_1d(s) / self._scale)[order]
+        if self._scale != 1.0 and order:
+            vals = vals / self._scale ** order
         return vals[0] if scalar else vals
 
     @property
@@ -104,11 +116,11 @@ class _ToppraPath:
 
     @property
     def path_interval(self) -> np.ndarray:
-        return np.array([self._path.s_start, self._path.s_end])
+        return np.array([self._path.s_start, self._path.s_end]) * self._scale
 
     @property
     def duration(self) -> float:
-        return self._path.s_end - self._path.s_start
+        return (self._path.s_end - self._path.s_start) * self._scale
 
     @property
     def waypoints(self):
@@ -134,23 +146,27 @@ def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarr
     class _Path(_ToppraPath, AbstractGeometricPath):
         pass
 
-    tpath = _Path(path)
+    grid = np.asarray(grid, float)
+    speed = float(np.max(np.abs(path.evaluate_many(grid)[1])))
+    c = speed if 0.0 < speed < TOPPRA_MIN_PATH_SPEED else 1.0
+    tpath, ugrid = _Path(path, c), grid * c
     scale = 1.0
     for _attempt in range(4):
         cons = [toppra.constraint.JointVelocityConstraint(np.c_[-vmax, vmax] * scale),
                 toppra.constraint.JointAccelerationConstraint(np.c_[-amax, amax] * scale)]
-        algo = toppra.algorithm.TOPPRA(cons, tpath, gridpoints=np.asarray(grid, float),
+        algo = toppra.algorithm.TOPPRA(cons, tpath, gridpoints=ugrid,
                                        solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
-        sdd, sd, _ = algo.compute_parameterization(sd_start, sd_end)
-        if sd is None:
+        sdd, sd_u, _ = algo.compute_parameterization(sd_start * c, sd_end * c)
+        if sd_u is None:
             code = algo.problem_data.return_code
             return Timing(Status.FAILED, f"toppra found no parameterisation ({code})", "toppra", None,
                           float("nan"), {}, time.perf_counter() - t0)
-        sd = np.maximum(np.asarray(sd, float), 0.0)
+        sd_u = np.maximum(np.asarray(sd_u, float), 0.0)
+        sd = sd_u / c
         dt = 2 * np.diff(grid) / np.maximum(sd[1:] + sd[:-1], 1e-300)
         ts = np.concatenate([[0.0], np.cumsum(dt)])
-        law = TabulatedTime(ts, np.asarray(grid, float), sd)
-        check = ParametrizeConstAccel(tpath, grid, sd).duration
+        law = TabulatedTime(ts, grid, sd)
+        check = ParametrizeConstAccel(tpath, ugrid, sd_u).duration
         if abs(check - law.duration) > 1e-9 * max(law.duration, 1.0):
             return Timing(Status.FAILED, f"time law mismatch with toppra ({law.duration} vs {check})",
                           "toppra", None, float("nan"), {}, time.perf_counter() - t0)
