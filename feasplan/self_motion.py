@@ -54,6 +54,11 @@ ROOT_ATOL = 1e-9
 MIN_STEPS = 5
 """A self-motion exists when at least this many samples each way are on the pose and singular."""
 
+MIN_PATH_SAMPLES = 12
+"""A self-motion joint path through fewer traced samples (shorter than about 0.2 rad) is
+resampled to this many, each projected onto the pose: a quintic spline through 2–4 samples
+strays from the pose between them (measured: 2e−6 on a 0.05 rad UR5 wrist self-motion)."""
+
 _NEWTON_ITERATIONS = 30
 
 
@@ -223,7 +228,26 @@ class SelfMotion:
         keep = trace.arc < point.arc - 1e-9
         arc = np.concatenate([trace.arc[keep], [point.arc]])
         q = np.vstack([trace.q[keep], point.q[None, :]])
+        if arc.size < MIN_PATH_SAMPLES:
+            arc, q = self._densified(arc, q)
         return SplinePath(arc / point.arc, q, k=5)
+
+    def _densified(self, arc: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:data:`MIN_PATH_SAMPLES` samples, evenly spaced in ``arc``, between the first and
+        the last of ``arc`` (shape ``(K,)``) and ``q`` (``(K, n)``): a cubic (a chord for two)
+        through the given ones, each point projected back onto the pose."""
+        from scipy.interpolate import CubicSpline
+
+        s = self.analysis
+        tol = POSE_RTOL * max(1.0, float(np.linalg.norm(s.x)))
+        fine = np.linspace(arc[0], arc[-1], MIN_PATH_SAMPLES)
+        if arc.size > 2:
+            guesses = CubicSpline(arc, q)(fine)
+        else:
+            w = (fine - arc[0]) / (arc[-1] - arc[0])
+            guesses = q[0] + w[:, None] * (q[-1] - q[0])
+        inner = [_project(s.robot, np.asarray(g, float), s.x, tol)[0] for g in guesses[1:-1]]
+        return fine, np.vstack([q[:1], *inner, q[-1:]])
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready: whether it exists, the joints it moves, the traced lengths, and where

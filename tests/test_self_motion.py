@@ -137,6 +137,34 @@ def test_puma_wrist_exit_and_approach_along_the_lost_axis():
     assert back.verification.simulation.max_task_error < 1e-9
 
 
+def test_a_short_self_motion_holds_the_pose_between_its_samples():
+    """UR5 wrist, an approach from 0.03 rad away: the line arrives 0.05 rad along the
+    self-motion (3 traced samples). Its joint path holds the pose to 1e−10 everywhere, not
+    only at the samples, and the plan verifies (it failed self_motion_pose at 2e−6)."""
+    robot, q0, s = _centred("ur5", "wrist")
+    start = [-0.020199, -0.786105, -1.608765, 0.056014, -0.029075, -0.008883]
+    res = plan_approach(robot, q0, start, velocity=[2.0] * 6, branch=-1)
+    assert res.status == "ok", res.message
+    assert [p["kind"] for p in res.phases] == ["approach", "self_motion"]
+    assert res.verification.check("self_motion_pose").passed
+    motion = trace_self_motion(robot, q0)
+    for point in motion.points_where(s.u_n)[:1] + [
+            dataclasses.replace(motion.points_where(s.u_n)[0], arc=0.05, q=_on_trace(motion, 0.05))]:
+        path = motion.joint_path(point)
+        q = path.evaluate_many(np.linspace(0, 1, 401))[0]
+        pose = np.array([robot.fk(qk) for qk in q])
+        assert np.max(np.linalg.norm(pose - s.x, axis=1)) < 1e-10
+
+
+def _on_trace(motion, arc: float) -> np.ndarray:
+    """The configuration ``arc`` along the first trace that has the lost direction's root."""
+    from feasplan.self_motion import _project
+
+    trace = motion.traces[motion.points_where(motion.analysis.u_n)[0].direction]
+    guess = np.array([np.interp(arc, trace.arc, trace.q[:, j]) for j in range(trace.q.shape[1])])
+    return _project(motion.analysis.robot, guess, motion.analysis.x, 1e-13)[0]
+
+
 def test_ur5_wrist_exit_and_approach():
     """The curved UR5 self-motion, then the exit; and the mirror approach; verified with
     task errors ≤ 1e−9 and the pose held during the self-motion."""
