@@ -27,6 +27,17 @@ problems:
     path: line
     branch: -1
     limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20]}
+  # The same exit verified with the closed-loop law (Section 5): with no initial error it
+  # must leave on the planned branch and follow the exported joint path.
+  - name: exit-2r-line-down-closed-loop
+    robot: planar2r
+    task: exit
+    q_singular: [0.0, 0.0]
+    goal: [1.2, 0.6]
+    path: line
+    branch: -1
+    limits: {joint_velocity: [2.0, 2.0], joint_acceleration: [20, 20]}
+    verify: {controller: closed_loop}
   # Unequal links, base turned: the planner picks the shorter branch; jerk-limited (ruckig).
   - name: exit-2r-jerk-limited
     robot: {model: planar2r, l1: 1.0, l2: 0.6}

@@ -101,3 +101,30 @@ def test_closed_loop_gain_vanishes_along_u_n(robot):
     K1 = gain_matrix(U0, np.array([10.0, 10.0]), 50, 0.2, 0.5)
     assert U0[:, -1] @ K1 @ U0[:, -1] == pytest.approx(10.0)
     assert U0[:, 0] @ K1 @ U0[:, 0] == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("model,q_name,goal,branch", [
+    ("planar2r", "stretched", [1.5, 0.5], 1),
+    ("planar2r", "stretched", [1.5, 0.5], -1),
+    ("planar2r", "stretched", [1.93105862, -0.07243677], 1),
+    ("elbow3", "elbow", None, 1),
+])
+def test_closed_loop_leaves_on_the_planned_branch(model, q_name, goal, branch):
+    """Without an initial error the closed loop must reproduce the open loop: the same side
+    of the singular set (the sign of σ_n), the exported joint path to 1e−8 rad. In time, ξ̇
+    and u_nᵀξ̈ vanish together at the rest start and the feedback of round-off picked the
+    root: the arm left on the other elbow (1.17 rad from the plan on the third case)."""
+    from feasplan import make_robot, plan_exit
+
+    robot = make_robot(model)
+    s = analyze(robot, q_name)
+    if goal is None:
+        goal = s.x + 0.1 * np.sign(s.a[0]) * s.u_n + 0.05 * s.U[:, 0]
+    plans = {law: plan_exit(robot, q_name, goal, velocity=[2.0] * robot.n_joints, branch=branch, controller=law)
+             for law in ("open_loop", "closed_loop")}
+    for law, res in plans.items():
+        assert res.status == "ok", (law, res.message)
+    open_sim, closed_sim = (plans[law].verification.simulation for law in ("open_loop", "closed_loop"))
+    k = len(closed_sim.t) // 2
+    assert np.sign(closed_sim.sigma_n[k]) == np.sign(open_sim.sigma_n[len(open_sim.t) // 2]) != 0
+    assert plans["closed_loop"].verification.check("joint_reference").value < 1e-8

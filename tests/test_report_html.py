@@ -292,10 +292,13 @@ def test_index_opens_and_sorts_by_clicking_a_header(report):
     errors_desc = numbers(got["hashSorted"], 2)
     assert errors_desc == sorted(errors_desc, reverse=True) and blanks_last(got["hashSorted"], 2)
     once, twice = numbers(got["once"], 1), numbers(got["twice"], 1)
-    assert once == sorted(once) and twice == sorted(twice, reverse=True) and len(once) == 9  # a track has its T
+    assert once == sorted(once) and twice == sorted(twice, reverse=True)
+    assert len(once) == len(names) - 1  # all but the infeasible exit (a track has its T)
     assert blanks_last(got["once"], 1) and blanks_last(got["twice"], 1)
     assert all(r[3] for r in got["once"])  # every problem has its page, infeasible ones too
-    assert got["counts"].startswith("10 problems:") and "8 ok" in got["counts"] and "2 infeasible" in got["counts"]
+    counts = got["counts"]
+    assert counts.startswith(f"{len(names)} problems:") and f"{len(names) - 2} ok" in counts
+    assert "2 infeasible" in counts
 
 
 ARM_REGION = """

@@ -5,8 +5,17 @@ r"""The closed-loop SVD law of Section 5.
 
 with constant ``k_i`` and ``k_n(t) = c·min(t, T)``: the gain along the degenerate
 direction ``u_n(0)`` vanishes at the singularity. Where ``σ_n`` is numerically zero the
-law uses its limit (docs/method.md §4): the root of eq. 7 with ``ẋ`` the corrected velocity
-``ξ̇ + K e`` and ``ÿ_n = u_nᵀ ξ̈ + c·u_n(0)ᵀ e`` (the derivative of ``k_n(t) u_n(0)ᵀe``).
+law uses its limit (docs/method.md §4):
+
+- on a formula trajectory (a track), in time: the root of eq. 7 with ``ẋ`` the corrected
+  velocity ``ξ̇ + K e`` and ``ÿ_n = u_nᵀ ξ̈ + c·u_n(0)ᵀ e`` (the derivative of
+  ``k_n(t) u_n(0)ᵀe``);
+- on a planned path, which is at rest at its singular end (``ṡ = 0``), in the path
+  parameter like the open loop: ``w = ṡ·w_s + J0⁺(K e)_⊥`` with ``w_s`` the root of eq. 7
+  for ``P'(s)``, ``P''(s)`` on the branch, and ``(K e)_⊥`` the correction without its
+  ``u_n`` part (whose gain ``k_n`` is 0 there). In time, ``ξ̇`` and ``u_nᵀξ̈`` vanish
+  together at rest, so the feedback of a round-off error (``c·u_n(0)ᵀe``, ~1e−14) would
+  decide the root, and with it the side of the singular set the arm leaves on.
 """
 
 from __future__ import annotations
@@ -46,13 +55,15 @@ class ClosedLoop(Controller):
             uses ``k_n = c·min(end_time − t, T)`` so that it vanishes on arrival.
         start_time: for an exit, the time it leaves the singularity (0 unless a phase
             comes first): ``k_n = c·min(t − start_time, T)``.
+        planned: the reference is a planned path, at rest at its singular end: the limit
+            form is taken in the path parameter (see the module docstring).
     """
 
     name = "closed_loop"
 
     def __init__(self, robot: Robot, q_singular: np.ndarray, k: float | Sequence[float] = 10.0,
                  c: float = 50.0, T: float = 0.2, branch: int = 1,
-                 end_time: float | None = None, start_time: float = 0.0) -> None:
+                 end_time: float | None = None, start_time: float = 0.0, planned: bool = False) -> None:
         super().__init__(robot)
         n = robot.n_joints
         k_arr = np.full(n, float(k)) if np.isscalar(k) else as_vector(k, n, "gains.k")
@@ -63,6 +74,7 @@ class ClosedLoop(Controller):
         self.branch = 1 if branch >= 0 else -1
         self.end_time = end_time
         self.start_time = float(start_time)
+        self.planned = bool(planned)
         self.U0 = analyze_in_chart(robot, q_singular).U
         self.u_n0 = self.U0[:, -1]
 
@@ -75,8 +87,18 @@ class ClosedLoop(Controller):
         U, s, V = svd(jac)
         if not self.numerically_singular(s):
             w = V @ ((U.T @ v) / s)
-            self._remember(w, 1.0)
+            if not self.planned:
+                self._remember(w, 1.0)
+            elif ref.sd != 0:  # the direction in the path parameter, as the limit form compares it
+                self._remember(w / ref.sd, ref.sd)
             return w
+        if self.planned:
+            w_s = self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
+            self._remember(w_s, ref.sd)
+            u = U[:, -1]
+            correction = K @ e
+            correction = correction - (u @ correction) * u
+            return ref.sd * w_s + V[:, :-1] @ ((U[:, :-1].T @ correction) / s[:-1])
         # limit form in time: P' = ξ̇ + K e, u_nᵀ(ξ̈ + c e) with k_n'(t) = c for t < T
         gain_rate = (self.c if self.end_time is None else -self.c) if tau < self.T else 0.0
         ydd = ref.xdd + gain_rate * (self.u_n0 @ e) * self.u_n0

@@ -147,11 +147,12 @@ def controller_for(request: Request, piece: Phase, start: float, duration: float
     if v.controller is Law.OPEN_LOOP:
         return OpenLoop(request.robot, branch)
     g = v.effective_gains
+    planned = piece.kind is not PhaseKind.TRACK  # at rest at its singular end
     if reverse:
         return ClosedLoop(request.robot, piece.q_singular, k=request.gains_k, c=g.c, T=g.T, branch=branch,
-                          end_time=duration - start)
+                          end_time=duration - start, planned=planned)
     return ClosedLoop(request.robot, piece.q_singular, k=request.gains_k, c=g.c, T=g.T, branch=branch,
-                      start_time=start)
+                      start_time=start, planned=planned)
 
 
 def _law(request: Request, timeline: Timeline) -> Controller:
