@@ -310,3 +310,25 @@ def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
     formulas = [f"{float(x0[0])!r} + t"] + [repr(float(v)) for v in x0[1:]]
     res = plan_track(robot, q0, formula_trajectory(formulas, 0.2))
     assert res.status == "infeasible" and "at third order: the third derivative is met for every z" in res.message
+
+
+def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularity():
+    """2R folded, jerk-limited: after the self-motion the exit leaves the fold slowly (σ ~ t³),
+    and where σ_n/σ₁ ~ 1e−4 the simulated and exported joints differ by ~1e−5 rad along v_n
+    while both are on the task to 1e−9 — the task fixes the joints only to ε/σ_n there. The
+    joint comparison starts at σ_n/σ₁ = JOINT_REFERENCE_MIN_RATIO; the gap in the skipped
+    zone, weighted by σ_n, is a task-size error."""
+    from feasplan.planning.verify import JOINT_REFERENCE_MIN_RATIO
+
+    robot = planar2r()
+    res = plan_exit(robot, "folded", [0.0994629654546339, 0.010349806904977023], velocity=[2.0, 2.0],
+                    acceleration=[10.0, 10.0], jerk=[200.0, 200.0], branch=1)
+    assert res.status == "ok", res.message
+    sim = res.verification.simulation
+    law = res.trajectory.time_law.evaluate_many(sim.t)
+    gap = np.linalg.norm(sim.q - res.timeline.joint_path.evaluate_many(law[:, 0])[0], axis=1)
+    sigma_1 = res.request.analysis.singular_values[0]
+    near = (np.abs(sim.sigma_n) < JOINT_REFERENCE_MIN_RATIO * sigma_1) & (sim.t > res.phases[1]["start"])
+    assert near.any() and np.max(gap[near]) > 1e-6  # the ill-conditioned zone is really there
+    assert np.max(gap[near] * np.abs(sim.sigma_n[near])) < 1e-8
+    assert res.verification.check("joint_reference").value < 1e-5
