@@ -236,13 +236,15 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     return _Solution(ts, _dense(CubicHermiteSpline(ts, qs, ws)), True, "", qs, ws)
 
 
-COMPILED_MIN_SIGMA_RATIO = 1e-6
+COMPILED_MIN_SIGMA_RATIO = 1e-4
 """Near an arrival at the singularity the compiled steps stop at the first node with
 ``σ_n/σ₁`` below this; the Python law (LU or SVD, and its limit form once ``σ_n/σ₁ ≤
 RANK_RTOL = 1e-8``) takes the rest. Above it both solve a regular system with a
 backward-stable method (QR, LU) and differ by round-off only — which the last joint
-figures of an approach amplify as ``√ε`` (docs/method.md §8; measured: arrival errors
-1.5e-8 to 1.8e-7 rad either way, bound 1e-6)."""
+figures of an approach amplify as ``√ε`` (docs/method.md §8). At 1e-6 a PUMA 560 shoulder
+approach arrived 1.4e-6 rad off (the compiled steps' task error 1e-13 at the fold); from
+1e-4, 9.6e-8 (the Python law throughout: 8.8e-10); the shipped approaches 1.5e-8 to
+6.9e-7 rad either way, bound 1e-6."""
 
 
 def _compiled_block(controller: Controller, starts: np.ndarray, zone: float | None) -> tuple[int, int] | None:

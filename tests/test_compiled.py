@@ -82,3 +82,22 @@ def test_compiled_lift_matches_python_lift(request_, monkeypatch):
     qb = slow.joint_plan.path.evaluate_many(grid)[0]
     np.testing.assert_allclose(qa, qb, atol=LIFT_AGREEMENT, rtol=0)
     assert fast.timing.duration == pytest.approx(slow.timing.duration, rel=1e-6)
+
+
+def test_an_approach_arrives_under_the_compiled_steps_as_under_the_python_law(monkeypatch):
+    """PUMA 560 shoulder (a ≈ −0.036), a line approach: the compiled steps' round-off at the
+    fold is amplified as √(2ε/|a|). Handing over at σ_n/σ₁ = 1e−6 it arrived 1.4e−6 rad off
+    (failed); from COMPILED_MIN_SIGMA_RATIO it arrives within the bound as the Python law does."""
+    from feasplan import make_robot, plan_approach
+
+    base = make_robot("puma560")
+    robot = base.centred_at(base.named_configurations["shoulder"])
+    start = [-0.0013722972664150027, 0.701566430067161, -0.16510452540371695, 0.5834563847631333,
+             0.7706796610549165, -0.38376368444378556]
+    arrivals = {}
+    for compiled_steps in (True, False):
+        monkeypatch.setattr(simulate_module, "COMPILED_VERIFICATION", compiled_steps)
+        res = plan_approach(robot, "shoulder", start, velocity=[2.0] * 6)
+        assert res.status == "ok", res.message
+        arrivals[compiled_steps] = res.verification.check("arrival").value
+    assert arrivals[False] < 1e-8 and arrivals[True] < 2e-7
