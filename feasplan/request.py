@@ -321,7 +321,11 @@ class Request:
         start = classify_start(robot, q0)
         s = start.analysis
         if start.kind != "singular" and self.task is not Task.EXIT:
-            named = ", ".join(sorted(robot.named_configurations)) or "none"
+            singular = [n for n, q in robot.named_configurations.items()
+                        if classify_start(robot, q).kind == "singular"]
+            named = ", ".join(sorted(singular)) or "none"
+            if isinstance(given, str) and given in robot.named_configurations:
+                named += f"; '{given}' is named for the bare {base.name} and is not singular with its tool or lock"
             what = "starts a track" if self.task is Task.TRACK else "ends an approach"
             raise NotSingular(f"q_singular: {_describe_q(given, q0)} is not singular: σ_min = "
                               f"{s.sigma_min:.3g} > tolerance {s.tolerance:.3g} (κ = {start.condition_number:.3g}); "

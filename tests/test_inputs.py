@@ -150,3 +150,19 @@ def test_position_limits_in_a_problem_file(tmp_path):
     np.testing.assert_array_equal(item.request.limits.position_upper, [1, 0.1])
     res = plan(item.request)
     assert res.status == "infeasible" and "leaves its limits" in res.message  # the elbow must bend past ±0.1
+
+
+def test_a_name_that_a_tool_makes_regular_is_explained():
+    """elbow3's `shoulder` puts the wrist point on the base axis; a 10 cm tool along the
+    forearm moves the tip off it (κ ≈ 19). An approach to it is refused, naming the
+    configurations still singular and saying why `shoulder` is not."""
+    from feasplan.errors import NotSingular
+    from feasplan.planning import plan_approach
+
+    robot = make_robot("elbow3", tool={"xyz": [0.1, 0, 0]})
+    with pytest.raises(NotSingular) as err:
+        plan_approach(robot, "shoulder", [0.1, 0.5, 1.0], velocity=[2.0] * 3)
+    text = str(err.value)
+    assert err.value.field == "q_singular" and "(named: elbow, folded;" in text
+    assert "'shoulder' is named for the bare elbow3 and is not singular with its tool or lock" in text
+    assert np.linalg.svd(robot.jacobian(robot.named_configurations["elbow"]), compute_uv=False)[-1] < 1e-12
