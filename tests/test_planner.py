@@ -318,3 +318,22 @@ def test_random_goals_never_give_a_wrong_plan():
         speed = np.abs(np.diff(q_ik, axis=0)) / np.diff(ref["t"])[:, None]
         assert np.max(speed / 2.0) < 1.002
     assert seen.count("ok") >= 4, seen
+
+
+def test_an_approach_from_the_infeasible_side_says_so_in_approach_words():
+    """PUMA 560 shoulder: q_start's pose lies on the −sign(a)·u_n side of the singular pose,
+    so the exit the approach reverses is refused by Section 3. The message speaks of
+    q_start's pose and the arrival, not of an exit's goal."""
+    from feasplan import analyze, make_robot, plan_approach
+
+    base = make_robot("puma560")
+    robot = base.centred_at(base.named_configurations["shoulder"])
+    start = [-0.05148263094320971, 0.7460327895995787, 0.19483831255174103, -0.09700820725048885,
+             0.7543365097048876, -0.03389613787860669]
+    s = analyze(robot, "shoulder")
+    assert np.sign((robot.fk(start) - s.x) @ s.u_n) == -np.sign(s.a[0])  # the infeasible side, independently
+    res = plan_approach(robot, "shoulder", start, velocity=[2.0] * 6)
+    assert res.status == "infeasible"
+    assert res.message.startswith("arriving from q_start's pose needs acceleration along")
+    assert "next: a q_start whose pose lies on the feasible side sign(a)·u_n" in res.message
+    assert "goal" not in res.message

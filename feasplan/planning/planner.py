@@ -197,6 +197,16 @@ NEXT_STEPS = (
 )
 """Keyword of an infeasible result's reason → what to try next."""
 
+APPROACH_WORDS = (
+    ("no exit from rest", "no approach that arrives at rest"),
+    ("the goal needs acceleration along", "arriving from q_start's pose needs acceleration along"),
+    ("a goal on the feasible side sign(a)·u_n", "a q_start whose pose lies on the feasible side sign(a)·u_n"),
+    ("a nearer goal", "a nearer q_start"),
+)
+"""The path planner plans an approach as the exit it reverses and speaks of that exit's goal
+(``f(q_start)``); an approach's message says it in the approach's words. Acceleration keeps
+its direction when time is reversed."""
+
 
 def with_next_step(result: PlanResult) -> PlanResult:
     """An infeasible ``result`` with what to try next appended to its message (the first
@@ -205,10 +215,11 @@ def with_next_step(result: PlanResult) -> PlanResult:
         return result
     step = next((hint for key, hint in NEXT_STEPS if key in result.message),
                 "the other branch, path: free, or a nearer goal")
-    message = result.message
-    if isinstance(result.request, ApproachRequest):  # the path planner speaks of exits; this arrives
-        message = message.replace("no exit from rest", "no approach that arrives at rest")
-    return replace(result, message=f"{message}; next: {step}")
+    message = f"{result.message}; next: {step}"
+    if isinstance(result.request, ApproachRequest):
+        for exit_words, approach_words in APPROACH_WORDS:
+            message = message.replace(exit_words, approach_words)
+    return replace(result, message=message)
 
 
 # -- conveniences --------------------------------------------------------------------------
