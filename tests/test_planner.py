@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from robots import planar2r
@@ -337,3 +339,24 @@ def test_an_approach_from_the_infeasible_side_says_so_in_approach_words():
     assert res.message.startswith("arriving from q_start's pose needs acceleration along")
     assert "next: a q_start whose pose lies on the feasible side sign(a)·u_n" in res.message
     assert "goal" not in res.message
+
+
+def test_a_track_that_runs_out_of_the_workspace_says_where():
+    """elbow3 from its stretched elbow: the cubic term brings the tip back to full reach at
+    t ≈ 0.2 s and then past it. The law holds the arm on the singular set and the error
+    grows from there; the message names the time and the singular configuration."""
+    from feasplan import make_robot, plan_track
+    from feasplan.trajectory import formula_trajectory
+
+    forms = ["1.55884572681 + 0.0451626038326*t^2/2 + 0.168910745244*t^3/6",
+             "0 + 0.161095726705*t^2/2 + -0.0287387707809*t^3/6",
+             "1.4 + -0.109583329264*t^2/2 + 0.157440827884*t^3/6"]
+    robot = make_robot("elbow3")
+    res = plan_track(robot, "elbow", formula_trajectory(forms, 0.5), branch=1)
+    assert res.status == "failed"
+    found = re.search(r"it grows from t = ([0-9.]+) s, where the arm is at a singular configuration", res.message)
+    assert found, res.message
+    t = float(found.group(1))
+    x = np.array([float(eval(f.replace("^", "**"), {"t": t})) for f in forms])  # the reference there
+    reach = np.hypot(np.hypot(x[0], x[1]), x[2] - 0.5)  # shoulder at z = d1 = 0.5; l2 + l3 = 1.8
+    assert 0.15 < t < 0.25 and reach == pytest.approx(1.8, abs=1e-4)

@@ -31,10 +31,11 @@ exit or an approach; joint-space tracking of the planned joint path during a sel
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._arrays import fmt_vec
 from ..checks import LIMIT_SLACK, Check
 from ..control import ClosedLoop, Controller, JointTracking, OpenLoop, PhasedController
 from ..export import CHECK_RATE, planned_samples, sample_times
@@ -69,6 +70,11 @@ Self-motion samples are always compared (their joints are tracked, not solved fo
 
 ARRIVAL_TOLERANCE = 1e-6
 """An approach must end within this distance of ``q_s`` [rad]."""
+
+STALL_RATIO = 1e-6
+"""A failed task error is traced to a singular configuration when ``σ_n/σ₁`` is below this
+where the error first exceeds its bound (the law stalls there: its limit form holds the arm
+on the singular set while the reference moves on)."""
 
 OPEN_LOOP_HINT = " (the open loop keeps an initial error; closed_loop removes it)"
 """Added to a failed final-task-error check of the open loop."""
@@ -215,7 +221,7 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
                f"reference runs into a singularity or out of the workspace ({sim.message})")
     checks = [Check("integration", t_reached, T, "s", sim.success, "" if sim.success else stopped)]
     if v.initial_error is None:
-        checks.append(Check.at_most("task_error", sim.max_task_error, tol, unit))
+        checks.append(_where_the_error_grows(robot, sim, Check.at_most("task_error", sim.max_task_error, tol, unit)))
     else:  # the open loop keeps an initial error: only its end is judged
         checks.append(Check.at_most("final_task_error", sim.final_task_error, tol, unit))
     if limits is not None:
@@ -237,6 +243,24 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
     if joint_path is not None and v.initial_error is None and sim.t.size:
         checks.append(_joint_reference_check(request, timeline, trajectory, joint_path, sim))
     return Verification(tuple(checks), sim)
+
+
+def _where_the_error_grows(robot: Robot, sim: SimulationResult, check: Check) -> Check:
+    """A failed task-error check, with where the error first exceeds its bound when the arm is
+    at a singular configuration there (``σ_n/σ₁ < STALL_RATIO``): the reference runs into the
+    singular set or out of the workspace, and no joint velocity follows it."""
+    if check.passed or not sim.t.size:
+        return check
+    k = int(np.argmax(sim.task_error > check.bound))
+    s = np.linalg.svd(robot.jacobian(sim.q[k]), compute_uv=False)
+    ratio = float(s[-1] / s[0]) if s[0] > 0 else 0.0
+    if ratio >= STALL_RATIO:
+        return check
+    unit = f" {check.unit}" if check.unit else ""
+    return replace(check, note=f"task error {check.value:.3g}{unit} exceeds the allowed {check.bound:.3g}{unit}; "
+                               f"it grows from t = {sim.t[k]:.4g} s, where the arm is at a singular configuration "
+                               f"(q = {fmt_vec(sim.q[k])}, σ_n/σ₁ = {ratio:.1g}): the reference runs into a "
+                               f"singularity or out of the workspace there")
 
 
 def _joint_reference_check(request: Request, timeline: Timeline, trajectory, joint_path,
