@@ -47,6 +47,10 @@ __all__ = [
     "analyze_in_chart",
 ]
 
+SIDE_DOMINANCE = 0.9
+"""A side of the singular set is named by one joint (``"q3 > 0"``) when that joint carries
+at least this fraction of the set's normal (:meth:`Singularity.side_words`)."""
+
 RANK_RTOL = 1e-8
 """Relative rank tolerance: singular values ``σ_i ≤ RANK_RTOL·σ₁`` are zero."""
 
@@ -239,6 +243,31 @@ class Singularity:
         """The sign of the signed ``σ_n`` just off the singularity on ``branch`` (``+1`` or
         ``−1``): ``branch·sign(a)`` for case ``a_nonzero``, else 0 (no side is implied)."""
         return float(branch * np.sign(self.a[0])) if self.case == "a_nonzero" else 0.0
+
+    def side_words(self, sigma_sign: float, singular_q: np.ndarray | None = None) -> str:
+        """The side of the singular set where the signed ``σ_n`` has sign ``sigma_sign``, in
+        one joint's words (``"q3 > 0"``), or ``""``.
+
+        To first order the signed ``σ_n`` near ``q`` is ``gᵀ(q' − q)`` with the normal
+        ``g_k = u_nᵀ (∂J/∂q_k) v_n`` of the singular set (docs/method.md §3); when one joint
+        carries at least :data:`SIDE_DOMINANCE` of ``‖g‖`` the side is that joint's side of
+        its value here (the UR5 elbow: ``q3 > 0`` or ``q3 < 0``). ``singular_q`` gives that
+        value instead (a near-singular start's analysis sits at the measured ``q``, the
+        singular set at its nearest singular configuration).
+        """
+        if self.rank != self.n - 1 or sigma_sign == 0:
+            return ""
+        _, jac, djac = self.robot.kinematics(self.q)
+        u, v = self.U[:, -1], self.V[:, -1]
+        g = np.array([u @ djac[:, k].reshape(jac.shape, order="F") @ v for k in range(self.n)])
+        norm = float(np.linalg.norm(g))
+        j = int(np.argmax(np.abs(g)))
+        if norm == 0 or abs(g[j]) < SIDE_DOMINANCE * norm:
+            return ""
+        above = np.sign(g[j]) * np.sign(sigma_sign) > 0
+        value = float((self.q if singular_q is None else np.asarray(singular_q, float))[j])
+        here = 0.0 if abs(value) < 1e-9 else value  # round-off of a zero
+        return f"{self.robot.joint_names[j]} {'>' if above else '<'} {here:.4g}"
 
     def _require_corank_one(self, what: str) -> None:
         if self.rank != self.n - 1:

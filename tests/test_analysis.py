@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
 from robots import fd_jacobian, fd_second_derivative, planar2r, planar2r_fk_numpy, squares_robot
 
-from feasplan import analyze
+from feasplan import analyze, make_robot
 from feasplan.analysis import RANK_RTOL
 
 
@@ -176,3 +177,44 @@ def test_section6_initial_velocities():
     np.testing.assert_allclose(ws[1], [-1, 2], atol=1e-12)
     np.testing.assert_allclose(ws[-1], [1, -2], atol=1e-12)
     assert s.initial_joint_velocities([0, 0], 2.0 * (s.u_n @ [1, 0])) == {}
+
+
+@pytest.mark.parametrize("model", ["planar2r", "planar3r", "elbow3", "puma560", "ur5"])
+def test_the_side_of_the_singular_set_in_one_joints_words(model):
+    """side_words(±1) names a joint and an inequality; moving that joint 1e−4 rad that way
+    from q_s gives the signed σ_n that sign (an independent SVD), at every named
+    configuration where one joint carries the normal."""
+    from feasplan.analysis import signed_sigma_n
+
+    robot = make_robot(model)
+    for name, q_s in robot.named_configurations.items():
+        s = analyze(robot, name)
+        for sign in (1, -1):
+            words = s.side_words(sign)
+            if not words:
+                continue
+            joint, op, value = words.split()
+            j = robot.joint_names.index(joint)
+            assert float(value) == pytest.approx(q_s[j], rel=1e-3, abs=1e-9)  # printed to 4 digits
+            q = np.array(q_s, float)
+            q[j] += 1e-4 if op == ">" else -1e-4
+            assert np.sign(signed_sigma_n(robot.jacobian(q), s.sign_reference)) == sign, (name, words)
+
+
+def test_a_plan_names_the_side_it_leaves_to():
+    """UR5 elbow (q3 = 0 stretched): each branch's message names a q3 side, the two differ,
+    and the planned motion ends on the side it names."""
+    from feasplan.loader import load_problems
+    from feasplan.planning import plan
+
+    item = next(p for p in load_problems(["problems/ur5-elbow.yaml"]) if p.name == "ur5-elbow-exit")
+    sides = {}
+    for branch in (1, -1):
+        res = plan(dataclasses.replace(item.request, branch=branch))
+        assert res.status == "ok", res.message
+        found = re.search(r"\(the q3 ([<>]) 0 side\)", res.message)
+        assert found, res.message
+        sides[branch] = found.group(1)
+        q3_end = res.joint_reference()["q"][-1][2]
+        assert (q3_end > 0) == (found.group(1) == ">")
+    assert sides[1] != sides[-1]

@@ -145,5 +145,22 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
     if jplan.crossings:
         at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
         through = f" (through a singular configuration at σ = {at})"
-    return Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}{through}: "
-                     f"{timing.duration:.4g} s", pplan, jplan, timing, Timeline((phase,), approach), timings)
+    return Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}"
+                     f"{side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)}"
+                     f"{through}: "
+                     f"{timing.duration:.4g} s", pplan, jplan, timing,
+                     Timeline((phase,), approach), timings)
+
+
+SIDE_PROBE = 0.02
+"""Where along a joint path (its parameter σ) the side of the singular set it leaves to is read."""
+
+
+def side_text(s: Singularity, joint_path: Path, singular_q: np.ndarray | None = None) -> str:
+    """``" (the q3 > 0 side)"``: the side of the singular set at ``s.q`` where ``joint_path``
+    (``q(σ)`` leaving ``s.q`` at ``σ = 0``) goes, in one joint's words
+    (:meth:`~feasplan.analysis.Singularity.side_words`; ``singular_q``: where the set is,
+    when ``s.q`` is a measured near-singular start); ``""`` when no joint names it."""
+    q = joint_path.evaluate(SIDE_PROBE)[0]
+    words = s.side_words(np.sign(signed_sigma_n(s.robot.jacobian(q), s.sign_reference)), singular_q)
+    return f" (the {words} side)" if words else ""

@@ -31,7 +31,7 @@ from ..request import ApproachRequest, ExitRequest
 from ..self_motion import MAX_ARC, ROOT_ATOL, SelfMotionPoint, trace_self_motion
 from ..status import Status
 from ..trajectory import ConstantPath
-from .branch import Candidate, plan_branch, retime
+from .branch import Candidate, plan_branch, retime, side_text
 from .choice import choose, verify_shortest_first
 from .lift import path_grid
 from .path import plan_line
@@ -117,7 +117,7 @@ def _candidate(request: ExitRequest | ApproachRequest, joint_path, point: SelfMo
     timeline = Timeline((first, second), isinstance(request, ApproachRequest))
     moved = [n for n, m in zip(robot.joint_names, np.abs(point.q - s.q) > 1e-6) if m]
     motion_text = f"the self-motion ({_way(point.direction)}, {point.arc:.4g} rad: {', '.join(moved)})"
-    line_text = f"along a line on branch {exit_.branch:+d}"
+    line_text = f"along a line on branch {exit_.branch:+d}{side_text(s_star, exit_.joint_plan.path)}"
     if isinstance(request, ApproachRequest):
         message = (f"approach {line_text}, then {motion_text}: {exit_.timing.duration:.4g} + "
                    f"{motion_timing.duration:.4g} s")
