@@ -360,3 +360,23 @@ def test_a_track_that_runs_out_of_the_workspace_says_where():
     x = np.array([float(eval(f.replace("^", "**"), {"t": t})) for f in forms])  # the reference there
     reach = np.hypot(np.hypot(x[0], x[1]), x[2] - 0.5)  # shoulder at z = d1 = 0.5; l2 + l3 = 1.8
     assert 0.15 < t < 0.25 and reach == pytest.approx(1.8, abs=1e-4)
+
+
+@pytest.mark.parametrize("model,q_name,start", [
+    ("elbow3", "elbow", [0.004802276776030223, 0.4594640448555815, -4.7007994355907176e-05]),
+    ("planar3r", "stretched", [0.3020238826244692, -0.001791259622079792, -0.14843109103983546]),
+])
+def test_an_approach_from_next_to_the_singular_set(model, q_name, start):
+    """q_start a hair off the stretched elbow (σ_n/σ₁ ~ 1e−5…1e−3): the reversed exit meets
+    f(q_start) with a component along its u_n, so q(σ) turns steeply at σ = 1. The grid is
+    graded at that end too; the approach verifies, arrives, and really starts at q_start."""
+    from feasplan import make_robot, plan_approach
+    from feasplan.planning.lift import NEAR_SINGULAR_END_RATIO
+
+    robot = make_robot(model)
+    sv = np.linalg.svd(robot.jacobian(start), compute_uv=False)
+    assert sv[-1] < NEAR_SINGULAR_END_RATIO * sv[0]
+    res = plan_approach(robot, q_name, start, velocity=[2.0] * robot.n_joints)
+    assert res.status == "ok", res.message
+    assert res.verification.check("arrival").value < 1e-6
+    np.testing.assert_allclose(res.joint_reference()["q"][0], start, atol=1e-6)

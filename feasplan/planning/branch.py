@@ -16,7 +16,14 @@ from ..robots.robot import Robot
 from ..status import Status
 from ..trajectory import Path
 from .jerk import retime_jerk
-from .lift import JointPathPlan, joint_path_from_curve, lift_path, path_grid
+from .lift import (
+    NEAR_SINGULAR_END_RATIO,
+    JointPathPlan,
+    graded_at_both_ends,
+    joint_path_from_curve,
+    lift_path,
+    path_grid,
+)
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit
 from .retime import Timing, retime_toppra
 from .timeline import Phase, PhaseKind, Timeline
@@ -101,6 +108,8 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
     kind = request.path.kind
     timings: dict[str, float] = {}
     grid = path_grid()
+    if approach and _near_singular(robot, request.q_start):
+        grid = graded_at_both_ends(grid)
     # -- stage 1: the task path (free paths depend on the branch)
     t0 = time.perf_counter()
     if shared_path is not None:
@@ -150,6 +159,12 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
                      f"{through}: "
                      f"{timing.duration:.4g} s", pplan, jplan, timing,
                      Timeline((phase,), approach), timings)
+
+
+def _near_singular(robot: Robot, q: np.ndarray) -> bool:
+    """``σ_n/σ₁ < NEAR_SINGULAR_END_RATIO`` at ``q``."""
+    s = np.linalg.svd(robot.jacobian(q), compute_uv=False)
+    return bool(s[-1] < NEAR_SINGULAR_END_RATIO * s[0])
 
 
 SIDE_PROBE = 0.02

@@ -29,7 +29,7 @@ from .bezier import BezierPath
 from .compiled_lift import lift_samples
 
 __all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
-           "check_joint_path"]
+           "check_joint_path", "graded_at_both_ends", "NEAR_SINGULAR_END_RATIO"]
 
 LIFT_TOLERANCE = 1e-8
 """Max ``‖f(q(σ)) − ξ(σ)‖`` of a joint path (at its samples and midpoints), relative to the
@@ -82,6 +82,23 @@ def path_grid(n_uniform: int = 150, n_graded: int = 20) -> np.ndarray:
     where 80 points gave 3 %).
     """
     return np.unique(np.concatenate([np.linspace(0, 1, n_uniform), np.geomspace(1e-4, 0.05, n_graded)]))
+
+
+NEAR_SINGULAR_END_RATIO = 1e-3
+"""A joint path whose far end (``σ = 1``: an approach's ``q_start``) has ``σ_n/σ₁`` below this
+ends next to the singular set, where ``q(σ)`` turns steeply (a near square root: the chord
+from the singular pose meets ``f(q_start)`` with a component along its ``u_n``); its grid is
+graded towards that end too (:func:`graded_at_both_ends`)."""
+
+END_GRADED_POINTS = 40
+"""Geometric points added in ``1 − [1e-10, 0.05]`` by :func:`graded_at_both_ends`."""
+
+
+def graded_at_both_ends(grid: np.ndarray) -> np.ndarray:
+    """``grid`` plus :data:`END_GRADED_POINTS` geometric points towards ``σ = 1``, down to
+    1e−10 from it. An approach from ``q3 = −5e−5`` on elbow3 needed them: the spline
+    refinement could not follow ``q(σ)`` in 8 rounds from the uniform grid."""
+    return np.unique(np.concatenate([grid, 1.0 - np.geomspace(1e-10, 0.05, END_GRADED_POINTS)]))
 
 
 @dataclass(frozen=True)
