@@ -26,7 +26,7 @@ import numpy as np
 
 from ._arrays import as_vector
 from .analysis import analyze_in_chart, signed_sigma_n_many
-from .control.base import Controller
+from .control.base import CLEAR_RTOL, Controller
 from .control.compiled import dop853_open_loop_steps
 from .control.dop853 import dop853_tableau
 from .control.open_loop import OpenLoop
@@ -198,7 +198,10 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
             q_block, w_block = dop853_open_loop_steps(controller.robot, q, steps[lo:hi], x_s[lo * ns:hi * ns],
                                                       law[lo * ns:hi * ns, 1], A, B)
             if zone is not None:  # near an arrival: the Python law takes over where J nears singular
-                cut = _regular_prefix(controller.robot, q_block, starts[lo + 1:hi + 1] >= zone)
+                cut = _regular_prefix(controller.robot, q_block)
+                if cut == 0:  # singular from the first node on: the Python law takes every step
+                    compiled = None
+                    continue
                 if cut < q_block.shape[0]:
                     q_block, w_block, hi = q_block[:cut], w_block[:cut], lo + cut
             bad = ~np.all(np.isfinite(q_block), axis=1)
@@ -236,15 +239,17 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     return _Solution(ts, _dense(CubicHermiteSpline(ts, qs, ws)), True, "", qs, ws)
 
 
-COMPILED_MIN_SIGMA_RATIO = 1e-4
-"""Near an arrival at the singularity the compiled steps stop at the first node with
-``σ_n/σ₁`` below this; the Python law (LU or SVD, and its limit form once ``σ_n/σ₁ ≤
-RANK_RTOL = 1e-8``) takes the rest. Above it both solve a regular system with a
-backward-stable method (QR, LU) and differ by round-off only — which the last joint
-figures of an approach amplify as ``√ε`` (docs/method.md §8). At 1e-6 a PUMA 560 shoulder
-approach arrived 1.4e-6 rad off (the compiled steps' task error 1e-13 at the fold); from
-1e-4, 9.6e-8 (the Python law throughout: 8.8e-10); the shipped approaches 1.5e-8 to
-6.9e-7 rad either way, bound 1e-6."""
+COMPILED_MIN_SIGMA_RATIO = CLEAR_RTOL
+"""On an approach the compiled steps stop at the first node with ``σ_n/σ₁`` below this
+(``CLEAR_RTOL = 1e-3``, where the Python law itself turns from LU to the SVD basis); the
+Python law (SVD, and its limit form once ``σ_n/σ₁ ≤ RANK_RTOL = 1e-8``) takes the rest,
+from the start if the first node is already below it. Above it both solve a regular
+system with a backward-stable method (QR, LU) and differ by round-off; below it the
+compiled QR solve drifts ~κ·1e−16 a step, which the last joint figures of an approach
+amplify (docs/method.md §8). Measured: handing over at 1e-6 a PUMA 560 shoulder approach
+arrived 1.4e-6 rad off; at 1e-4 (watching only the last stretch) four free-path approaches
+that run near-singular all the way arrived 1.1e-6 to 4.7e-6 rad off (task error 1e-13,
+the Python law: 6e-16); at 1e-3 from the first node, 9e-10 to 2.5e-7 (bound 1e-6)."""
 
 
 def _compiled_block(controller: Controller, starts: np.ndarray, zone: float | None) -> tuple[int, int] | None:
@@ -259,12 +264,12 @@ def _compiled_block(controller: Controller, starts: np.ndarray, zone: float | No
     return (1, hi) if hi - 1 >= 2 else None
 
 
-def _regular_prefix(robot: Robot, q_nodes: np.ndarray, watched: np.ndarray) -> int:
-    """How many leading nodes to keep: up to the first watched node with
+def _regular_prefix(robot: Robot, q_nodes: np.ndarray) -> int:
+    """How many leading nodes to keep: up to the first node with
     ``σ_n/σ₁ < COMPILED_MIN_SIGMA_RATIO`` (or a non-finite one)."""
     ok = np.all(np.isfinite(q_nodes), axis=1)
     sv = np.linalg.svd(robot.jacobian_many(np.where(ok[:, None], q_nodes, 0.0)), compute_uv=False)
-    low = watched & ((sv[:, -1] < COMPILED_MIN_SIGMA_RATIO * sv[:, 0]) | ~ok)
+    low = (sv[:, -1] < COMPILED_MIN_SIGMA_RATIO * sv[:, 0]) | ~ok
     return int(np.argmax(low)) if low.any() else q_nodes.shape[0]
 
 

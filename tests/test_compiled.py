@@ -101,3 +101,20 @@ def test_an_approach_arrives_under_the_compiled_steps_as_under_the_python_law(mo
         assert res.status == "ok", res.message
         arrivals[compiled_steps] = res.verification.check("arrival").value
     assert arrivals[False] < 1e-8 and arrivals[True] < 2e-7
+
+
+def test_an_approach_that_runs_near_singular_all_the_way_is_left_to_the_python_law():
+    """planar 3R, a free approach from q2 = −0.018 (σ_n/σ₁ ≈ 2e−3 at the start, falling):
+    the compiled QR steps drifted 1e−13 in task and the arrival missed by 4.7e−6 rad when only
+    the last stretch was watched. From the first node below COMPILED_MIN_SIGMA_RATIO the
+    Python law takes every step, and the arrival is within the bound."""
+    from feasplan import make_robot, plan_approach
+
+    robot = make_robot("planar3r")
+    start = [-0.17397830366469946, -0.018345357243584253, -0.24057358115420932]
+    sv = np.linalg.svd(robot.jacobian(start), compute_uv=False)
+    assert sv[-1] / sv[0] < 10 * simulate_module.COMPILED_MIN_SIGMA_RATIO  # near-singular from the start
+    res = plan_approach(robot, "stretched", start, velocity=[2.0] * 3, path="free")
+    assert res.status == "ok", res.message
+    assert res.verification.check("arrival").value < 1e-6
+    assert res.verification.simulation.max_task_error < 1e-14

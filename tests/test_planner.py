@@ -365,6 +365,8 @@ def test_a_track_that_runs_out_of_the_workspace_says_where():
 @pytest.mark.parametrize("model,q_name,start", [
     ("elbow3", "elbow", [0.004802276776030223, 0.4594640448555815, -4.7007994355907176e-05]),
     ("planar3r", "stretched", [0.3020238826244692, -0.001791259622079792, -0.14843109103983546]),
+    ("puma560", "shoulder", [0.0017224998612709712, 0.8022780448756185, 0.018450157914329048,
+                             0.009310427113292469, 0.7749141490044336, 0.03018767237446672]),
 ])
 def test_an_approach_from_next_to_the_singular_set(model, q_name, start):
     """q_start a hair off the stretched elbow (σ_n/σ₁ ~ 1e−5…1e−3): the reversed exit meets
@@ -374,6 +376,8 @@ def test_an_approach_from_next_to_the_singular_set(model, q_name, start):
     from feasplan.planning.lift import NEAR_SINGULAR_END_RATIO
 
     robot = make_robot(model)
+    if robot.tip is not None:  # a pose task: the chart at q_singular
+        robot = robot.centred_at(robot.named_configurations[q_name])
     sv = np.linalg.svd(robot.jacobian(start), compute_uv=False)
     assert sv[-1] < NEAR_SINGULAR_END_RATIO * sv[0]
     res = plan_approach(robot, q_name, start, velocity=[2.0] * robot.n_joints)

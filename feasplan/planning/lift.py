@@ -91,14 +91,20 @@ from the singular pose meets ``f(q_start)`` with a component along its ``u_n``);
 graded towards that end too (:func:`graded_at_both_ends`)."""
 
 END_GRADED_POINTS = 40
-"""Geometric points added in ``1 − [1e-10, 0.05]`` by :func:`graded_at_both_ends`."""
+"""Geometric points added in ``1 − [END_GRADED_FROM, 0.05]`` by :func:`graded_at_both_ends`."""
+
+END_GRADED_FROM = 1e-7
+"""The finest spacing of that grading. The grid is the lift's and toppra's, and the
+verification steps on toppra's breakpoints: from 1e−5 the simulated approach from elbow3's
+q3 = −5e−5 arrived 1.2e−6 rad off; at 1e−10 toppra found a PUMA 560 shoulder approach
+"not controllable"; 1e−8 to 1e−6 served all five cases measured."""
 
 
 def graded_at_both_ends(grid: np.ndarray) -> np.ndarray:
     """``grid`` plus :data:`END_GRADED_POINTS` geometric points towards ``σ = 1``, down to
-    1e−10 from it. An approach from ``q3 = −5e−5`` on elbow3 needed them: the spline
+    :data:`END_GRADED_FROM` from it. An approach from ``q3 = −5e−5`` on elbow3 needed them: the spline
     refinement could not follow ``q(σ)`` in 8 rounds from the uniform grid."""
-    return np.unique(np.concatenate([grid, 1.0 - np.geomspace(1e-10, 0.05, END_GRADED_POINTS)]))
+    return np.unique(np.concatenate([grid, 1.0 - np.geomspace(END_GRADED_FROM, 0.05, END_GRADED_POINTS)]))
 
 
 @dataclass(frozen=True)
