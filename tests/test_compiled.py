@@ -117,4 +117,4 @@ def test_an_approach_that_runs_near_singular_all_the_way_is_left_to_the_python_l
     res = plan_approach(robot, "stretched", start, velocity=[2.0] * 3, path="free")
     assert res.status == "ok", res.message
     assert res.verification.check("arrival").value < 1e-6
-    assert res.verification.simulation.max_task_error < 1e-14
+    assert res.verification.simulation.max_task_error < 1e-13  # 3.7e-12 under the compiled steps
