@@ -108,7 +108,8 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
     kind = request.path.kind
     timings: dict[str, float] = {}
     grid = path_grid()
-    if approach and _near_singular(robot, request.q_start):
+    near_singular_end = approach and _near_singular(robot, request.q_start)
+    if near_singular_end:
         grid = graded_at_both_ends(grid)
     # -- stage 1: the task path (free paths depend on the branch)
     t0 = time.perf_counter()
@@ -131,7 +132,8 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
                                       s.branch_side(branch))
     else:
-        jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch))
+        jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch),
+                          compiled=not near_singular_end)
     timings["lift"] = time.perf_counter() - t1
     if not jplan.ok:
         return Candidate(branch, jplan.status, f"branch {branch:+d}: {jplan.reason}", pplan, jplan, timings=timings)

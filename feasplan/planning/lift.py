@@ -229,7 +229,7 @@ def _with_midpoints(s: np.ndarray) -> np.ndarray:
 
 def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int,
               grid: np.ndarray | None = None, sign_ref: float = 1.0,
-              expected_sign: float = 0.0) -> JointPathPlan:
+              expected_sign: float = 0.0, compiled: bool = True) -> JointPathPlan:
     """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result.
 
     The samples of the integration are refined (midpoints added where the quintic spline
@@ -242,13 +242,15 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     in at the singular configuration); where that gives no clean answer — the path stops,
     crosses another singular configuration, or needs finer samples — and for any other
     path the Python law is integrated by scipy's DOP853 (the definitive answer and the
-    oracle of the compiled lift).
+    oracle of the compiled lift). ``compiled=False`` goes to DOP853 at once: a path that
+    ends next to the singular set is stiff there for CVODES's Adams steps (366 694 steps,
+    3.6 s, on a UR5 approach from q5 = 0.001, against 0.07 s for DOP853).
     """
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else np.asarray(grid, float)
     scale = path_size(task_path, grid)
     law = OpenLoop(robot, branch)
-    if COMPILED_LIFT and isinstance(task_path, BezierPath):
+    if COMPILED_LIFT and compiled and isinstance(task_path, BezierPath):
         x, x_s, x_ss = task_path.evaluate(0.0)
         w0 = law.path_velocity(np.asarray(q_singular, float), ReferenceSample(0.0, 0.0, x, x_s, x_ss, 1.0, 0.0))
         dense = lift_samples(robot, task_path, np.asarray(q_singular, float), w0, grid, REFINE_LEVELS)
