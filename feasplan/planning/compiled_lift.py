@@ -54,6 +54,12 @@ def _bezier(cp: ca.SX, s: ca.SX) -> ca.SX:
     return sum(comb(d, k) * s**k * (1 - s) ** (d - k) * cp[k, :].T for k in range(d + 1))
 
 
+MAX_STEPS = 2000
+"""CVODES's step budget per output interval. A lift of a shipped problem takes 30–400 steps
+in all; a path running into a singular configuration hit the old 20 000 in 0.65 s before
+handing over to DOP853 (which says where it stops)."""
+
+
 def _integrator(robot: Robot, degree: int, points: np.ndarray) -> ca.Function:
     key = (robot_key(robot), degree, points.size, hash(points.tobytes()))
     if key in _CACHE:
@@ -68,7 +74,7 @@ def _integrator(robot: Robot, degree: int, points: np.ndarray) -> ca.Function:
     Q, R = ca.qr(J + singular * ca.DM.eye(n))
     rhs = ca.if_else(singular, w0, ca.solve(R, Q.T @ xs))
     opts = {"abstol": ATOL, "reltol": RTOL, "linear_multistep_method": "adams",
-            "nonlinear_solver_iteration": "functional", "max_num_steps": 20000,
+            "nonlinear_solver_iteration": "functional", "max_num_steps": MAX_STEPS,
             "disable_internal_warnings": True}  # a stop is reported by the result, not printed
     dae = {"x": q, "t": s, "p": ca.vertcat(ca.vec(cp), w0), "ode": rhs}
     integrator = ca.integrator("lift", "cvodes", dae, 0.0, points[1:], opts)
