@@ -1,5 +1,7 @@
 """Exits from measured (near-singular, regular) configurations, and escape goals."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -122,3 +124,24 @@ def test_escape_goal_validation():
         ExitRequest(robot=ur5, q_singular="elbow", goal=EscapeGoal(17, direction=[0, 0, 0, 0, 0, 0]), limits=limits)
     with pytest.raises(InvalidInput, match="direction"):
         ExitRequest(robot=ur5, q_singular="elbow", goal=EscapeGoal(17, direction=[1, 0]), limits=limits)
+
+
+def test_a_failed_near_wrist_exit_points_to_the_singular_configuration():
+    """UR5 measured at q5 = 0.001: rotating the tool 0.2 rad about y fails from there (the wrist
+    must flip over a path a few mrad long), while from the nearest singular configuration
+    q* (q5 = 0, a = 0) the same rotation is a verified exit. The failure names q*."""
+    from feasplan import make_robot, plan_exit
+
+    robot = make_robot("ur5")
+    measured = [0.0, -0.785398, -1.570796, 0.0, 0.001, 0.0]
+    centred = robot.centred_at(measured)
+    rotation = np.array([0, 0, 0, 0, 0.2, 0])
+    res = plan_exit(centred, measured, centred.fk(measured) + rotation, velocity=[2.0] * 6)
+    assert res.status != "ok"
+    found = re.search(r"next: q_singular: \[([^\]]+)\], the singular configuration", res.message)
+    assert found, res.message
+    q_star = np.array([float(v) for v in found.group(1).split(",")])
+    assert abs(q_star[4]) < 1e-9 and np.linalg.norm(q_star - measured) < 2e-3
+    at_star = robot.centred_at(q_star)
+    again = plan_exit(at_star, q_star, at_star.fk(q_star) + rotation, velocity=[2.0] * 6)
+    assert again.status == "ok", again.message

@@ -30,6 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 from .._arrays import fmt_vec
+from ..analysis import analyze_in_chart
 from ..request import (
     DEFAULT_TOLERANCE,
     TRAJECTORY_CHECK_SAMPLES,
@@ -43,6 +44,7 @@ from ..request import (
     limits_from,
 )
 from ..robots.robot import Robot
+from ..start_state import StartState
 from ..status import Status
 from ..trajectory import Trajectory
 from .branch import plan_branch
@@ -174,8 +176,22 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
     result = choose(request, candidates, verdicts, timings, started)
     start = request.start_state
     if start.kind != "singular":  # say where it really started
-        result = replace(result, message=f"from a {start.describe()}: {result.message}")
+        result = replace(result, message=f"from a {start.describe()}: {result.message}{_from_q_star(start, result)}")
     return result
+
+
+def _from_q_star(start: StartState, result: PlanResult) -> str:
+    """For a plan that failed from a near-singular start whose nearest singular configuration
+    ``q*`` lies on a self-motion (``a = 0``): the request that plans it exactly from there."""
+    if result.status is Status.OK or start.kind != "near_singular" or start.nearest is None or \
+            "; next: " in result.message:
+        return ""
+    near = analyze_in_chart(start.analysis.robot, start.nearest, assume_rank=start.analysis.robot.n_joints - 1)
+    if not near.case.startswith("a_zero"):
+        return ""
+    return (f"; next: q_singular: {fmt_vec(start.nearest, 6)}, the singular configuration "
+            f"{start.distance:.3g} rad away: planned from there exactly (a = 0 there, so a direction the "
+            f"measured start cannot take may go through its self-motion)")
 
 
 def _stopped(request: Request, started: float, status: Status, message: str,
