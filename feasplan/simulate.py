@@ -197,7 +197,7 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
             lo, hi = compiled
             q_block, w_block = dop853_open_loop_steps(controller.robot, q, steps[lo:hi], x_s[lo * ns:hi * ns],
                                                       law[lo * ns:hi * ns, 1], A, B)
-            if zone is not None:  # near an arrival: the Python law takes over where J nears singular
+            if zone is not None:  # an arrival: the Python law takes over from the first near-singular node
                 cut = _regular_prefix(controller.robot, q_block)
                 if cut == 0:  # singular from the first node on: the Python law takes every step
                     compiled = None

@@ -156,11 +156,9 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
     if jplan.crossings:
         at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
         through = f" (through a singular configuration at σ = {at})"
-    return Candidate(branch, Status.OK, f"{request.task} along a {kind} path on branch {branch:+d}"
-                     f"{side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)}"
-                     f"{through}: "
-                     f"{timing.duration:.4g} s", pplan, jplan, timing,
-                     Timeline((phase,), approach), timings)
+    side = side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)
+    message = f"{request.task} along a {kind} path on branch {branch:+d}{side}{through}: {timing.duration:.4g} s"
+    return Candidate(branch, Status.OK, message, pplan, jplan, timing, Timeline((phase,), approach), timings)
 
 
 def _near_singular(robot: Robot, q: np.ndarray) -> bool:
