@@ -9,6 +9,15 @@ problems:
     q_singular: [0.0, -0.785398, -1.570796, 0.0, 0.001, 0.0]
     goal: [-0.070027, -0.17145, 0.734028, 0.0, 0.0, 0.0]
     limits: {joint_velocity: [2, 2, 2, 2, 2, 2]}
+  - name: ur5-near-wrist-flip
+    # the same start, asked to turn the tool 0.2 rad about y: from q5 = 0.001 the wrist would
+    # have to flip over a path a few mrad long, so the plan first moves the joints to the
+    # nearest singular configuration q* (q5 = 0, 0.001 rad away), then plans from there
+    robot: ur5
+    task: exit
+    q_singular: [0.0, -0.785398, -1.570796, 0.0, 0.001, 0.0]
+    goal: [-0.090027, -0.19145, 0.734028, 0.0, 0.2, 0.0]
+    limits: {joint_velocity: [2, 2, 2, 2, 2, 2]}
   - name: exit-2r-near-stretched
     # q2 = 0.01 rad from the stretched arm (κ ≈ 280): same motion as from q2 = 0
     robot: planar2r:l1=1,l2=0.6

@@ -1,7 +1,5 @@
 """Exits from measured (near-singular, regular) configurations, and escape goals."""
 
-import re
-
 import numpy as np
 import pytest
 
@@ -126,22 +124,49 @@ def test_escape_goal_validation():
         ExitRequest(robot=ur5, q_singular="elbow", goal=EscapeGoal(17, direction=[1, 0]), limits=limits)
 
 
-def test_a_failed_near_wrist_exit_points_to_the_singular_configuration():
-    """UR5 measured at q5 = 0.001: rotating the tool 0.2 rad about y fails from there (the wrist
-    must flip over a path a few mrad long), while from the nearest singular configuration
-    q* (q5 = 0, a = 0) the same rotation is a verified exit. The failure names q*."""
+
+def test_a_near_wrist_exit_that_needs_a_flip_goes_through_the_nearest_singular_configuration():
+    """UR5 measured at q5 = 0.001, the tool to turn 0.2 rad about y: from there the wrist would
+    flip over a path a few mrad long (the direct lift fails). The plan moves the joints to the
+    nearest singular configuration q* first, then plans from q*; the whole motion is verified
+    from the measured q and ends on the goal pose."""
     from feasplan import make_robot, plan_exit
 
     robot = make_robot("ur5")
-    measured = [0.0, -0.785398, -1.570796, 0.0, 0.001, 0.0]
+    measured = np.array([0.0, -0.785398, -1.570796, 0.0, 0.001, 0.0])
     centred = robot.centred_at(measured)
-    rotation = np.array([0, 0, 0, 0, 0.2, 0])
-    res = plan_exit(centred, measured, centred.fk(measured) + rotation, velocity=[2.0] * 6)
-    assert res.status != "ok"
-    found = re.search(r"next: q_singular: \[([^\]]+)\], the singular configuration", res.message)
-    assert found, res.message
-    q_star = np.array([float(v) for v in found.group(1).split(",")])
-    assert abs(q_star[4]) < 1e-9 and np.linalg.norm(q_star - measured) < 2e-3
-    at_star = robot.centred_at(q_star)
-    again = plan_exit(at_star, q_star, at_star.fk(q_star) + rotation, velocity=[2.0] * 6)
-    assert again.status == "ok", again.message
+    goal = centred.fk(measured) + np.array([0, 0, 0, 0, 0.2, 0])
+    res = plan_exit(centred, measured, goal, velocity=[2.0] * 6)
+    assert res.status == "ok", res.message
+    kinds = [p["kind"] for p in res.phases]
+    assert kinds[0] == "joint_move" and kinds[-1] == "exit"
+    move = res.phases[0]
+    np.testing.assert_allclose(move["q_start"], measured, atol=1e-12)
+    assert abs(move["q_end"][4]) < 1e-9 and np.linalg.norm(np.subtract(move["q_end"], measured)) < 2e-3
+    sim = res.verification.simulation
+    np.testing.assert_allclose(sim.q[0], measured, atol=1e-12)
+    p_end, R_end = robot.tip_pose(res.joint_reference()["q"][-1])  # the goal pose, independently
+    p_goal = centred.tip_pose(measured)[0] + goal[:3] - centred.fk(measured)[:3]
+    np.testing.assert_allclose(p_end, p_goal, atol=1e-8)
+    R0 = centred.tip_pose(measured)[1]
+    angle = np.arccos(np.clip((np.trace(R0.T @ R_end) - 1) / 2, -1, 1))
+    assert angle == pytest.approx(0.2, abs=2e-3)  # 0.2 rad about y, in the chart at q* (≈ at q)
+
+
+def test_the_image_path_derivatives_against_finite_differences():
+    """ImagePath P = f(Q(σ)): P' = J Q' and P'' = J Q'' + ∂J[Q', Q'], against central
+    differences of f along a curved joint path."""
+    from feasplan import make_robot
+    from feasplan.planning.bezier import BezierPath
+    from feasplan.planning.via_nearest import ImagePath
+
+    robot = make_robot("ur5")
+    curve = BezierPath(np.array([[0.0, -0.8, -1.5, 0.1, 0.3, 0.0], [0.2, -0.6, -1.2, 0.0, 0.5, 0.3],
+                                 [0.1, -0.9, -1.0, 0.4, 0.2, -0.2]]))
+    path, h = ImagePath(robot, curve), 1e-4
+    for s in (0.2, 0.5, 0.8):
+        x, d1, d2 = path.evaluate(s)
+        f = [robot.fk(curve.evaluate(s + k * h)[0]) for k in (-1, 0, 1)]
+        np.testing.assert_allclose(x, f[1], atol=1e-14)
+        np.testing.assert_allclose(d1, (f[2] - f[0]) / (2 * h), atol=1e-7)
+        np.testing.assert_allclose(d2, (f[2] - 2 * f[1] + f[0]) / h**2, atol=1e-5)

@@ -30,7 +30,6 @@ from dataclasses import replace
 import numpy as np
 
 from .._arrays import fmt_vec
-from ..analysis import analyze_in_chart
 from ..request import (
     DEFAULT_TOLERANCE,
     TRAJECTORY_CHECK_SAMPLES,
@@ -44,7 +43,6 @@ from ..request import (
     limits_from,
 )
 from ..robots.robot import Robot
-from ..start_state import StartState
 from ..status import Status
 from ..trajectory import Trajectory
 from .branch import plan_branch
@@ -54,6 +52,7 @@ from .result import PlanResult
 from .self_motion_plan import plan_through_self_motion
 from .timeline import Phase, PhaseKind, Timeline
 from .verify import verify
+from .via_nearest import plan_via_nearest
 
 __all__ = ["plan", "plan_exit", "plan_approach", "plan_track", "GOAL_FAR"]
 
@@ -175,23 +174,11 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
     verdicts = verify_shortest_first(request, candidates, timings)
     result = choose(request, candidates, verdicts, timings, started)
     start = request.start_state
+    if start.kind == "near_singular" and result.status is not Status.OK and isinstance(request, ExitRequest):
+        result = plan_via_nearest(request, result, plan, started)  # through q* itself
     if start.kind != "singular":  # say where it really started
-        result = replace(result, message=f"from a {start.describe()}: {result.message}{_from_q_star(start, result)}")
+        result = replace(result, message=f"from a {start.describe()}: {result.message}")
     return result
-
-
-def _from_q_star(start: StartState, result: PlanResult) -> str:
-    """For a plan that failed from a near-singular start whose nearest singular configuration
-    ``q*`` lies on a self-motion (``a = 0``): the request that plans it exactly from there."""
-    if result.status is Status.OK or start.kind != "near_singular" or start.nearest is None or \
-            "; next: " in result.message:
-        return ""
-    near = analyze_in_chart(start.analysis.robot, start.nearest, assume_rank=start.analysis.robot.n_joints - 1)
-    if not near.case.startswith("a_zero"):
-        return ""
-    return (f"; next: q_singular: {fmt_vec(start.nearest, 6)}, the singular configuration "
-            f"{start.distance:.3g} rad away: planned from there exactly (a = 0 there, so a direction the "
-            f"measured start cannot take may go through its self-motion)")
 
 
 def _stopped(request: Request, started: float, status: Status, message: str,

@@ -35,6 +35,7 @@ class PhaseKind(str, Enum):
     EXIT = "exit"
     APPROACH = "approach"
     SELF_MOTION = "self_motion"
+    JOINT_MOVE = "joint_move"
 
     def __str__(self) -> str:
         return self.value
@@ -42,7 +43,7 @@ class PhaseKind(str, Enum):
     @property
     def task_law(self) -> bool:
         """Followed by the task-space law (open or closed loop), not by joint tracking."""
-        return self is not PhaseKind.SELF_MOTION
+        return self not in (PhaseKind.SELF_MOTION, PhaseKind.JOINT_MOVE)
 
 
 @dataclass(frozen=True, eq=False)

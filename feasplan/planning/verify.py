@@ -296,11 +296,11 @@ def _phase_checks(timeline: Timeline, sim: SimulationResult, request: Request, t
                   rest_bound: float) -> list[Check]:
     """A multi-phase plan: the pose held during every self-motion, at rest between phases."""
     out = []
-    x_s = request.analysis.x
     drift, rest = 0.0, 0.0
     for start, phase in timeline.in_time_order():
         inside = (sim.t >= start) & (sim.t <= start + phase.duration)
         if phase.kind is PhaseKind.SELF_MOTION and inside.any():
+            x_s = phase.task_path.evaluate(0.0)[0]  # the pose it holds
             drift = max(drift, float(np.max(np.linalg.norm(sim.x[inside] - x_s, axis=1))))
         if start > 0.0 and sim.t.size:
             k = int(np.argmin(np.abs(sim.t - start)))
