@@ -51,6 +51,10 @@ INDEX_NAME = "report.html"
 DIGITS = 5
 """Significant digits of the floats embedded in a page."""
 
+PHASE_LABEL_MIN = 0.1
+"""A phase band is labelled only when it spans at least this fraction of the time axis
+(a 0.016 s joint move beside a 0.24 s exit would print over its neighbour)."""
+
 FEW_DECADES = 2.0
 """A log axis spanning fewer decades than this is ticked at 1, 2 and 5 of each decade
 (plotly's ``dtick="D2"``); otherwise plotly's own decades. Without it plotly labels every
@@ -217,7 +221,7 @@ def _time_layout(title: str, data: FigureData, ytitle: str, log: bool = False,
               "line": {"color": "rgba(0,0,0,0.45)", "width": 1}}
     annotations = [{"xref": "x", "yref": "paper", "x": (a + b) / 2, "y": 1, "yanchor": "top", "showarrow": False,
                     "text": kind.replace("_", " "), "font": {"size": 10, "color": "#555"}}
-                   for kind, a, b in data.phases]
+                   for kind, a, b in data.phases if b - a >= PHASE_LABEL_MIN * end]  # the message lists them all
     return {"title": {"text": title, "font": {"size": 14}, "x": 0.01, "xanchor": "left"},
             "margin": {"l": 60, "r": 60, "t": 36, "b": 40}, "hovermode": "x unified",
             "xaxis": {"title": {"text": "t [s]"}, "range": [0, end], "zeroline": False},
