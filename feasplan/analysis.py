@@ -98,6 +98,13 @@ def canonical_svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return u, s, v
 
 
+def sigma_n_gradient(djac: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``∇σ_n``: ``g_k = uᵀ (∂J/∂q_k) v`` for a simple smallest singular value with singular
+    vectors ``u`` (shape ``(m,)``) and ``v`` (``(n,)``); ``djac[r, c, k] = ∂J_rc/∂q_k``, shape
+    ``(m, n, n)`` (:meth:`~feasplan.robots.robot.Robot.kinematics`). Shape ``(n,)``."""
+    return np.einsum("r,rck,c->k", u, djac, v)
+
+
 def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
     """``σ_n`` with a sign that is continuous through zero: ``det J / ∏_{i<n} σ_i · sign_ref``.
 
@@ -257,9 +264,7 @@ class Singularity:
         """
         if self.rank != self.n - 1 or sigma_sign == 0:
             return ""
-        _, jac, djac = self.robot.kinematics(self.q)
-        u, v = self.U[:, -1], self.V[:, -1]
-        g = np.array([u @ djac[:, k].reshape(jac.shape, order="F") @ v for k in range(self.n)])
+        g = sigma_n_gradient(self.robot.kinematics(self.q)[2], self.U[:, -1], self.V[:, -1])
         norm = float(np.linalg.norm(g))
         j = int(np.argmax(np.abs(g)))
         if norm == 0 or abs(g[j]) < SIDE_DOMINANCE * norm:

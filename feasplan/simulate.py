@@ -189,7 +189,7 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
         return _Solution(ts, dense, False, message, qs, ws)
 
     zone = None if arrival is None else arrival - SINGULAR_END_ZONE * T
-    compiled = _compiled_block(controller, starts, zone)
+    compiled = _compiled_block(controller, starts)
     k0 = controller(0.0, q, ref(0))
     i = 0
     while i < len(starts):
@@ -252,7 +252,7 @@ that run near-singular all the way arrived 1.1e-6 to 4.7e-6 rad off (task error 
 the Python law: 6e-16); at 1e-3 from the first node, 9e-10 to 2.5e-7 (bound 1e-6)."""
 
 
-def _compiled_block(controller: Controller, starts: np.ndarray, zone: float | None) -> tuple[int, int] | None:
+def _compiled_block(controller: Controller, starts: np.ndarray) -> tuple[int, int] | None:
     """The steps ``[lo, hi)`` the compiled open-loop stepper is given, for the open-loop
     law: all but the first and the last, where a plan meets its singular configuration and
     the Python law its limit form (near an arrival the block is cut further, see

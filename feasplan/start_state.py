@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .analysis import Singularity, analyze_in_chart, signed_sigma_n
+from .analysis import Singularity, analyze_in_chart, sigma_n_gradient, signed_sigma_n
 from .robots.robot import Robot
 
 __all__ = ["StartState", "classify_start", "nearest_singular", "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
@@ -109,9 +109,7 @@ def nearest_singular(robot: Robot, q: object, max_distance: float = NEAR_SINGULA
         U, s, Vt = np.linalg.svd(jac)
         if s[-1] <= 1e-13 * max(s[0], 1e-300):
             break
-        u, v = U[:, -1], Vt[-1]
-        n = x.size
-        grad = np.array([u @ djac[:, k].reshape(jac.shape, order="F") @ v for k in range(n)])
+        grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
         norm2 = float(grad @ grad)
         if norm2 == 0 or not np.isfinite(norm2):
             return None

@@ -28,7 +28,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..analysis import Singularity
+from ..analysis import Singularity, sigma_n_gradient
 from ..checks import Check
 from ..request import EscapeGoal, ExitRequest
 from ..status import Status
@@ -63,7 +63,7 @@ def escape_direction(request: ExitRequest, goal: EscapeGoal) -> np.ndarray | str
         q = request.q_singular
         _, jac, djac = robot.kinematics(q)
         U, _, Vt = np.linalg.svd(jac)
-        grad = np.array([U[:, -1] @ djac[:, k].reshape(jac.shape, order="F") @ Vt[-1] for k in range(q.size)])
+        grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
         d = jac @ grad
         if float(U[:, -1] @ jac @ Vt[-1]) < 0:
             d = -d

@@ -23,6 +23,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .._arrays import fmt_vec
 from ..request import EscapeGoal, ExitRequest
 from ..robots.robot import Robot
 from ..status import Status
@@ -55,8 +56,7 @@ class ImagePath(Path):
     def evaluate(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         q, dq, ddq = self._joint_path.evaluate(s)
         x, jac, djac = self._robot.kinematics(q)
-        curvature = sum(djac[:, k].reshape(jac.shape, order="F") @ dq * dq[k] for k in range(dq.size))
-        return np.asarray(x, float), jac @ dq, jac @ ddq + curvature
+        return np.asarray(x, float), jac @ dq, jac @ ddq + np.einsum("rck,c,k->r", djac, dq, dq)
 
 
 def plan_via_nearest(request: ExitRequest, direct: PlanResult, plan, started: float) -> PlanResult:
@@ -112,6 +112,4 @@ class _MeasuredStart:
 
 
 def _fmt(q: np.ndarray) -> str:
-    from .._arrays import fmt_vec
-
     return fmt_vec(q, 6)
