@@ -22,11 +22,11 @@ import numpy as np
 
 import feasplan
 from feasplan.control import ClosedLoop, DampedLeastSquares, OpenLoop, PseudoInverse
-from feasplan.simulate import simulate
-from feasplan.trajectory import formula_trajectory
+from feasplan.simulation.simulator import simulate
+from feasplan.trajectory.paths import formula_trajectory
 
 
-def run() -> list[tuple[str, feasplan.simulate.SimulationResult]]:
+def run() -> list[tuple[str, feasplan.simulation.simulator.SimulationResult]]:
     robot = feasplan.make_robot("planar2r", l1=1.0, l2=1.0)
     traj = formula_trajectory(["2 - t^2", "0"], duration=1.0)
     q0 = np.zeros(2)

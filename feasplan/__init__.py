@@ -11,7 +11,8 @@ The pipeline: build a request (:class:`TrackRequest`, :class:`ExitRequest`,
 
 import logging
 
-from .analysis import CASES, Feasibility, Singularity, analyze
+from .analysis.self_motion import SelfMotion, trace_self_motion
+from .analysis.singularity import CASES, Feasibility, Singularity, analyze
 from .checks import Check
 from .errors import (
     FeasplanError,
@@ -23,7 +24,7 @@ from .errors import (
     PlanningError,
 )
 from .planning import PlanResult, Verification, plan, plan_approach, plan_exit, plan_track
-from .request import (
+from .request.tasks import (
     ApproachRequest,
     ExitRequest,
     Gains,
@@ -36,9 +37,8 @@ from .request import (
     VerifySettings,
 )
 from .robots import JointLimits, Robot, catalog, make_robot
-from .self_motion import SelfMotion, trace_self_motion
 from .status import Status
-from .trajectory import formula_trajectory
+from .trajectory.paths import formula_trajectory
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 

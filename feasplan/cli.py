@@ -33,7 +33,7 @@ def _fail(prog: str, err: Exception) -> int:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from .analysis import analyze
+    from .analysis.singularity import analyze
     from .robots import make_robot
 
     results = []
@@ -41,7 +41,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     if args.problems:
         if args.robot or args.q:
             raise FeasplanError("give either problem files or --robot/--q, not both")
-        from .loader import load_problems
+        from .io.loader import load_problems
         for item in load_problems(args.problems):
             if item.request is None:
                 print(f"feasplan analyze: error: {item.error}", file=sys.stderr)
@@ -55,7 +55,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         q = args.q[0] if len(args.q) == 1 and not _is_number(args.q[0]) else [_number(v) for v in args.q]
         qv = robot.configuration(q, "--q")
         results.append((None, analyze(robot, qv)))
-    from .self_motion import trace_self_motion
+    from .analysis.self_motion import trace_self_motion
 
     motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.startswith("a_zero")}
     if args.json:
@@ -112,9 +112,9 @@ class _Progress:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from .batch import run_batch
+    from .batch.run import run_batch
     from .errors import BatchInterrupted, OutputError
-    from .report import format_table
+    from .report.summary import format_table
 
     exports = tuple(e.strip() for e in args.export.split(",") if e.strip()) if args.export else ()
     try:
@@ -146,7 +146,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from .problem import json_schema
+    from .io.problem import json_schema
 
     print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
     return EXIT_OK
@@ -154,7 +154,7 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``feasplan`` command."""
-    from .engines.local import DEFAULT_TIMEOUT
+    from .batch.engines.local import DEFAULT_TIMEOUT
     from .robots import catalog
 
     models = ", ".join(sorted(catalog()))
@@ -177,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--json", action="store_true", help="print one JSON object")
     pa.set_defaults(func=_cmd_analyze)
 
-    from .problem import field_help
+    from .io.problem import field_help
     fields = "\n".join(f"  {k:<26} {v}" for k, v in field_help().items())
     pp = sub.add_parser(
         "plan", help="plan every problem of YAML files or folders",

@@ -50,7 +50,7 @@ class InvalidRobotSpec(InvalidInput):
 class InvalidFormula(InvalidInput):
     """A trajectory formula uses something outside the whitelist grammar.
 
-    Attributes (set by :mod:`feasplan.formula`): ``short`` (the first line of the message),
+    Attributes (set by :mod:`feasplan.trajectory.formula`): ``short`` (the first line of the message),
     ``formula``, ``column`` (1-based or ``None``), ``token``.
     """
 

@@ -10,7 +10,7 @@ import pytest
 from robots import fd_jacobian, fd_second_derivative, planar2r, planar2r_fk_numpy, squares_robot
 
 from feasplan import analyze, make_robot
-from feasplan.analysis import RANK_RTOL
+from feasplan.analysis.singularity import RANK_RTOL
 
 
 def a_stretched(l1: float, l2: float) -> float:
@@ -184,7 +184,7 @@ def test_the_side_of_the_singular_set_in_one_joints_words(model):
     """side_words(±1) names a joint and an inequality; moving that joint 1e−4 rad that way
     from q_s gives the signed σ_n that sign (an independent SVD), at every named
     configuration where one joint carries the normal."""
-    from feasplan.analysis import signed_sigma_n
+    from feasplan.analysis.singularity import signed_sigma_n
 
     robot = make_robot(model)
     for name, q_s in robot.named_configurations.items():
@@ -204,7 +204,7 @@ def test_the_side_of_the_singular_set_in_one_joints_words(model):
 def test_a_plan_names_the_side_it_leaves_to():
     """UR5 elbow (q3 = 0 stretched): each branch's message names a q3 side, the two differ,
     and the planned motion ends on the side it names."""
-    from feasplan.loader import load_problems
+    from feasplan.io.loader import load_problems
     from feasplan.planning import plan
 
     item = next(p for p in load_problems(["problems/ur5-elbow.yaml"]) if p.name == "ur5-elbow-exit")

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from feasplan.planning.bezier import BezierPath, basis, derivative_operator, gram
-from feasplan.planning.qp import solve_qp
+from feasplan.planning.stages.qp import solve_qp
+from feasplan.trajectory.bezier import BezierPath, basis, derivative_operator, gram
 
 
 @pytest.mark.parametrize("deg", [2, 5, 8])

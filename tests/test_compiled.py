@@ -1,6 +1,6 @@
 """The compiled verification stepper against the Python law it replaces (the oracle).
 
-The compiled DOP853 stepper (:mod:`feasplan.control.compiled`) must take exactly the steps
+The compiled DOP853 stepper (:mod:`feasplan.simulation.compiled`) must take exactly the steps
 the Python loop takes: same nodes, same joint velocities, to round-off. Every shipped
 problem is planned twice, compiled and not, and every check and the simulated motion are
 compared.
@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from feasplan import simulate as simulate_module
-from feasplan.control import compiled
-from feasplan.loader import load_problems
+from feasplan.io.loader import load_problems
 from feasplan.planning import plan
-from feasplan.request import ApproachRequest
+from feasplan.request.tasks import ApproachRequest
+from feasplan.simulation import compiled
+from feasplan.simulation import simulator as simulate_module
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 ROUND_OFF = 1e-9
@@ -69,7 +69,7 @@ relative tolerance, and the spline through either is refined to 1e-10; measured 
 
 @pytest.mark.parametrize("request_", _requests())
 def test_compiled_lift_matches_python_lift(request_, monkeypatch):
-    from feasplan.planning import lift
+    from feasplan.planning.stages import lift
 
     fast = plan(request_)
     monkeypatch.setattr(lift, "COMPILED_LIFT", False)

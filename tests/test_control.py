@@ -8,8 +8,8 @@ from robots import planar2r
 
 from feasplan import analyze
 from feasplan.control import ClosedLoop, DampedLeastSquares, OpenLoop, PseudoInverse, limit_velocity
-from feasplan.simulate import simulate
-from feasplan.trajectory import formula_trajectory
+from feasplan.simulation.simulator import simulate
+from feasplan.trajectory.paths import formula_trajectory
 
 SECTION6 = ["2 - t^2", "0"]
 

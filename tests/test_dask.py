@@ -17,8 +17,8 @@ pytest.importorskip("distributed")
 
 from test_faults import feasplan, finish, results_on_disk, summary_rows, wait_for, write_problems  # noqa: E402
 
+from feasplan.batch.engines.dask import MAX_CHUNK, MIN_CHUNK, chunk_size  # noqa: E402
 from feasplan.bench.scaling import batch_problems  # noqa: E402
-from feasplan.engines.dask import MAX_CHUNK, MIN_CHUNK, chunk_size  # noqa: E402
 
 DASK = str(Path(sys.executable).with_name("dask"))
 

@@ -1,4 +1,4 @@
-"""What a robot controller takes (feasplan.export): samples at a rate or at the plan's
+"""What a robot controller takes (feasplan.trajectory.samples): samples at a rate or at the plan's
 nodes, CSV and ROS 2 JointTrajectory files, parsed back and compared with the plan."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from robots import planar2r
 from feasplan import make_robot, plan_exit
 from feasplan.cli import main
 from feasplan.errors import InvalidInput
-from feasplan.export import sample_times
+from feasplan.trajectory.samples import sample_times
 
 
 @pytest.fixture(scope="module")

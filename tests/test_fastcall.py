@@ -4,8 +4,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from feasplan._casadi import FastCall
 from feasplan.robots import make_robot
+from feasplan.util.fastcall import FastCall
 
 
 def test_fastcall_matches_casadi():

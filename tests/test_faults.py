@@ -21,8 +21,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from feasplan.batch.outdir import MAX_STEM_BYTES, OutputDir
 from feasplan.bench.scaling import batch_problems
-from feasplan.outdir import MAX_STEM_BYTES, OutputDir
 
 SLOW_TRACK = {"name": "slow-track", "robot": "planar2r", "task": "track", "q_singular": [0, 0],
               "trajectory": {"x": ["2 - t^2/1e12", "0"], "duration": 1e6},
@@ -77,7 +77,7 @@ def workers_of(pid: int) -> list[int]:
                 ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
         except (OSError, ValueError, IndexError):
             continue
-        if b"feasplan.engines.worker" in cmd and ppid == pid:
+        if b"feasplan.batch.engines.worker" in cmd and ppid == pid:
             found.append(int(entry))
     return found
 
@@ -90,7 +90,7 @@ def all_workers(tag: str | None = None) -> list[int]:
         if entry.isdigit():
             try:
                 with open(f"/proc/{entry}/cmdline", "rb") as fh:
-                    if b"feasplan.engines.worker" not in fh.read():
+                    if b"feasplan.batch.engines.worker" not in fh.read():
                         continue
                 if tag is not None:
                     with open(f"/proc/{entry}/environ", "rb") as fh:

@@ -1,4 +1,4 @@
-"""Tests of feasplan.formula: values and AD derivatives against closed forms, the grammar
+"""Tests of feasplan.trajectory.formula: values and AD derivatives against closed forms, the grammar
 (precedence, associativity, numbers), an independent evaluator on random expression trees,
 rejection of malicious and malformed input with located messages, and proof that parsing
 never executes anything."""
@@ -14,9 +14,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from feasplan import formula as formula_module
 from feasplan.errors import FeasplanError, InvalidFormula, InvalidInput
-from feasplan.formula import (
+from feasplan.trajectory import formula as formula_module
+from feasplan.trajectory.formula import (
     ALLOWED_CONSTANTS,
     ALLOWED_FUNCTIONS,
     MAX_DEPTH,
@@ -24,7 +24,7 @@ from feasplan.formula import (
     MAX_LENGTH,
     parse_formula,
 )
-from feasplan.trajectory import FormulaPath
+from feasplan.trajectory.paths import FormulaPath
 
 TIMES = np.array([0.3, 0.8, 1.4])
 

@@ -1,4 +1,4 @@
-"""Jerk-limited timing (feasplan.planning.jerk) against closed forms and a fine-grid NLP."""
+"""Jerk-limited timing (feasplan.planning.timing.jerk) against closed forms and a fine-grid NLP."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ import pytest
 from robots import planar2r
 
 from feasplan import make_robot, plan_approach, plan_exit
-from feasplan.planning.bezier import BezierPath
-from feasplan.planning.jerk import NodeTime, retime_jerk, transcribe
-from feasplan.planning.lift import path_grid
-from feasplan.planning.retime import limit_ratios, retime_toppra
+from feasplan.planning.stages.lift import path_grid
+from feasplan.planning.timing.jerk import NodeTime, retime_jerk, transcribe
+from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
+from feasplan.trajectory.bezier import BezierPath
 
 
 def seven_segment(distance: float, v: float, a: float, j: float) -> float:

@@ -78,19 +78,42 @@ def _reaches(start: str) -> set[str]:
     return seen
 
 
-@pytest.mark.parametrize("lower, higher", [
-    ("feasplan.robots", ("feasplan.analysis", "feasplan.planning", "feasplan.request", "feasplan.problem")),
-    ("feasplan.analysis", ("feasplan.planning", "feasplan.request", "feasplan.problem", "feasplan.simulate")),
-    ("feasplan.control", ("feasplan.planning", "feasplan.request", "feasplan.simulate")),
-    ("feasplan.simulate", ("feasplan.planning", "feasplan.request")),
-    ("feasplan.request", ("feasplan.planning", "feasplan.problem", "feasplan.loader")),
-    ("feasplan.planning", ("feasplan.problem", "feasplan.loader", "feasplan.batch", "feasplan.report",
-                           "feasplan.cli", "feasplan.bench")),
-])
-def test_lower_rooms_never_import_higher_ones(lower, higher):
-    """What a room reaches through its imports, directly or not, lies below it."""
-    for name in (n for n in GRAPH if n == lower or n.startswith(lower + ".")):
-        bad = sorted(d for d in _reaches(name) if any(d == h or d.startswith(h + ".") for h in higher))
+ROOMS = (
+    ("feasplan.util", "feasplan.errors", "feasplan.status", "feasplan.checks", "feasplan._version"),
+    ("feasplan.robots",),
+    ("feasplan.trajectory",),
+    ("feasplan.analysis",),
+    ("feasplan.control",),
+    ("feasplan.simulation",),
+    ("feasplan.request",),
+    ("feasplan.planning",),
+    ("feasplan.io",),
+    ("feasplan.report",),
+    ("feasplan.batch",),
+    ("feasplan.bench", "feasplan.cli"),
+)
+"""The rooms from the bottom up (the pipeline of the README's design section): a room may
+import its own modules and those of the rooms below it."""
+
+
+def _room(name: str) -> int | None:
+    for level, rooms in enumerate(ROOMS):
+        if any(name == r or name.startswith(r + ".") for r in rooms):
+            return level
+    return None
+
+
+def test_every_module_has_a_room():
+    """A new module lands in one of the rooms (or is the package root's ``__init__``/``__main__``)."""
+    homeless = sorted(n for n in GRAPH if _room(n) is None and n not in ("feasplan", "feasplan.__main__"))
+    assert not homeless, homeless
+
+
+@pytest.mark.parametrize("level", range(len(ROOMS)), ids=[rooms[0].split(".")[-1] for rooms in ROOMS])
+def test_lower_rooms_never_import_higher_ones(level):
+    """What a room reaches through its imports, directly or not, lies in it or below it."""
+    for name in (n for n in GRAPH if _room(n) == level):
+        bad = sorted(d for d in _reaches(name) if _room(d) is not None and _room(d) > level)
         assert not bad, f"{name} reaches {bad}"
 
 
@@ -99,9 +122,9 @@ def test_the_core_imports_no_plotting_and_no_yaml():
     for name, path in _modules().items():
         text = path.read_text(encoding="utf-8")
         if re.search(r"^\s*(import|from) matplotlib", text, re.M):
-            assert name == "feasplan.plots", name
+            assert name == "feasplan.report.png", name
         if re.search(r"^\s*import yaml", text, re.M):
-            assert name in ("feasplan.loader", "feasplan.bench.scaling"), name
+            assert name in ("feasplan.io.loader", "feasplan.bench.scaling"), name
 
 
 def test_no_reference_outside_the_repository():

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from feasplan.errors import InvalidInput, InvalidRobotSpec
-from feasplan.loader import load_problems
+from feasplan.io.loader import load_problems
+from feasplan.io.problem import problem_from_mapping
 from feasplan.planning import plan
-from feasplan.problem import problem_from_mapping
 from feasplan.robots import make_robot
 from feasplan.robots.chains import dh_chain
 from feasplan.robots.models import UR5_DH, _ur5_named

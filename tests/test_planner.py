@@ -11,9 +11,9 @@ from scipy.integrate import quad
 
 from feasplan import NotSingular
 from feasplan.planning import plan_approach, plan_exit
-from feasplan.planning.lift import path_grid
-from feasplan.planning.retime import limit_ratios, retime_toppra
-from feasplan.trajectory import SplinePath
+from feasplan.planning.stages.lift import path_grid
+from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
+from feasplan.trajectory.paths import SplinePath
 
 V = np.array([1.5, 1.5])
 A = np.array([10.0, 10.0])
@@ -346,7 +346,7 @@ def test_a_track_that_runs_out_of_the_workspace_says_where():
     t ≈ 0.2 s and then past it. The law holds the arm on the singular set and the error
     grows from there; the message names the time and the singular configuration."""
     from feasplan import make_robot, plan_track
-    from feasplan.trajectory import formula_trajectory
+    from feasplan.trajectory.paths import formula_trajectory
 
     forms = ["1.55884572681 + 0.0451626038326*t^2/2 + 0.168910745244*t^3/6",
              "0 + 0.161095726705*t^2/2 + -0.0287387707809*t^3/6",
@@ -373,7 +373,7 @@ def test_an_approach_from_next_to_the_singular_set(model, q_name, start):
     f(q_start) with a component along its u_n, so q(σ) turns steeply at σ = 1. The grid is
     graded at that end too; the approach verifies, arrives, and really starts at q_start."""
     from feasplan import make_robot, plan_approach
-    from feasplan.planning.lift import NEAR_SINGULAR_END_RATIO
+    from feasplan.planning.stages.lift import NEAR_SINGULAR_END_RATIO
 
     robot = make_robot(model)
     if robot.tip is not None:  # a pose task: the chart at q_singular

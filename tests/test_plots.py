@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from feasplan.figures import figure_data
-from feasplan.loader import load_problems
+from feasplan.io.loader import load_problems
 from feasplan.planning import plan
-from feasplan.plots import draw, plot_png
+from feasplan.report.figures import figure_data
+from feasplan.report.png import draw, plot_png
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 

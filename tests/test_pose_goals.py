@@ -1,4 +1,4 @@
-"""Pose goals (feasplan.pose_goals): rpy / quaternion / rotvec goals, absolute or relative,
+"""Pose goals (feasplan.request.pose_goals): rpy / quaternion / rotvec goals, absolute or relative,
 turned into the chart goal x = (p, φ); the inverse for reports; every rejection.
 
 Independent oracles: a numpy UR5 forward kinematics from the standard DH table written out
@@ -19,7 +19,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from feasplan.errors import InvalidInput
-from feasplan.pose_goals import (
+from feasplan.request.pose_goals import (
     PoseGoal,
     chart_goal,
     check_chart_goal,

@@ -1,4 +1,4 @@
-"""Problem files (feasplan.problem, feasplan.loader): the schema, its defaults, the loader
+"""Problem files (feasplan.io.problem, feasplan.io.loader): the schema, its defaults, the loader
 and every rejection."""
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from feasplan.analysis import analyze
+from feasplan.analysis.singularity import analyze
 from feasplan.errors import InvalidProblem
-from feasplan.loader import LoadedProblem, load_problems
-from feasplan.problem import field_help, json_schema, problem_from_mapping, problem_keys
-from feasplan.request import (
+from feasplan.io.loader import LoadedProblem, load_problems
+from feasplan.io.problem import field_help, json_schema, problem_from_mapping, problem_keys
+from feasplan.request.tasks import (
     DEFAULT_GAIN_C,
     DEFAULT_GAIN_K,
     DEFAULT_GAIN_T,

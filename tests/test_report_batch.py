@@ -10,8 +10,8 @@ import os
 import pytest
 
 from feasplan import make_robot, plan_exit
-from feasplan.batch import exit_code, run_batch
-from feasplan.report import SUMMARY_COLUMNS, Summary, result_document, summary_csv, write_atomic
+from feasplan.batch.run import exit_code, run_batch
+from feasplan.report.summary import SUMMARY_COLUMNS, Summary, result_document, summary_csv, write_atomic
 from feasplan.status import Status
 
 PROBLEM = """

@@ -20,12 +20,12 @@ import numpy as np
 import pytest
 
 from feasplan import make_robot
-from feasplan.batch import run_batch
-from feasplan.html_report import ARM_ID, DATA_ID, INDEX_NAME, PLOTLY_JS, index_page, plotly_js, problem_page
-from feasplan.jobs import Outputs, problem_digest
-from feasplan.loader import load_problems
-from feasplan.outdir import file_stem
-from feasplan.report import Summary
+from feasplan.batch.jobs import Outputs, problem_digest
+from feasplan.batch.outdir import file_stem
+from feasplan.batch.run import run_batch
+from feasplan.io.loader import load_problems
+from feasplan.report.html import ARM_ID, DATA_ID, INDEX_NAME, PLOTLY_JS, index_page, plotly_js, problem_page
+from feasplan.report.summary import Summary
 from feasplan.status import Status
 
 ROOT = Path(__file__).resolve().parents[1]

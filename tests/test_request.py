@@ -1,4 +1,4 @@
-"""Requests (feasplan.request) and the one pipeline: plan(request) → PlanResult, for all tasks."""
+"""Requests (feasplan.request.tasks) and the one pipeline: plan(request) → PlanResult, for all tasks."""
 
 from __future__ import annotations
 
@@ -23,8 +23,8 @@ from feasplan import (
     plan_exit,
     plan_track,
 )
-from feasplan.problem import problem_from_mapping
-from feasplan.request import limits_from
+from feasplan.io.problem import problem_from_mapping
+from feasplan.request.tasks import limits_from
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,10 @@ import pytest
 from robots import planar2r
 
 from feasplan import analyze
-from feasplan.planning.bezier import BezierPath
-from feasplan.planning.lift import lift_path, path_grid
-from feasplan.planning.path import plan_line
-from feasplan.planning.retime import limit_ratios, retime_toppra
+from feasplan.planning.stages.lift import lift_path, path_grid
+from feasplan.planning.stages.path import plan_line
+from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
+from feasplan.trajectory.bezier import BezierPath
 
 
 def straight_joint_path(dq: np.ndarray) -> BezierPath:
@@ -95,8 +95,8 @@ def test_jerk_limited_timing_checked_at_its_switches():
 def test_simulation_failing_in_the_first_step_is_reported():
     """A controller that returns NaN at once: success False with a message, no crash."""
     from feasplan.control import Controller
-    from feasplan.simulate import simulate
-    from feasplan.trajectory import TabulatedTime, Trajectory
+    from feasplan.simulation.simulator import simulate
+    from feasplan.trajectory.paths import TabulatedTime, Trajectory
 
     class Broken(Controller):
         name = "broken"
@@ -115,7 +115,7 @@ def test_simulation_failing_in_the_first_step_is_reported():
 def test_toppra_on_a_short_path_in_the_rescaled_parameter(length, monkeypatch):
     """A path slower than TOPPRA_MIN_PATH_SPEED is timed in u = c·σ; the time law, mapped
     back to σ, is the bang-bang optimum (triangular here) and the same as toppra in σ."""
-    from feasplan.planning import retime
+    from feasplan.planning.timing import toppra as retime
 
     path = BezierPath(np.array([[0.0, 0.0], [0.5 * length, 0.5 * length + 1e-3 * length], [length, 0.7 * length]]))
     v, a = np.full(2, 2.0), np.full(2, 10.0)

@@ -22,12 +22,7 @@ from feasplan.robots import make_robot
 from feasplan.robots.chains import ChainJoint, DHLink, dh_chain, joint_chain
 from feasplan.robots.limits import JointLimits
 from feasplan.robots.models import UR5_DH
-from feasplan.robots.orientation import (
-    chart_coordinates,
-    chart_rotation,
-    orientation_chart,
-    task_robot,
-)
+from feasplan.robots.orientation import chart_coordinates, chart_rotation, orientation_chart, task_robot
 from feasplan.robots.robot import symbols
 
 FAST = settings(max_examples=25, deadline=None)

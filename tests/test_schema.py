@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from feasplan.cli import main
-from feasplan.loader import load_problems, parse_yaml
+from feasplan.io.loader import load_problems, parse_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "problems").glob("*.yaml"))
@@ -19,7 +19,7 @@ SHIPPED = sorted((ROOT / "problems").glob("*.yaml"))
 
 @pytest.fixture(scope="module")
 def schema():
-    return __import__("feasplan.problem", fromlist=["json_schema"]).json_schema()
+    return __import__("feasplan.io.problem", fromlist=["json_schema"]).json_schema()
 
 
 def test_schema_command_prints_the_schema(capsys, schema):

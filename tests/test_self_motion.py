@@ -1,5 +1,5 @@
-"""Singularities with a = 0: the self-motion (feasplan.self_motion) and plans through it
-(feasplan.planning.self_motion_plan), against closed forms and independent kinematics."""
+"""Singularities with a = 0: the self-motion (feasplan.analysis.self_motion) and plans through it
+(feasplan.planning.strategies.self_motion), against closed forms and independent kinematics."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from robots import planar2r, planar2r_fk_numpy
 
 from feasplan import analyze, make_robot, plan_approach, plan_exit
-from feasplan.report import result_document
-from feasplan.self_motion import trace_self_motion
+from feasplan.analysis.self_motion import trace_self_motion
+from feasplan.report.summary import result_document
 
 
 def _centred(name: str, q_name: str):
@@ -158,7 +158,7 @@ def test_a_short_self_motion_holds_the_pose_between_its_samples():
 
 def _on_trace(motion, arc: float) -> np.ndarray:
     """The configuration ``arc`` along the first trace that has the lost direction's root."""
-    from feasplan.self_motion import _project
+    from feasplan.analysis.self_motion import _project
 
     trace = motion.traces[motion.points_where(motion.analysis.u_n)[0].direction]
     guess = np.array([np.interp(arc, trace.arc, trace.q[:, j]) for j in range(trace.q.shape[1])])
@@ -252,7 +252,7 @@ def test_a_lift_that_hovers_at_a_singular_configuration_gives_up(monkeypatch):
     hover there (or pass it by the limit form and hover further on) for 200 000 evaluations;
     it stops after MAX_SINGULAR_EVALUATIONS in the limit form and says where."""
     from feasplan.control.open_loop import OpenLoop
-    from feasplan.planning import lift
+    from feasplan.planning.stages import lift
 
     calls = {"law": 0, "limit": 0}
     original = OpenLoop.path_velocity
@@ -318,7 +318,7 @@ def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularit
     while both are on the task to 1e−9 — the task fixes the joints only to ε/σ_n there. The
     joint comparison starts at σ_n/σ₁ = JOINT_REFERENCE_MIN_RATIO; the gap in the skipped
     zone, weighted by σ_n, is a task-size error."""
-    from feasplan.planning.verify import JOINT_REFERENCE_MIN_RATIO
+    from feasplan.planning.stages.verify import JOINT_REFERENCE_MIN_RATIO
 
     robot = planar2r()
     res = plan_exit(robot, "folded", [0.0994629654546339, 0.010349806904977023], velocity=[2.0, 2.0],

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from feasplan import InvalidInput, make_robot
+from feasplan.analysis.start_state import classify_start, nearest_singular
 from feasplan.planning import plan, plan_exit
-from feasplan.request import EscapeGoal, ExitRequest
+from feasplan.request.tasks import EscapeGoal, ExitRequest
 from feasplan.robots.models import planar2r
-from feasplan.start_state import classify_start, nearest_singular
 
 V2 = [1.5, 1.5]
 
@@ -157,8 +157,8 @@ def test_the_image_path_derivatives_against_finite_differences():
     """ImagePath P = f(Q(σ)): P' = J Q' and P'' = J Q'' + ∂J[Q', Q'], against central
     differences of f along a curved joint path."""
     from feasplan import make_robot
-    from feasplan.planning.bezier import BezierPath
-    from feasplan.planning.via_nearest import ImagePath
+    from feasplan.planning.strategies.via_nearest import ImagePath
+    from feasplan.trajectory.bezier import BezierPath
 
     robot = make_robot("ur5")
     curve = BezierPath(np.array([[0.0, -0.8, -1.5, 0.1, 0.3, 0.0], [0.2, -0.6, -1.2, 0.0, 0.5, 0.3],

@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from feasplan.batch import MAX_DEFAULT_WORKERS, MIN_PROBLEMS_PER_WORKER, default_workers
-from feasplan.loader import load_problems, rebuild
+from feasplan.batch.run import MAX_DEFAULT_WORKERS, MIN_PROBLEMS_PER_WORKER, default_workers
+from feasplan.io.loader import load_problems, rebuild
 
 HEAVY = ("toppra", "osqp", "scipy.optimize", "scipy.integrate", "scipy.sparse", "matplotlib", "plotly")
 
@@ -26,7 +26,7 @@ def test_cli_start_up_imports_nothing_heavy():
 
 
 def test_toppra_without_pyplot_and_matplotlib_still_importable_after():
-    code = ("from feasplan._toppra import import_toppra\nimport sys\nimport_toppra()\n"
+    code = ("from feasplan.planning.timing.toppra import import_toppra\nimport sys\nimport_toppra()\n"
             "assert 'matplotlib.pyplot' not in sys.modules and 'matplotlib' not in sys.modules\n"
             "import toppra.algorithm.algorithm as a\n"
             "import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"

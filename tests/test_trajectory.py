@@ -6,8 +6,15 @@ import numpy as np
 import pytest
 
 from feasplan import InvalidFormula, InvalidInput
-from feasplan.planning.bezier import BezierPath
-from feasplan.trajectory import IdentityTime, ReversedLaw, SplinePath, TabulatedTime, Trajectory, formula_trajectory
+from feasplan.trajectory.bezier import BezierPath
+from feasplan.trajectory.paths import (
+    IdentityTime,
+    ReversedLaw,
+    SplinePath,
+    TabulatedTime,
+    Trajectory,
+    formula_trajectory,
+)
 
 
 def test_formula_trajectory_derivatives():

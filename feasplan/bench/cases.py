@@ -11,7 +11,7 @@ the formula for track cases — from the same start (``q_s`` for an exit or a tr
 - the controllers (:class:`~feasplan.control.PseudoInverse`,
   :class:`~feasplan.control.DampedLeastSquares`,
   :class:`~feasplan.bench.servo.ServoSingularityScaling`) simulated with
-  :func:`feasplan.simulate.simulate` on ``ξ(t)``;
+  :func:`feasplan.simulation.simulator.simulate` on ``ξ(t)``;
 - IK at each Cartesian waypoint, then toppra (:func:`~.ik_retime.ik_then_toppra`) on the path.
 
 Figures per method (one *row*, keys :data:`ROW_KEYS`): the verdict, max task error
@@ -30,16 +30,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis import Singularity
+from ..analysis.singularity import Singularity
 from ..checks import LIMIT_SLACK
 from ..control import Controller, DampedLeastSquares, PseudoInverse
 from ..planning import PlanResult, plan
-from ..planning.lift import path_size
-from ..planning.verify import ARRIVAL_TOLERANCE
-from ..request import DEFAULT_TOLERANCE, ApproachRequest, Request, TrackRequest
+from ..planning.stages.lift import path_size
+from ..planning.stages.verify import ARRIVAL_TOLERANCE
+from ..request.tasks import DEFAULT_TOLERANCE, ApproachRequest, Request, TrackRequest
 from ..robots.robot import Robot
-from ..simulate import SimulationResult, simulate
-from ..trajectory import Trajectory
+from ..simulation.simulator import SimulationResult, simulate
+from ..trajectory.paths import Trajectory
 from .ik_retime import ik_then_toppra
 from .optimum import radial_2r_optimum, velocity_limited_2r_line_optimum
 from .servo import LOWER_THRESHOLD, ServoSingularityScaling
@@ -314,9 +314,9 @@ FINE_GRID_NODES = 400
 def _fine_grid_jerk(request: Request, res: PlanResult) -> dict[str, float]:
     """The jerk-limited optimum on the plan's own joint path, by the transcription on
     :data:`FINE_GRID_NODES` nodes (the discretisation error far below the planner's)."""
-    from ..planning.jerk import transcribe
-    from ..planning.lift import path_grid
-    from ..planning.retime import retime_toppra
+    from ..planning.stages.lift import path_grid
+    from ..planning.timing.jerk import transcribe
+    from ..planning.timing.toppra import retime_toppra
 
     lim = request.limits
     path = res.joint_plan.path

@@ -13,10 +13,10 @@ time parameterisation such as TOTG or toppra):
 3. spline the joint waypoints in normalised arc length (a not-a-knot cubic, as toppra's
    ``SplineInterpolator``);
 4. retime with toppra under the joint velocity and acceleration limits on a uniform grid
-   (:func:`feasplan.planning.retime.retime_toppra`).
+   (:func:`feasplan.planning.timing.toppra.retime_toppra`).
 
 Figures: success, duration, the dense peak ``|q̇|/limit`` and ``|q̈|/limit``
-(:func:`~feasplan.planning.retime.limit_ratios`), the largest joint step between waypoints
+(:func:`~feasplan.planning.timing.toppra.limit_ratios`), the largest joint step between waypoints
 (MoveIt's ``jump_threshold`` check), and the largest distance of ``f(q_spline(s))`` from
 the task path (to the nearest point of a dense polyline), with its component along ``u_n``.
 Near a singular end ``q(s) − q_s ~ √s`` in arc length, so the spline's derivative is huge
@@ -30,9 +30,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..planning.retime import limit_ratios, retime_toppra
+from ..planning.timing.toppra import limit_ratios, retime_toppra
 from ..robots.robot import Robot
-from ..trajectory import Path, SplinePath
+from ..trajectory.paths import Path, SplinePath
 
 __all__ = ["IKRetimeResult", "ik_then_toppra", "polyline_distance", "IK_RTOL"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..report import plain
+from ..report.summary import plain
 from .cases import ROW_KEYS
 
 __all__ = ["BenchReport"]

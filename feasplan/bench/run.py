@@ -16,7 +16,7 @@ Figures: verdict, max task error, max error along ``u_n``, duration, peak ``|q̇
 
 **Baselines**, each on the *same* task-space trajectory ``ξ(t)`` feasplan planned
 (``result.trajectory``; the formula for a track case), simulated with
-:func:`feasplan.simulate.simulate` from the same start (``q_s``; ``q_start`` for an approach):
+:func:`feasplan.simulation.simulator.simulate` from the same start (``q_s``; ``q_start`` for an approach):
 
 - *pseudo-inverse* ``w = J⁺(ξ̇ + k(ξ − x))``, ``k = 10``, ``J⁺`` truncated at the rank
   tolerance — the textbook resolved-rate law (Whitney 1969). At ``q_s``, ``J⁺`` has no
@@ -40,7 +40,7 @@ Figures: verdict, max task error, max error along ``u_n``, duration, peak ``|q̇
   seed is ``q_s``; a failed sample is retried from perturbed seeds, like KDL / TRAC-IK
   restarts), a cubic spline of the joint waypoints in arc length (toppra's
   ``SplineInterpolator``), toppra on a uniform grid of 200 points
-  (:func:`~feasplan.planning.retime.retime_toppra`). Reported: success, duration, dense
+  (:func:`~feasplan.planning.timing.toppra.retime_toppra`). Reported: success, duration, dense
   peak ``|q̇|/limit``, and the max distance of ``f(q_spline(s))`` from the path (its
   *max task error* column) and its component along ``u_n``.
 
@@ -78,8 +78,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInput
-from ..loader import load_problems
-from ..request import ExitRequest, Request
+from ..io.loader import load_problems
+from ..request.tasks import ExitRequest, Request
 from .cases import run_case
 from .engines import batch_memory, engine_throughput
 from .markdown import render_markdown
@@ -204,8 +204,8 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
         InvalidInput: unknown suite, ``repeat < 1``, a case not found, or ``out_dir`` not
             writable.
     """
-    from ..outdir import prepare_output
-    from ..report import write_atomic
+    from ..batch.outdir import prepare_output
+    from ..util.files import write_atomic
 
     if suite not in SUITES:
         raise InvalidInput(f"--suite: unknown suite {suite!r}; "

@@ -32,10 +32,10 @@ import numpy as np
 import yaml
 
 from ..planning import plan
-from ..planning.lift import lift_path, path_grid
-from ..planning.path import plan_line
-from ..planning.retime import retime_toppra
-from ..request import ExitRequest, Request
+from ..planning.stages.lift import lift_path, path_grid
+from ..planning.stages.path import plan_line
+from ..planning.timing.toppra import retime_toppra
+from ..request.tasks import ExitRequest, Request
 
 __all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "cold_start", "write_batch_problems"]
 

@@ -23,7 +23,7 @@ The rule, as MoveIt 2 implements it in ``moveit_servo::velocityScalingFactorForS
 
 Departures, each forced by the exact singularity the benchmark starts from: Servo's
 ``Σ⁻¹`` is infinite when ``σₙ = 0``; here ``J⁺`` is truncated at
-:data:`~feasplan.analysis.RANK_RTOL` (``w`` has no component along ``u_n`` there, and
+:data:`~feasplan.analysis.singularity.RANK_RTOL` (``w`` has no component along ``u_n`` there, and
 the halt makes the velocity zero either way), and ``κ = ∞`` when ``σₙ = 0``. At an
 exact singularity ``κ = ∞ ≥ hard`` (and ``≥ upper``): both variants halt, whatever the
 direction of the command.
@@ -33,11 +33,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import RANK_RTOL
+from ..analysis.singularity import RANK_RTOL
 from ..control.base import Controller, svd
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory import ReferenceSample
+from ..trajectory.paths import ReferenceSample
 
 __all__ = ["ServoSingularityScaling", "LOWER_THRESHOLD", "HARD_STOP_THRESHOLD",
            "LEAVING_MULTIPLIER", "PROBE_SCALE"]

@@ -5,7 +5,7 @@ Laws are evaluated in the reference's path parameter ``s`` and scaled by ``ṡ``
 (``w = ṡ·w_s``), so a plan that starts from rest in joint space (``ṡ(0) = 0``) keeps a
 regular limit (docs/method.md §6).
 
-*Numerically singular* means ``σ_n ≤ RANK_RTOL·σ₁`` (:data:`feasplan.analysis.RANK_RTOL`):
+*Numerically singular* means ``σ_n ≤ RANK_RTOL·σ₁`` (:data:`feasplan.analysis.singularity.RANK_RTOL`):
 there the ratio ``u_nᵀξ̇/σ_n`` is 0/0 to working precision and the laws use their limit
 form — the root of eq. 7 on the branch being followed (:func:`limit_velocity`).
 """
@@ -16,9 +16,9 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..analysis import RANK_RTOL, analyze_in_chart
+from ..analysis.singularity import RANK_RTOL, analyze_in_chart
 from ..robots.robot import Robot
-from ..trajectory import ReferenceSample
+from ..trajectory.paths import ReferenceSample
 
 __all__ = ["Controller", "svd", "limit_velocity", "CLEAR_RTOL"]
 
@@ -40,7 +40,7 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
     ``a z² + (P'ᵀB) z + P'ᵀCP' = u_nᵀ P''``, where ``P'`` (projected on ``Im J0``) and
     ``P''`` are the path derivatives. The root is chosen for continuity with
     ``previous`` (the last joint velocity direction, if any), else by ``branch``
-    (``+1``: the larger root in canonical signs, see :mod:`feasplan.analysis`).
+    (``+1``: the larger root in canonical signs, see :mod:`feasplan.analysis.singularity`).
 
     Args:
         robot: the robot.

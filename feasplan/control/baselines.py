@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import RANK_RTOL
+from ..analysis.singularity import RANK_RTOL
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory import ReferenceSample
+from ..trajectory.paths import ReferenceSample
 from .base import Controller
 
 __all__ = ["PseudoInverse", "DampedLeastSquares"]

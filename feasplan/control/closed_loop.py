@@ -24,11 +24,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._arrays import as_vector
-from ..analysis import analyze_in_chart
+from ..analysis.singularity import analyze_in_chart
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory import ReferenceSample
+from ..trajectory.paths import ReferenceSample
+from ..util.arrays import as_vector
 from .base import Controller, svd
 
 __all__ = ["ClosedLoop", "gain_matrix"]

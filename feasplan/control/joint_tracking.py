@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory import Path, ReferenceSample
+from ..trajectory.paths import Path, ReferenceSample
 from .base import Controller
 
 __all__ = ["JointTracking"]

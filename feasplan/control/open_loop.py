@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..robots.robot import Robot
-from ..trajectory import ReferenceSample
+from ..trajectory.paths import ReferenceSample
 from .base import Controller, svd
 
 __all__ = ["OpenLoop"]

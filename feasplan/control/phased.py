@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..trajectory import ReferenceSample
+from ..trajectory.paths import ReferenceSample
 from .base import Controller
 
 __all__ = ["PhasedController"]
@@ -12,7 +12,7 @@ __all__ = ["PhasedController"]
 
 class PhasedController(Controller):
     """The law of the phase the reference is in: phase ``k`` while ``k ≤ s < k + 1``
-    (the parameter of a :class:`~feasplan.trajectory.ConcatenatedPath`; a boundary belongs
+    (the parameter of a :class:`~feasplan.trajectory.paths.ConcatenatedPath`; a boundary belongs
     to the phase it starts, where the plan is at rest).
 
     Args:

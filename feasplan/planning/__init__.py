@@ -2,6 +2,6 @@
 
 from .planner import plan, plan_approach, plan_exit, plan_track
 from .result import PlanResult
-from .verify import Verification
+from .stages.verify import Verification
 
 __all__ = ["plan", "plan_exit", "plan_approach", "plan_track", "PlanResult", "Verification"]

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import time
 
-from ..request import Request
+from ..request.tasks import Request
 from ..status import Status
-from .branch import Candidate
-from .lift import path_size
 from .result import PlanResult
-from .verify import Verification, verify
+from .stages.branch import Candidate
+from .stages.lift import path_size
+from .stages.verify import Verification, verify
 
 __all__ = ["verify_shortest_first", "choose", "DURATION_TIE_RTOL"]
 

@@ -14,7 +14,7 @@ is given both are planned; they are verified shortest first and the first that p
 wins.
 
 A **track** enters at stage 4: its trajectory is given. It is first checked against
-Section 3 at ``t = 0`` (:meth:`~feasplan.analysis.Singularity.check`), then verified like a
+Section 3 at ``t = 0`` (:meth:`~feasplan.analysis.singularity.Singularity.check`), then verified like a
 plan, on each feasible branch; the verified branch with the lowest peak joint speed wins.
 
 :func:`plan_exit`, :func:`plan_approach` and :func:`plan_track` build the request from
@@ -29,8 +29,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .._arrays import fmt_vec
-from ..request import (
+from ..request.tasks import (
     DEFAULT_TOLERANCE,
     TRAJECTORY_CHECK_SAMPLES,
     ApproachRequest,
@@ -44,15 +43,16 @@ from ..request import (
 )
 from ..robots.robot import Robot
 from ..status import Status
-from ..trajectory import Trajectory
-from .branch import plan_branch
+from ..trajectory.paths import Trajectory
+from ..util.arrays import fmt_vec
 from .choice import choose, verify_shortest_first
-from .path import TaskPathPlan, plan_line, plan_waypoints
 from .result import PlanResult
-from .self_motion_plan import plan_through_self_motion
+from .stages.branch import plan_branch
+from .stages.path import TaskPathPlan, plan_line, plan_waypoints
+from .stages.verify import verify
+from .strategies.self_motion import plan_through_self_motion
+from .strategies.via_nearest import plan_via_nearest
 from .timeline import Phase, PhaseKind, Timeline
-from .verify import verify
-from .via_nearest import plan_via_nearest
 
 __all__ = ["plan", "plan_exit", "plan_approach", "plan_track", "GOAL_FAR"]
 
@@ -65,8 +65,8 @@ def plan(request: Request) -> PlanResult:
     """Plan and verify ``request``.
 
     Args:
-        request: a :class:`~feasplan.request.TrackRequest`,
-            :class:`~feasplan.request.ExitRequest` or :class:`~feasplan.request.ApproachRequest`
+        request: a :class:`~feasplan.request.tasks.TrackRequest`,
+            :class:`~feasplan.request.tasks.ExitRequest` or :class:`~feasplan.request.tasks.ApproachRequest`
             (validated when it was built).
 
     Returns:
@@ -78,7 +78,7 @@ def plan(request: Request) -> PlanResult:
     if isinstance(request, TrackRequest):
         return with_next_step(_plan_track(request, started))
     if isinstance(request, ExitRequest) and request.escape is not None:
-        from .escape import plan_escape
+        from .strategies.escape import plan_escape
 
         return with_next_step(plan_escape(request, plan))
     if isinstance(request, (ExitRequest, ApproachRequest)):
@@ -241,7 +241,7 @@ def plan_exit(robot: Robot, q_singular: object, goal: object, *, path: object = 
               tolerance: float = DEFAULT_TOLERANCE, name: str = "") -> PlanResult:
     """Plan, retime and verify an exit from the singular configuration ``q_singular``.
 
-    Builds an :class:`~feasplan.request.ExitRequest` and calls :func:`plan`.
+    Builds an :class:`~feasplan.request.tasks.ExitRequest` and calls :func:`plan`.
 
     Args:
         robot: the robot (6-DOF charts are centred at ``q_singular``).
@@ -290,12 +290,12 @@ def plan_track(robot: Robot, q_singular: object, trajectory: Trajectory, *, velo
                tolerance: float = DEFAULT_TOLERANCE, name: str = "") -> PlanResult:
     """Check a prescribed trajectory against Section 3 and verify the control law on it.
 
-    Builds a :class:`~feasplan.request.TrackRequest` and calls :func:`plan`.
+    Builds a :class:`~feasplan.request.tasks.TrackRequest` and calls :func:`plan`.
 
     Args:
         robot: the robot.
         q_singular: where ``trajectory`` starts (singular), shape ``(n,)`` or a name.
-        trajectory: ``ξ(t)`` (e.g. :func:`~feasplan.trajectory.formula_trajectory`).
+        trajectory: ``ξ(t)`` (e.g. :func:`~feasplan.trajectory.paths.formula_trajectory`).
         velocity: joint speed limits [rad/s] to check the motion against (default: none).
         branch, controller, gains, initial_error, tolerance, name: as for :func:`plan_exit`.
     """

@@ -8,18 +8,18 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..analysis import Singularity
+from ..analysis.singularity import Singularity
 from ..checks import Check
 from ..errors import InvalidInput
-from ..export import JointSamples, planned_samples, sample_times
-from ..request import Request, Task
+from ..request.tasks import Request, Task
 from ..status import Status
-from ..trajectory import Trajectory
-from .lift import JointPathPlan
-from .path import TaskPathPlan
-from .retime import Timing
+from ..trajectory.paths import Trajectory
+from ..trajectory.samples import JointSamples, planned_samples, sample_times
+from .stages.lift import JointPathPlan
+from .stages.path import TaskPathPlan
+from .stages.verify import Verification
 from .timeline import Timeline
-from .verify import Verification
+from .timing.toppra import Timing
 
 __all__ = ["PlanResult", "TIMING_KEYS"]
 
@@ -124,7 +124,7 @@ class PlanResult:
     def sample(self, rate: float | None = None) -> JointSamples:
         """The motion for a robot controller: ``q``, ``q̇``, ``q̈`` with the joint names, at the
         plan's own nodes, or uniformly at ``rate`` [Hz] (``t_k = k/rate``, the last sample at
-        ``T`` exactly, at rest). See :mod:`feasplan.export` for CSV and JointTrajectory.
+        ``T`` exactly, at rest). See :mod:`feasplan.trajectory.samples` for CSV and JointTrajectory.
 
         Raises:
             InvalidInput: no trajectory, or a bad ``rate``.

@@ -20,7 +20,7 @@ from enum import Enum
 
 import numpy as np
 
-from ..trajectory import ConcatenatedPath, ConcatenatedTime, Path, ReversedLaw, TimeLaw, Trajectory
+from ..trajectory.paths import ConcatenatedPath, ConcatenatedTime, Path, ReversedLaw, TimeLaw, Trajectory
 
 __all__ = ["PhaseKind", "Phase", "Timeline", "MOVED_TOLERANCE"]
 

@@ -6,8 +6,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .._arrays import as_vector
 from ..errors import InvalidInput
+from ..util.arrays import as_vector
 
 __all__ = ["JointLimits", "LIMIT_FIELDS"]
 

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .._arrays import as_vector
-from .._casadi import FastCall
 from ..errors import InvalidInput, did_you_mean
+from ..util.arrays import as_vector
+from ..util.fastcall import FastCall
 from .limits import JointLimits
 
 __all__ = ["Robot", "symbols"]

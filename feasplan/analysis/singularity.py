@@ -1,0 +1,576 @@
+r"""Section 3 of Chevallereau & Rabah: what can move a robot out of a singularity.
+
+At a configuration ``q0`` with SVD ``J0 = U Σ Vᵀ`` (σ₁ ≥ … ≥ σₙ) the analysis finds the
+numerical rank, the *degenerate* task directions ``u`` (columns of ``U`` for the zero
+singular values) and the joint *null* directions ``v``. For rank ``n − 1`` it computes the
+coefficients of eq. 7,
+
+.. math::
+
+    \ddot y_n(0) = a z^2 + (\dot x^T B) z + \dot x^T C \dot x,\qquad
+    a = v_n^T \partial L\, v_n,\quad B = J_0^{+T}(\partial L + \partial L^T) v_n,\quad
+    C = J_0^{+T} \partial L\, J_0^+,
+
+with ``∂L[i, j] = u_nᵀ ∂J[:, j]/∂q_i`` (from casadi's automatic differentiation), and
+the case of Propositions 3.1/3.2.
+
+Sign conventions. Singular vectors are defined up to a common sign; feasplan makes them
+canonical by making the entry of largest magnitude of each ``v_i`` positive (ties: the
+first) and flipping ``u_i`` with it. Every verdict is invariant under ``u_n → −u_n``;
+reported quantities such as ``sign(a)·u_n`` are sign-free. The *branch* ``+1`` is the
+larger root ``z`` of eq. 7 in the canonical ``v_n`` (``z = +√(ÿ_n/a)`` from rest); on it
+``σ̇_n(0) = (2az + ẋᵀB)/2`` has the sign of ``a``.
+
+Tolerances (relative, so the analysis is unit-free):
+
+- :data:`RANK_RTOL`: ``σ_i ≤ RANK_RTOL · σ₁`` counts as zero.
+- :data:`COEFF_RTOL`: ``|a| ≤ COEFF_RTOL · ‖∂J/∂q‖`` counts as ``a = 0``; ``ẋᵀB`` and
+  ``ẋᵀCẋ`` are compared with the same relative tolerance against their natural scale.
+- :data:`VELOCITY_RTOL`: ``|u_nᵀ ẋ| ≤ VELOCITY_RTOL · max(‖ẋ‖, 1)`` counts as ``ẋ ∈ Im J0``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..robots.robot import Robot
+from ..util.arrays import as_vector, fmt_vec
+
+__all__ = [
+    "RANK_RTOL", "COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL",
+    "CASES", "Singularity", "Feasibility", "analyze", "canonical_svd", "signed_sigma_n",
+    "signed_sigma_n_many",
+    "analyze_in_chart",
+]
+
+SIDE_DOMINANCE = 0.9
+"""A side of the singular set is named by one joint (``"q3 > 0"``) when that joint carries
+at least this fraction of the set's normal (:meth:`Singularity.side_words`)."""
+
+RANK_RTOL = 1e-8
+"""Relative rank tolerance: singular values ``σ_i ≤ RANK_RTOL·σ₁`` are zero."""
+
+COEFF_RTOL = 1e-9
+"""Relative tolerance under which ``a`` (and ``ẋᵀB``, ``C``) count as zero."""
+
+VELOCITY_RTOL = 1e-9
+"""Relative tolerance for ``u_nᵀẋ(0) = 0`` (velocity in the image of ``J0``)."""
+
+BOUND_RTOL = 1e-9
+"""Relative tolerance for ``ÿ_n(0)`` sitting exactly on the bound ``ÿ*`` (double root)."""
+
+CASES = {
+    "regular": "J is invertible: every trajectory can be followed with q̇ = J⁻¹ẋ",
+    "a_nonzero": "Proposition 3.1: a ≠ 0, motion along u_n is feasible on the side sign(a)·u_n",
+    "a_zero_linear": "Proposition 3.2: a = 0, B ≠ 0; feasibility depends on ẋ(0)ᵀB "
+                     "(from rest no acceleration along u_n)",
+    "a_zero_imposed": "Proposition 3.2: a = 0, B = 0; ÿ_n(0) = ẋᵀCẋ is imposed",
+    "a_zero_third_order": "Proposition 3.2: a = 0, B = 0, C = 0; ÿ_n(0) = 0 for every trajectory, "
+                          "the third derivative decides",
+    "rank_deficient_by_more_than_one": "rank ≤ n − 2: several degenerate directions, "
+                                       "outside the paper's analysis",
+}
+"""The cases of the analysis and what each means."""
+
+
+def canonical_svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """SVD ``J = U diag(s) Vᵀ`` with canonical signs.
+
+    Each pair ``(u_i, v_i)`` is flipped so that the entry of largest magnitude of ``v_i``
+    is positive (ties: the first such entry).
+
+    Returns:
+        ``U`` (m, m), ``s`` (min(m, n),) in decreasing order, ``V`` (n, n) (columns ``v_i``).
+    """
+    u, s, vt = np.linalg.svd(jac)
+    v = vt.T.copy()
+    u = u.copy()
+    for i in range(v.shape[1]):
+        k = int(np.argmax(np.abs(v[:, i]) > np.abs(v[:, i]).max() * (1 - 1e-12)))
+        if v[k, i] < 0:
+            v[:, i] *= -1
+            if i < u.shape[1]:
+                u[:, i] *= -1
+    return u, s, v
+
+
+def sigma_n_gradient(djac: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``∇σ_n``: ``g_k = uᵀ (∂J/∂q_k) v`` for a simple smallest singular value with singular
+    vectors ``u`` (shape ``(m,)``) and ``v`` (``(n,)``); ``djac[r, c, k] = ∂J_rc/∂q_k``, shape
+    ``(m, n, n)`` (:meth:`~feasplan.robots.robot.Robot.kinematics`). Shape ``(n,)``."""
+    return np.einsum("r,rck,c->k", u, djac, v)
+
+
+def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
+    """``σ_n`` with a sign that is continuous through zero: ``det J / ∏_{i<n} σ_i · sign_ref``.
+
+    ``sign_ref = det U0 · det V0`` of the canonical SVD at the singular reference
+    (:attr:`Singularity.sign_reference`) makes it equal to ``u_n(0)ᵀ J v_n(0)`` to first
+    order, so its sign tells the branch (docs/method.md §3).
+    """
+    s = np.linalg.svd(jac, compute_uv=False)
+    prod = float(np.prod(s[:-1])) if s.size > 1 else 1.0
+    if prod == 0:
+        return 0.0
+    return float(np.linalg.det(jac)) / prod * sign_ref
+
+
+def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0, *,
+                        with_sigma_1: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``;
+    with ``with_sigma_1`` also ``σ₁`` of each, ``(N,)`` (from the same SVD)."""
+    s = np.linalg.svd(jacs, compute_uv=False)
+    prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
+    det = np.linalg.det(jacs)
+    signed = np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
+    return (signed, s[:, 0]) if with_sigma_1 else signed
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """The verdict on a requested initial velocity and acceleration at a singularity.
+
+    Attributes:
+        feasible: whether the request can be followed with finite joint velocities and
+            Theorem 4.1 applies (``σ̇_n(0) ≠ 0``).
+        reason: one sentence in the paper's terms.
+        ydd_n: requested ``ÿ_n(0) = u_nᵀẍ(0)`` [task units/s²] (``nan`` if regular).
+        bound: ``ÿ*`` of Proposition 3.1 (``nan`` where it does not apply).
+        side: ``">="`` or ``"<="``: the side of ``ÿ*`` that is feasible, or ``""``.
+        roots: the roots ``z`` of eq. 7 by branch (``{+1: z₊, −1: z₋}``; one entry for the
+            linear case, none if infeasible).
+        joint_velocities: ``w(0) = J0⁺ẋ(0) + z v_n`` by branch, each shape ``(n,)`` [rad/s].
+    """
+
+    feasible: bool
+    reason: str
+    ydd_n: float = float("nan")
+    bound: float = float("nan")
+    side: str = ""
+    roots: dict[int, float] = field(default_factory=dict)
+    joint_velocities: dict[int, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Singularity:
+    """The SVD analysis of ``J(q)`` (Section 3 of the paper).
+
+    Attributes:
+        robot: the robot.
+        q: the configuration, shape ``(n,)``.
+        x: its task coordinates ``f(q)``, shape ``(m,)``.
+        jacobian: ``J(q)``, shape ``(m, n)``.
+        U: left singular vectors (columns), shape ``(m, m)``, canonical signs.
+        singular_values: ``σ₁ ≥ … ≥ σₙ``, shape ``(n,)``.
+        V: right singular vectors (columns), shape ``(n, n)``.
+        tolerance: the absolute rank tolerance ``RANK_RTOL·σ₁``.
+        rank: the numerical rank.
+        case: a key of :data:`CASES`.
+        dL: ``∂L`` for each degenerate direction, shape ``(k, n, n)`` (k = n − rank).
+        a: ``a`` for each degenerate direction, shape ``(k,)``.
+        B: ``B`` of eq. 7 for ``u_n`` (rank n − 1), shape ``(m,)``; else ``None``.
+        C: ``C`` of eq. 7 for ``u_n``, shape ``(m, m)``; else ``None``.
+        pinv: ``J0⁺`` (rank-truncated), shape ``(n, m)``.
+        a_tolerance: absolute tolerance under which ``a`` counts as zero.
+    """
+
+    robot: Robot
+    q: np.ndarray
+    x: np.ndarray
+    jacobian: np.ndarray
+    U: np.ndarray
+    singular_values: np.ndarray
+    V: np.ndarray
+    tolerance: float
+    rank: int
+    case: str
+    dL: np.ndarray
+    a: np.ndarray
+    B: np.ndarray | None
+    C: np.ndarray | None
+    pinv: np.ndarray
+    a_tolerance: float
+
+    # -- derived quantities --------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.q.shape[0]
+
+    @property
+    def is_singular(self) -> bool:
+        """True when the rank is below ``n``."""
+        return self.rank < self.n
+
+    @property
+    def sigma_min(self) -> float:
+        """The smallest singular value σₙ."""
+        return float(self.singular_values[-1])
+
+    @property
+    def degenerate_directions(self) -> np.ndarray:
+        """Task directions outside ``Im J0``, shape ``(k, m)`` (rows)."""
+        return self.U[:, self.rank:].T
+
+    @property
+    def null_directions(self) -> np.ndarray:
+        """Joint directions spanning ``ker J0``, shape ``(k, n)`` (rows)."""
+        return self.V[:, self.rank:].T
+
+    @property
+    def u_n(self) -> np.ndarray:
+        """The degenerate direction ``u_n``, shape ``(m,)`` (rank n − 1 only)."""
+        self._require_corank_one("u_n")
+        return self.U[:, -1]
+
+    @property
+    def v_n(self) -> np.ndarray:
+        """The null direction ``v_n``, shape ``(n,)`` (rank n − 1 only)."""
+        self._require_corank_one("v_n")
+        return self.V[:, -1]
+
+    @property
+    def feasible_acceleration_direction(self) -> np.ndarray | None:
+        """``sign(a)·u_n`` for case ``a_nonzero`` (the side an exit from rest may take)."""
+        if self.case != "a_nonzero":
+            return None
+        return float(np.sign(self.a[0])) * self.u_n
+
+    @property
+    def sign_reference(self) -> float:
+        """``det U · det V`` of the canonical SVD: the factor that makes
+        :func:`signed_sigma_n` near this configuration equal ``u_nᵀ J v_n`` to first order."""
+        return float(np.sign(np.linalg.det(self.U) * np.linalg.det(self.V)))
+
+    def branch_side(self, branch: int) -> float:
+        """The sign of the signed ``σ_n`` just off the singularity on ``branch`` (``+1`` or
+        ``−1``): ``branch·sign(a)`` for case ``a_nonzero``, else 0 (no side is implied)."""
+        return float(branch * np.sign(self.a[0])) if self.case == "a_nonzero" else 0.0
+
+    def side_words(self, sigma_sign: float, singular_q: np.ndarray | None = None) -> str:
+        """The side of the singular set where the signed ``σ_n`` has sign ``sigma_sign``, in
+        one joint's words (``"q3 > 0"``), or ``""``.
+
+        To first order the signed ``σ_n`` near ``q`` is ``gᵀ(q' − q)`` with the normal
+        ``g_k = u_nᵀ (∂J/∂q_k) v_n`` of the singular set (docs/method.md §3); when one joint
+        carries at least :data:`SIDE_DOMINANCE` of ``‖g‖`` the side is that joint's side of
+        its value here (the UR5 elbow: ``q3 > 0`` or ``q3 < 0``). ``singular_q`` gives that
+        value instead (a near-singular start's analysis sits at the measured ``q``, the
+        singular set at its nearest singular configuration).
+        """
+        if self.rank != self.n - 1 or sigma_sign == 0:
+            return ""
+        g = sigma_n_gradient(self.robot.kinematics(self.q)[2], self.U[:, -1], self.V[:, -1])
+        norm = float(np.linalg.norm(g))
+        j = int(np.argmax(np.abs(g)))
+        if norm == 0 or abs(g[j]) < SIDE_DOMINANCE * norm:
+            return ""
+        above = np.sign(g[j]) * np.sign(sigma_sign) > 0
+        value = float((self.q if singular_q is None else np.asarray(singular_q, float))[j])
+        here = 0.0 if abs(value) < 1e-9 else value  # round-off of a zero
+        return f"{self.robot.joint_names[j]} {'>' if above else '<'} {here:.4g}"
+
+    def _require_corank_one(self, what: str) -> None:
+        if self.rank != self.n - 1:
+            raise InvalidInput(f"{what} is defined for rank n−1 = {self.n - 1}; this "
+                               f"configuration has rank {self.rank} (case {self.case})")
+
+    # -- eq. 7 ---------------------------------------------------------------------------
+    def eq7(self, xd0: object) -> tuple[float, float, float]:
+        """Coefficients ``(a, ẋᵀB, ẋᵀCẋ)`` of eq. 7 for the initial task velocity ``ẋ(0)``."""
+        self._require_corank_one("eq. 7")
+        xd = as_vector(xd0, self.x.shape[0], "xd0")
+        return float(self.a[0]), float(xd @ self.B), float(xd @ self.C @ xd)
+
+    def acceleration_bound(self, xd0: object) -> tuple[float, str]:
+        """The bound ``ÿ*`` of Proposition 3.1 and its feasible side for ``ẋ(0)``.
+
+        ``ÿ* = ẋᵀCẋ − (ẋᵀB)²/(4a)``; feasible iff ``ÿ_n(0) ≥ ÿ*`` when ``a > 0`` and
+        ``ÿ_n(0) ≤ ÿ*`` when ``a < 0``. Only for case ``a_nonzero``.
+
+        Returns:
+            ``(ÿ*, ">=" | "<=")`` in task units/s².
+        """
+        if self.case != "a_nonzero":
+            raise InvalidInput(f"the bound ÿ* exists for case a_nonzero only; this is {self.case}")
+        a, b, c = self.eq7(xd0)
+        return c - b * b / (4 * a), (">=" if a > 0 else "<=")
+
+    def sigma_rate(self, w0: object) -> float:
+        """``σ̇_n(0) = w(0)ᵀ ∂L v_n`` for a joint velocity ``w(0)`` [1/s]."""
+        w = as_vector(w0, self.n, "w0")
+        return float(w @ self.dL[0] @ self.v_n)
+
+    def check(self, xd0: object, xdd0: object) -> Feasibility:
+        """Is the initial ``(ẋ(0), ẍ(0))`` of a trajectory through ``f(q0)`` feasible?
+
+        Implements Section 3: ``ẋ(0)`` must lie in ``Im J0``; then Proposition 3.1 (``a ≠ 0``:
+        the side of the bound) or 3.2 (``a = 0``). A request on the bound itself (double
+        root, ``σ̇_n(0) = 0``) is reported infeasible: Theorem 4.1 needs ``σ̇_n(0) ≠ 0``.
+        """
+        m = self.x.shape[0]
+        xd = as_vector(xd0, m, "xd0")
+        xdd = as_vector(xdd0, m, "xdd0")
+        if not self.is_singular:
+            w = np.linalg.solve(self.jacobian, xd)
+            return Feasibility(True, f"regular configuration (σ_min = {self.sigma_min:.3g} > "
+                                     f"tolerance {self.tolerance:.3g}): w = J⁻¹ẋ", roots={},
+                               joint_velocities={1: w, -1: w})
+        if self.case == "rank_deficient_by_more_than_one":
+            return Feasibility(False, f"rank {self.rank} < n − 1 = {self.n - 1}: several degenerate "
+                                      "directions, outside Propositions 3.1/3.2")
+        u = self.u_n
+        off = float(u @ xd)
+        if abs(off) > VELOCITY_RTOL * max(np.linalg.norm(xd), 1.0):
+            return Feasibility(False, f"the initial velocity {fmt_vec(xd)} is not in Im J: its "
+                                      f"component along the degenerate direction u_n = {fmt_vec(u)} "
+                                      f"is {off:.3g} (must be 0)")
+        ydd = float(u @ xdd)
+        a, b, c = self.eq7(xd)
+        scale = self.a_tolerance / COEFF_RTOL  # ‖∂J/∂q‖: the natural size of a, B·σ₁, C·σ₁²
+        if self.case == "a_nonzero":
+            bound, side = self.acceleration_bound(xd)
+            disc = b * b - 4 * a * (c - ydd)
+            ok_side = (ydd >= bound) if a > 0 else (ydd <= bound)
+            fdir = fmt_vec(np.sign(a) * u)
+            # double root: the discriminant vanishes relative to its own terms (unit-consistent)
+            if abs(disc) <= BOUND_RTOL * (b * b + 4 * abs(a) * (abs(c) + abs(ydd))) or (
+                    disc == 0.0):
+                return Feasibility(False, f"ÿ_n(0) = {ydd:.6g} lies on the bound ÿ* = {bound:.6g}: "
+                                          "eq. 7 has a double root and σ̇_n(0) = 0, so Theorem 4.1 "
+                                          "does not apply (such a motion may exist, e.g. along the "
+                                          "singular surface, but feasplan does not plan it); move "
+                                          f"off the bound towards sign(a)·u_n = {fdir}",
+                                   ydd, bound, side)
+            if not ok_side:
+                if np.linalg.norm(xd) <= VELOCITY_RTOL:
+                    why = (f"from rest the acceleration must point along sign(a)·u_n = {fdir}, but "
+                           f"ÿ_n(0) = {ydd:.6g} points the other way")
+                else:
+                    why = (f"ÿ_n(0) = {ydd:.6g} is on the wrong side of the bound: need "
+                           f"ÿ_n(0) {side} ÿ* = {bound:.6g} (a = {a:.4g}, feasible side "
+                           f"sign(a)·u_n = {fdir})")
+                return Feasibility(False, why, ydd, bound, side)
+            sq = np.sqrt(max(disc, 0.0))
+            z1, z2 = (-b + sq) / (2 * a), (-b - sq) / (2 * a)
+            roots = {1: max(z1, z2), -1: min(z1, z2)}
+            return Feasibility(True, f"Proposition 3.1: ÿ_n(0) = {ydd:.6g} {side} ÿ* = {bound:.6g}; "
+                                     "two branches", ydd, bound, side, roots, self._w0(xd, roots))
+        # a = 0 (Proposition 3.2)
+        if abs(b) > COEFF_RTOL * scale * max(np.linalg.norm(xd), 1e-300) / self.singular_values[0]:
+            z = (ydd - c) / b
+            roots = {1: z}
+            return Feasibility(True, f"Proposition 3.2 (a = 0): eq. 7 is linear, ẋᵀB = {b:.4g} ≠ 0; "
+                                     "one branch", ydd, roots=roots,
+                               joint_velocities=self._w0(xd, roots))
+        if abs(ydd - c) > COEFF_RTOL * max(scale * (1 + (np.linalg.norm(xd) / self.singular_values[0]) ** 2),
+                                           abs(c)):
+            if np.linalg.norm(xd) <= VELOCITY_RTOL:
+                why = (f"a = 0 (Proposition 3.2): no exit from rest with non-zero acceleration along "
+                       f"u_n = {fmt_vec(u)} (requested ÿ_n(0) = {ydd:.6g})")
+            else:
+                why = (f"a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.6g} is imposed, "
+                       f"requested {ydd:.6g}")
+            return Feasibility(False, why, ydd)
+        return Feasibility(False, f"a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.3g} "
+                                  "is met but z is not determined at second order; the third "
+                                  "derivative decides (not handled)", ydd)
+
+    def third_order_rate(self, xd0: object, xdd0: object, z: float) -> float:
+        r"""``y⃛_n(0) = u_nᵀx⃛(0)`` of the motion with ``w(0) = J0⁺ẋ(0) + z v_n``.
+
+        With ``w = J0⁺ẋ + z v_n`` and ``q̈(0) = r + δ v_n``, ``r = J0⁺(ẍ − H[w, w])`` (``H`` the
+        second derivative of ``f``), differentiating ``ÿ_n = wᵀ∂L w + L q̈`` once more gives
+
+        .. math::  \dddot y_n(0) = T[w, w, w] + 3\,w^T ∂L\, r + 3 δ\, w^T ∂L\, v_n,
+                   \qquad T = u_n^T ∂^3 f,
+
+        and ``wᵀ∂L v_n = (ẋᵀB)/2 + z a`` vanishes in the third-order case (``a = ẋᵀB = 0``),
+        so ``y⃛_n(0)`` is a cubic in ``z`` alone (docs/method.md §7). Only there is the value
+        independent of ``δ``; elsewhere the ``δ = 0`` part is returned.
+        """
+        self._require_corank_one("the third-order term")
+        m = self.x.shape[0]
+        xd, xdd = as_vector(xd0, m, "xd0"), as_vector(xdd0, m, "xdd0")
+        _, _, djac = self.robot.kinematics(self.q)
+        d3 = self.robot.third_derivative(self.q)
+        u = self.u_n
+        w = self.pinv @ xd + float(z) * self.v_n
+        H = np.einsum("rck,c,k->r", djac, w, w)  # ∂²f[w, w]
+        r = self.pinv @ (xdd - H)
+        T = np.einsum("r,rckl->ckl", u, d3)
+        return float(np.einsum("ckl,c,k,l->", T, w, w, w) + 3.0 * w @ self.dL[0] @ r)
+
+    def _third_order_scale(self, xd: np.ndarray, xdd: np.ndarray, z: float) -> float:
+        """The natural size of ``y⃛_n(0)`` at ``z``: ``‖T‖‖w‖³ + 3‖∂L‖‖w‖‖r‖``."""
+        _, _, djac = self.robot.kinematics(self.q)
+        d3 = self.robot.third_derivative(self.q)
+        w = self.pinv @ xd + z * self.v_n
+        r = self.pinv @ (xdd - np.einsum("rck,c,k->r", djac, w, w))
+        return float(np.linalg.norm(d3) * np.linalg.norm(w) ** 3
+                     + 3 * np.linalg.norm(self.dL[0]) * np.linalg.norm(w) * np.linalg.norm(r))
+
+    def third_order(self, xd0: object, xdd0: object, xddd0: object) -> Feasibility:
+        """Where ``a = ẋᵀB = 0`` and eq. 7 holds for every ``z``, the third derivative decides:
+        the requested ``u_nᵀξ⃛(0)`` must equal the cubic :meth:`third_order_rate` for a real
+        ``z`` (the paper: "in an analogous way"). The verdict, with the real roots ``z``.
+
+        Theorem 4.1 needs ``σ̇_n(0) ≠ 0``, which fails here (``σ̇_n(0) = (2az + ẋᵀB)/2 = 0``):
+        feasplan reports the verdict but does not plan such motions.
+        """
+        m = self.x.shape[0]
+        target = float(self.u_n @ as_vector(xddd0, m, "xddd0"))
+        scale = max(float(np.linalg.norm(self.pinv @ as_vector(xd0, m, "xd0"))), 1e-3)
+        zs = scale * np.array([-2.0, -1.0, 1.0, 2.0])
+        values = np.array([self.third_order_rate(xd0, xdd0, z) for z in zs]) - target
+        coeffs = np.polyfit(zs, values, 3)
+        xd, xdd = as_vector(xd0, m, "xd0"), as_vector(xdd0, m, "xdd0")
+        size = max(abs(target), max(self._third_order_scale(xd, xdd, z) for z in zs), np.finfo(float).tiny)
+        coeffs[np.abs(coeffs) * scale ** np.arange(3, -1, -1) <= COEFF_RTOL * size] = 0.0
+        nz = np.nonzero(coeffs)[0]
+        if nz.size == 0:
+            return Feasibility(True, "the third derivative is met for every z (a higher order decides)")
+        roots = np.roots(coeffs[nz[0]:])
+        real = sorted(float(z.real) for z in roots if abs(z.imag) <= 1e-9 * max(1.0, abs(z)))
+        if not real:
+            return Feasibility(False, f"a = ẋᵀB = 0: the third derivative decides, and u_nᵀξ⃛(0) = {target:.4g} "
+                                      "is reached by no real z (no motion with this ξ⃛(0))")
+        roots_by = {1: real[-1], -1: real[0]} if len(real) > 1 else {1: real[0]}
+        return Feasibility(True, f"a = ẋᵀB = 0: the third derivative decides: u_nᵀξ⃛(0) = {target:.4g} for z = "
+                                 f"{', '.join(f'{z:.4g}' for z in real)} (σ̇_n(0) = 0: feasplan does not plan it)",
+                           roots=roots_by, joint_velocities=self._w0(as_vector(xd0, m, "xd0"), roots_by))
+
+    def _w0(self, xd: np.ndarray, roots: dict[int, float]) -> dict[int, np.ndarray]:
+        base = self.pinv @ xd
+        return {k: base + z * self.v_n for k, z in roots.items()}
+
+    def initial_joint_velocities(self, xd0: object, ydd_n: float) -> dict[int, np.ndarray]:
+        """``w(0) = J0⁺ẋ(0) + z v_n`` for each root ``z`` of eq. 7 giving ``ÿ_n(0) = ydd_n``.
+
+        Returns ``{branch: w0}`` with ``w0`` shape ``(n,)`` [rad/s]; empty where no real root.
+        """
+        verdict = self.check(xd0, float(ydd_n) * self.u_n)  # only u_nᵀẍ(0) enters eq. 7
+        return verdict.joint_velocities if verdict.feasible else {}
+
+    # -- reports -------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready summary (the keys of ``feasplan analyze --json``)."""
+        fad = self.feasible_acceleration_direction
+        corank1 = self.rank == self.n - 1
+        return {
+            "robot": self.robot.name,
+            "robot_params": dict(self.robot.params),
+            "q": self.q.tolist(),
+            "x": self.x.tolist(),
+            "singular_values": self.singular_values.tolist(),
+            "rank": int(self.rank),
+            "tolerance": float(self.tolerance),
+            "case": self.case,
+            "case_meaning": CASES[self.case],
+            "degenerate_directions": self.degenerate_directions.tolist(),
+            "null_directions": self.null_directions.tolist(),
+            "a": self.a.tolist(),
+            "B": self.B.tolist() if corank1 and self.B is not None else None,
+            "C": self.C.tolist() if corank1 and self.C is not None else None,
+            "feasible_acceleration_direction": None if fad is None else fad.tolist(),
+        }
+
+    def summary(self, extra: Sequence[tuple[str, str]] = ()) -> str:
+        """A readable multi-line table (``extra`` rows appended, e.g. the self-motion)."""
+        rows = [
+            ("robot", repr(self.robot)),
+            ("q", fmt_vec(self.q, 6)),
+            ("x = f(q)", fmt_vec(self.x, 6)),
+            ("singular values", fmt_vec(self.singular_values, 6)),
+            ("rank (tolerance)", f"{self.rank} of {self.n} (σ ≤ {self.tolerance:.3g} counts as 0)"),
+            ("case", f"{self.case}: {CASES[self.case]}"),
+        ]
+        for i, (u, v) in enumerate(zip(self.degenerate_directions, self.null_directions)):
+            tag = "" if self.rank == self.n - 1 else f" #{i + 1}"
+            rows.append((f"degenerate direction u{tag}", fmt_vec(u, 6)))
+            rows.append((f"null direction v{tag}", fmt_vec(v, 6)))
+            rows.append((f"a{tag}", f"{self.a[i]:.6g}"))
+        if self.rank == self.n - 1:
+            rows.append(("B", fmt_vec(self.B, 6)))
+            rows.append(("C", np.array2string(self.C, precision=5, suppress_small=True).replace("\n", "")))
+        fad = self.feasible_acceleration_direction
+        if fad is not None:
+            rows.append(("feasible acceleration", f"sign(a)·u_n = {fmt_vec(fad, 6)} (exit from rest)"))
+        rows += list(extra)
+        width = max(len(k) for k, _ in rows)
+        return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def analyze(robot: Robot, q: object) -> Singularity:
+    """Analyse configuration ``q`` of ``robot`` (Section 3), in the convention of the planner
+    and the ``feasplan analyze`` command: a robot with an orientation chart is centred at
+    ``q`` first (``robot.centred_at(q)``), so ``u_n``, ``a``, ``B`` and ``C`` are those a plan
+    from ``q`` uses, with ``φ`` in the axes of the tip orientation at ``q``.
+
+    Args:
+        robot: the robot.
+        q: joint configuration, shape ``(n,)``, or the name of a named configuration.
+
+    Returns:
+        The :class:`Singularity` (its ``robot`` is the centred one).
+    """
+    q = robot.configuration(q)
+    return analyze_in_chart(robot.centred_at(q), q)
+
+
+def analyze_in_chart(robot: Robot, q: object, assume_rank: int | None = None) -> Singularity:
+    """Analyse configuration ``q`` of ``robot`` (Section 3) in the robot's task chart as it
+    is (wherever its orientation chart is centred; :func:`analyze` centres it at ``q``).
+
+    Args:
+        robot: the robot (its task chart is used as is).
+        q: joint configuration, shape ``(n,)``, or the name of a named configuration.
+        assume_rank: use this rank instead of the numerical one (the controllers use
+            ``n − 1`` at configurations that are singular to within numerical noise).
+
+    Returns:
+        The :class:`Singularity` with rank, directions, eq. 7 coefficients and case.
+    """
+    q = robot.configuration(q)
+    x, jac, djac = robot.kinematics(q)
+    m, n = jac.shape
+    if m != n:
+        raise InvalidInput(f"robot {robot.name} has {n} joints and {m} task coordinates; the "
+                           "analysis needs a square Jacobian (non-redundant arm)")
+    U, s, V = canonical_svd(jac)
+    tol = RANK_RTOL * max(float(s[0]), np.finfo(float).tiny)
+    rank = int(np.sum(s > tol)) if assume_rank is None else int(assume_rank)
+    k = n - rank
+    a_tol = COEFF_RTOL * max(float(np.linalg.norm(djac)), np.finfo(float).tiny)
+    # pinv truncated at the numerical rank
+    s_inv = np.array([1.0 / si if i < rank else 0.0 for i, si in enumerate(s)])
+    pinv = (V * s_inv) @ U.T
+    dL = np.zeros((k, n, n))
+    a = np.zeros(k)
+    for i in range(k):
+        u = U[:, rank + i]
+        v = V[:, rank + i]
+        dL[i] = np.einsum("r,rck->kc", u, djac)  # ∂L[k, c] = uᵀ ∂J[:, c]/∂q_k
+        a[i] = v @ dL[i] @ v
+    B = C = None
+    if k == 0:
+        case = "regular"
+    elif k > 1:
+        case = "rank_deficient_by_more_than_one"
+    else:
+        v = V[:, -1]
+        B = pinv.T @ (dL[0] + dL[0].T) @ v
+        C = pinv.T @ dL[0] @ pinv
+        if abs(a[0]) > a_tol:
+            case = "a_nonzero"
+        elif np.linalg.norm(B) > a_tol / s[0]:
+            case = "a_zero_linear"
+        elif np.linalg.norm(C) > a_tol / s[0] ** 2:
+            case = "a_zero_imposed"
+        else:
+            case = "a_zero_third_order"
+    return Singularity(robot, q, x, jac, U, s, V, tol, rank, case, dL, a, B, C, pinv, a_tol)

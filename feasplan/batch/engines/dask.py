@@ -1,0 +1,128 @@
+"""Jobs on a ``dask.distributed`` cluster (``feasplan plan DIR --scheduler tcp://HOST:8786``).
+
+The cluster is started the usual way (``dask scheduler``; ``dask worker tcp://HOST:8786``
+on each machine) with feasplan installed on every worker. Jobs go out in chunks
+(:func:`chunk_size`: ~1 ms of Dask overhead a task, so not one problem a task); each Dask
+worker plans its chunks through one persistent :class:`~feasplan.batch.engines.local.LocalPool`
+process of its own (warm: robots and casadi functions are built once per worker and
+reused), so a problem's timeout kills only that process and a crash inside a problem is
+retried once, exactly as locally. Results stream back with ``as_completed`` and the
+client writes them (the workers need no access to the output folder). A Dask worker lost
+mid-batch loses no problem: the scheduler runs its chunks elsewhere.
+
+``dask[distributed]`` is an optional extra (``pip install feasplan[dask]``).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Iterator, Sequence
+
+from ...errors import InvalidInput
+from ..jobs import Job, JobResult, Outputs, failed_result
+
+__all__ = ["DaskEngine", "chunk_size", "MIN_CHUNK", "MAX_CHUNK"]
+
+MIN_CHUNK = 10
+"""Fewest problems a Dask task carries (when there are that many)."""
+
+MAX_CHUNK = 50
+"""Most problems a Dask task carries: a lost worker costs at most this much rework."""
+
+CONNECT_TIMEOUT = 10.0
+"""Seconds to reach the scheduler before giving up with a clear message."""
+
+
+def chunk_size(jobs: int, workers: int) -> int:
+    """Problems per task: about four tasks per worker, within [MIN_CHUNK, MAX_CHUNK]."""
+    if jobs <= 0:
+        return 1
+    return max(1, min(jobs, MAX_CHUNK, max(MIN_CHUNK, math.ceil(jobs / (4 * max(workers, 1))))))
+
+
+_POOL = None
+_POOL_LOCK = threading.Lock()
+
+
+def plan_chunk(jobs: Sequence[Job], outputs: Outputs, timeout: float | None) -> list[JobResult]:
+    """Dask task: plan ``jobs`` in this Dask worker's own persistent worker process."""
+    from .local import LocalPool
+
+    global _POOL
+    with _POOL_LOCK:  # one planning process per Dask worker, whatever its thread count
+        if _POOL is None or _POOL.timeout != timeout:
+            if _POOL is not None:
+                _POOL.close()
+            _POOL = LocalPool(1, timeout)
+        return list(_POOL.run(jobs, outputs))
+
+
+class DaskEngine:
+    """Chunks of jobs on the cluster at ``address``.
+
+    Raises:
+        InvalidInput: dask.distributed is not installed, or the scheduler cannot be reached.
+    """
+
+    def __init__(self, address: str, timeout: float | None, chunk: int | None = None) -> None:
+        try:
+            import distributed
+        except ImportError:
+            raise InvalidInput("--scheduler needs dask.distributed: pip install 'feasplan[dask]'",
+                               field="scheduler") from None
+        self.timeout = timeout
+        self.chunk = chunk
+        try:
+            self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise InvalidInput(f"--scheduler {address!r}: cannot reach a Dask scheduler there ({err}); "
+                               "allowed: the address a running `dask scheduler` prints, e.g. "
+                               "tcp://HOST:8786", field="scheduler") from None
+        self._futures: list = []
+
+    def workers(self) -> int:
+        """Dask workers connected now."""
+        return len(self.client.scheduler_info().get("workers", {}))
+
+    def run(self, jobs: Sequence[Job], outputs: Outputs) -> Iterator[JobResult]:
+        """Plan ``jobs`` on the cluster; yields results chunk by chunk as chunks finish."""
+        from distributed import as_completed
+
+        size = self.chunk or chunk_size(len(jobs), self.workers())
+        chunks = [list(jobs[i:i + size]) for i in range(0, len(jobs), size)]
+        owner = {}
+        for chunk in chunks:
+            future = self.client.submit(plan_chunk, chunk, outputs, self.timeout, pure=False)
+            owner[future.key] = chunk
+            self._futures.append(future)
+        try:
+            for future in as_completed(self._futures, loop=self.client.loop):
+                try:
+                    results = future.result()
+                except Exception as err:  # the task itself failed (after the scheduler's retries)
+                    results = [failed_result(job, f"Dask task failed: {type(err).__name__}: {err}")
+                               for job in owner[future.key]]
+                yield from results
+        finally:
+            self.cancel()
+
+    def cancel(self) -> None:
+        """Cancel what has not finished."""
+        futures, self._futures = self._futures, []
+        if futures:
+            try:
+                self.client.cancel(futures, force=True)
+            except Exception:  # the client may be going away already
+                pass
+
+    def kill_now(self) -> None:
+        """Nothing local to kill (the cluster's workers are not ours)."""
+
+    def close(self) -> None:
+        """Cancel and disconnect."""
+        self.cancel()
+        try:
+            self.client.close()
+        except Exception:
+            pass

@@ -1,0 +1,181 @@
+"""Stages 1–3 on one branch: the task path, the joint path and the time law of one motion
+leaving a singular configuration (an exit, or the exit an approach reverses)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...analysis.singularity import Singularity, signed_sigma_n
+from ...request.tasks import ApproachRequest, ExitRequest
+from ...robots.limits import JointLimits
+from ...robots.robot import Robot
+from ...status import Status
+from ...trajectory.paths import Path
+from ...util.arrays import fmt_vec
+from ..timeline import Phase, PhaseKind, Timeline
+from ..timing.jerk import retime_jerk
+from ..timing.toppra import Timing, retime_toppra
+from .lift import (
+    NEAR_SINGULAR_END_RATIO,
+    JointPathPlan,
+    graded_at_both_ends,
+    joint_path_from_curve,
+    lift_path,
+    path_grid,
+)
+from .path import TaskPathPlan, plan_free_approach, plan_free_exit
+from .verify import ARRIVAL_TOLERANCE
+
+__all__ = ["Candidate", "plan_branch", "retime", "inverse_kinematics"]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A motion planned through stage 3 (``status`` OK: not yet verified), or where it stopped.
+
+    Attributes:
+        branch: the branch the motion (its task-law phase) leaves on.
+        status, message: how far it got, and why it stopped.
+        path_plan, joint_plan, timing: the stages of the task-law phase.
+        timeline: the phases of the motion (one, or a self-motion first), when planned.
+        timings: seconds per stage.
+    """
+
+    branch: int
+    status: Status
+    message: str
+    path_plan: TaskPathPlan | None = None
+    joint_plan: JointPathPlan | None = None
+    timing: Timing | None = None
+    timeline: Timeline | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """Of the whole motion [s]; ``inf`` when not timed."""
+        return self.timeline.duration if self.timeline is not None else float("inf")
+
+
+def inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int) -> np.ndarray | None:
+    """An IK solution for ``x_goal`` on the side of ``branch`` (the sign of ``σ_n``), nearest
+    to ``q_s``; ``None`` if there is none from the seeds tried."""
+    best = None
+    want = s.branch_side(branch)
+    rng = np.random.default_rng(0)
+    seeds = [s.q + branch * step * s.v_n for step in (0.1, 0.3, 0.8, 1.5)]
+    seeds += [s.q + branch * 0.5 * s.v_n + rng.normal(scale=0.5, size=s.n) for _ in range(4)]
+    for seed in seeds:
+        from scipy.optimize import least_squares  # lazily: 0.3 s of start-up
+
+        sol = least_squares(lambda q: robot.fk(q) - x_goal, seed, jac=robot.jacobian, xtol=1e-14,
+                            ftol=1e-14, gtol=1e-14, max_nfev=200)
+        if np.linalg.norm(sol.fun) >= 1e-9 * max(1.0, np.linalg.norm(x_goal)):
+            continue
+        cand = sol.x
+        if want and np.sign(signed_sigma_n(robot.jacobian(cand), s.sign_reference)) != want:
+            continue  # the other branch: reaching it means crossing the singularity again
+        if best is None or np.linalg.norm(cand - s.q) < np.linalg.norm(best - s.q):
+            best = cand
+    return best
+
+
+def retime(path: Path, limits: JointLimits, grid: np.ndarray) -> Timing:
+    """Stage 3 under ``limits``: toppra, or the jerk-limited transcription (:mod:`.jerk`)
+    when there is a jerk limit."""
+    if limits.jerk is not None:
+        return retime_jerk(path, limits.velocity, limits.acceleration, limits.jerk, grid)
+    return retime_toppra(path, limits.velocity, limits.acceleration, grid)
+
+
+def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: np.ndarray, branch: int,
+                shared_path: TaskPathPlan | None) -> Candidate:
+    """Stages 1–3 of the motion leaving ``s.q`` for ``target`` on ``branch``.
+
+    Args:
+        request: the request (robot, limits, path kind; ``q_start`` of an approach).
+        s: the analysis at the singular configuration the motion leaves (``request.analysis``,
+            or a configuration on its self-motion).
+        target: where the task path ends (the goal, or ``f(q_start)`` of an approach).
+        branch: ``+1`` or ``−1``.
+        shared_path: the task path when it does not depend on the branch (lines,
+            waypoints), else ``None`` (a ``free`` path is planned here).
+    """
+    robot, limits = request.robot, request.limits
+    approach = isinstance(request, ApproachRequest)
+    kind = request.path.kind
+    timings: dict[str, float] = {}
+    grid = path_grid()
+    near_singular_end = approach and _near_singular(robot, request.q_start)
+    if near_singular_end:
+        grid = graded_at_both_ends(grid)
+    # -- stage 1: the task path (free paths depend on the branch)
+    t0 = time.perf_counter()
+    if shared_path is not None:
+        pplan = shared_path
+    elif not approach:
+        q_goal = inverse_kinematics(robot, s, target, branch)
+        if q_goal is None:
+            return Candidate(branch, Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach on branch "
+                             f"{branch:+d} (no inverse-kinematics solution on that side of the singularity)")
+        pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
+    else:
+        pplan = plan_free_approach(robot, s, request.q_start, branch, limits.velocity)
+    timings["path"] = 0.0 if shared_path is not None else time.perf_counter() - t0
+    if not pplan.ok:
+        return Candidate(branch, Status.INFEASIBLE, pplan.reason, pplan, timings=timings)
+    # -- stage 2: the joint path
+    t1 = time.perf_counter()
+    if pplan.joint_path is not None:
+        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
+                                      s.branch_side(branch))
+    else:
+        jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch),
+                          compiled=not near_singular_end)
+    timings["lift"] = time.perf_counter() - t1
+    if not jplan.ok:
+        return Candidate(branch, jplan.status, f"branch {branch:+d}: {jplan.reason}", pplan, jplan, timings=timings)
+    if approach:
+        end = jplan.q[-1]
+        gap = float(np.linalg.norm(end - request.q_start))
+        if gap > ARRIVAL_TOLERANCE:
+            return Candidate(branch, Status.INFEASIBLE, f"branch {branch:+d}: the {kind} path from q_start does "
+                             f"not arrive on this branch (its lift ends at {fmt_vec(end)}, {gap:.3g} from "
+                             "q_start)", pplan, jplan, timings=timings)
+    # -- stage 3: the time law
+    t2 = time.perf_counter()
+    timing = retime(jplan.path, limits, grid)
+    timings["retime"] = time.perf_counter() - t2
+    if not timing.ok:
+        return Candidate(branch, Status.FAILED, timing.reason, pplan, jplan, timing, timings=timings)
+    phase = Phase(PhaseKind.APPROACH if approach else PhaseKind.EXIT, pplan.path, jplan.path, timing.time_law,
+                  s.q, branch)
+    through = ""
+    if jplan.crossings:
+        at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
+        through = f" (through a singular configuration at σ = {at})"
+    side = side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)
+    message = f"{request.task} along a {kind} path on branch {branch:+d}{side}{through}: {timing.duration:.4g} s"
+    return Candidate(branch, Status.OK, message, pplan, jplan, timing, Timeline((phase,), approach), timings)
+
+
+def _near_singular(robot: Robot, q: np.ndarray) -> bool:
+    """``σ_n/σ₁ < NEAR_SINGULAR_END_RATIO`` at ``q``."""
+    s = np.linalg.svd(robot.jacobian(q), compute_uv=False)
+    return bool(s[-1] < NEAR_SINGULAR_END_RATIO * s[0])
+
+
+SIDE_PROBE = 0.02
+"""Where along a joint path (its parameter σ) the side of the singular set it leaves to is read."""
+
+
+def side_text(s: Singularity, joint_path: Path, singular_q: np.ndarray | None = None) -> str:
+    """``" (the q3 > 0 side)"``: the side of the singular set at ``s.q`` where ``joint_path``
+    (``q(σ)`` leaving ``s.q`` at ``σ = 0``) goes, in one joint's words
+    (:meth:`~feasplan.analysis.singularity.Singularity.side_words`; ``singular_q``: where the set is,
+    when ``s.q`` is a measured near-singular start); ``""`` when no joint names it."""
+    q = joint_path.evaluate(SIDE_PROBE)[0]
+    words = s.side_words(np.sign(signed_sigma_n(s.robot.jacobian(q), s.sign_reference)), singular_q)
+    return f" (the {words} side)" if words else ""

@@ -1,0 +1,6 @@
+"""Task-space paths ``P(s)`` with their derivatives, time laws ``s(t)``, the trajectories they
+make together, the whitelist formula parser, and joint samples of a planned motion."""
+
+from .paths import Path, ReferenceSample, TimeLaw, Trajectory, formula_trajectory
+
+__all__ = ["Path", "ReferenceSample", "TimeLaw", "Trajectory", "formula_trajectory"]

@@ -1,0 +1,136 @@
+"""What a robot controller takes: joint samples at the plan's nodes or at a fixed rate, as
+CSV or as a ROS 2 ``trajectory_msgs/JointTrajectory``.
+
+:func:`sample_times` chooses the times: the plan's own nodes (where its time law changes
+piece), or a uniform grid ``t_k = k/rate`` [s] ending exactly at ``T`` (the last step may be
+shorter; the motion is at rest there). :class:`JointSamples` holds ``q``, ``q̇``, ``q̈`` at
+those times with the joint names; :meth:`JointSamples.to_csv` and
+:meth:`JointSamples.to_joint_trajectory` write them.
+
+``q̈`` is exact for planned motions (``q''σ̇² + q'σ̈``). A jerk-limited plan starts and ends
+with ``q̇ = q̈ = 0`` (what Franka's controller requires); a plan timed by toppra ends at
+rest but decelerating (``q̈ ≠ 0`` in its last sample).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInput
+from ..util.arrays import as_scalar
+
+__all__ = ["JointSamples", "sample_times", "planned_samples", "EXPORT_FORMATS", "MIN_NODES", "MAX_SAMPLES",
+           "CHECK_RATE"]
+
+EXPORT_FORMATS = ("csv", "joint_trajectory")
+"""What ``--export`` writes: ``<name>.csv`` and ``<name>.joint_trajectory.json``."""
+
+MIN_NODES = 200
+"""A time law with fewer pieces than this (ruckig's few jerk switches) is sampled at this
+many even times as well."""
+
+CHECK_RATE = 1000.0
+"""The verification samples a planned motion at this rate [Hz] (Franka's; UR's is 500)
+for its exported ``q̈`` and finite-difference jerk."""
+
+MAX_SAMPLES = 2_000_000
+"""The most samples one export may hold (e.g. 2000 s at 1 kHz)."""
+
+
+def sample_times(duration: float, rate: float | None = None, nodes: np.ndarray | None = None) -> np.ndarray:
+    """The export times [s]: ``k/rate`` for ``k/rate < T`` then ``T``; or the plan's nodes.
+
+    Args:
+        duration: ``T`` [s].
+        rate: samples per second [Hz], or ``None`` for the nodes.
+        nodes: the plan's own node times (``None``: even times only).
+
+    Raises:
+        InvalidInput: ``rate`` is not a positive number, or would give more than
+            :data:`MAX_SAMPLES` samples.
+    """
+    T = float(duration)
+    if rate is None:
+        base = np.linspace(0.0, T, MIN_NODES + 1)
+        if nodes is not None and len(nodes) >= MIN_NODES:
+            base = np.asarray(nodes, float)
+        elif nodes is not None:
+            base = np.concatenate([base, np.asarray(nodes, float)])
+        times = np.unique(np.clip(np.concatenate([[0.0, T], base]), 0.0, T))
+        return times
+    hz = as_scalar(rate, "--rate", positive=True, allowed="a positive number of samples per second [Hz]")
+    count = math.ceil(T * hz - 1e-9)  # samples strictly before T
+    if count + 1 > MAX_SAMPLES:
+        raise InvalidInput(f"--rate: {hz:g} Hz over {T:.4g} s is {count + 1} samples, more than {MAX_SAMPLES}; "
+                           "allowed: a lower rate", field="--rate")
+    ks = np.arange(count)
+    times = ks / hz
+    return np.concatenate([times[times < T], [T]])
+
+
+def planned_samples(trajectory, joint_path, times: np.ndarray, joint_names: tuple[str, ...]) -> JointSamples:
+    """A planned motion ``q(σ(t))`` at ``times``: ``q̇ = q'σ̇``, ``q̈ = q''σ̇² + q'σ̈`` (exact)."""
+    times = np.asarray(times, float)
+    law = trajectory.time_law.evaluate_many(times)
+    q, q1, q2 = joint_path.evaluate_many(law[:, 0])
+    sd, sdd = law[:, 1:2], law[:, 2:3]
+    x, xd, _ = trajectory.sample_many(times)
+    return JointSamples(times, q, q1 * sd, q2 * sd**2 + q1 * sdd, x, xd, tuple(joint_names))
+
+
+@dataclass(frozen=True)
+class JointSamples:
+    """Joint positions, velocities and accelerations at sample times.
+
+    Attributes:
+        t: times from the start, shape ``(N,)`` [s].
+        q, qd, qdd: shape ``(N, n)`` [rad], [rad/s], [rad/s²].
+        x, xd: the task reference ``ξ``, ``ξ̇`` at the same times, shape ``(N, m)``.
+        joint_names: ``n`` names.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    x: np.ndarray
+    xd: np.ndarray
+    joint_names: tuple[str, ...]
+
+    def columns(self) -> list[str]:
+        """The CSV header: ``t``, then ``q.<joint>``, ``qd.<joint>``, ``qdd.<joint>``."""
+        return ["t", *(f"{kind}.{name}" for kind in ("q", "qd", "qdd") for name in self.joint_names)]
+
+    def to_csv(self) -> bytes:
+        """A header row, then one row per sample: ``t, q…, q̇…, q̈…`` (full precision)."""
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(self.columns())
+        for row in np.column_stack([self.t, self.q, self.qd, self.qdd]) + 0.0:  # no -0.0
+            writer.writerow([repr(float(v)) for v in row])
+        return buf.getvalue().encode()
+
+    def to_joint_trajectory(self) -> dict[str, object]:
+        """The ROS 2 ``trajectory_msgs/JointTrajectory`` fields: ``joint_names`` and
+        ``points[]`` with ``positions``, ``velocities``, ``accelerations`` and
+        ``time_from_start: {sec, nanosec}`` (the header is the sender's to fill)."""
+        points = []
+        for k, t in enumerate(self.t):
+            sec = int(math.floor(t))
+            nanosec = int(round((t - sec) * 1e9))
+            if nanosec >= 1_000_000_000:
+                sec, nanosec = sec + 1, nanosec - 1_000_000_000
+            points.append({"positions": (self.q[k] + 0.0).tolist(), "velocities": (self.qd[k] + 0.0).tolist(),
+                           "accelerations": (self.qdd[k] + 0.0).tolist(),
+                           "time_from_start": {"sec": sec, "nanosec": nanosec}})
+        return {"joint_names": list(self.joint_names), "points": points}
+
+    def to_dict(self) -> dict[str, object]:
+        """The arrays as lists (the ``trajectory`` of a result document)."""
+        return {"joint_names": list(self.joint_names), "t": self.t.tolist(), "q": self.q.tolist(),
+                "qd": self.qd.tolist(), "qdd": self.qdd.tolist(), "x": self.x.tolist(), "xd": self.xd.tolist()}

@@ -1,0 +1,1 @@
+"""Small helpers every layer shares: vector checks and short renderings, fast casadi calls."""
