@@ -24,18 +24,10 @@ from .errors import (
     PlanningError,
 )
 from .planning import PlanResult, Verification, plan, plan_approach, plan_exit, plan_track
-from .request.tasks import (
-    ApproachRequest,
-    ExitRequest,
-    Gains,
-    Law,
-    PathKind,
-    PathSpec,
-    Request,
-    Task,
-    TrackRequest,
-    VerifySettings,
-)
+from .request.base import Request
+from .request.path_spec import PathSpec
+from .request.settings import Gains, Law, PathKind, Task, VerifySettings
+from .request.tasks import ApproachRequest, ExitRequest, TrackRequest
 from .robots import JointLimits, Robot, catalog, make_robot
 from .status import Status
 from .trajectory.paths import formula_trajectory

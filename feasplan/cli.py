@@ -57,7 +57,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         results.append((None, analyze(robot, qv)))
     from .analysis.self_motion import trace_self_motion
 
-    motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.startswith("a_zero")}
+    motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.a_zero}
     if args.json:
         payload = []
         for name, s in results:
@@ -146,7 +146,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from .io.problem import json_schema
+    from .io.schema import json_schema
 
     print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
     return EXIT_OK
@@ -177,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--json", action="store_true", help="print one JSON object")
     pa.set_defaults(func=_cmd_analyze)
 
-    from .io.problem import field_help
+    from .io.schema import field_help
     fields = "\n".join(f"  {k:<26} {v}" for k, v in field_help().items())
     pp = sub.add_parser(
         "plan", help="plan every problem of YAML files or folders",

@@ -10,7 +10,7 @@ import pytest
 from robots import fd_jacobian, fd_second_derivative, planar2r, planar2r_fk_numpy, squares_robot
 
 from feasplan import analyze, make_robot
-from feasplan.analysis.singularity import RANK_RTOL
+from feasplan.analysis.svd import RANK_RTOL
 
 
 def a_stretched(l1: float, l2: float) -> float:
@@ -184,7 +184,7 @@ def test_the_side_of_the_singular_set_in_one_joints_words(model):
     """side_words(±1) names a joint and an inequality; moving that joint 1e−4 rad that way
     from q_s gives the signed σ_n that sign (an independent SVD), at every named
     configuration where one joint carries the normal."""
-    from feasplan.analysis.singularity import signed_sigma_n
+    from feasplan.analysis.svd import signed_sigma_n
 
     robot = make_robot(model)
     for name, q_s in robot.named_configurations.items():

@@ -15,19 +15,11 @@ import pytest
 from feasplan.analysis.singularity import analyze
 from feasplan.errors import InvalidProblem
 from feasplan.io.loader import LoadedProblem, load_problems
-from feasplan.io.problem import field_help, json_schema, problem_from_mapping, problem_keys
-from feasplan.request.tasks import (
-    DEFAULT_GAIN_C,
-    DEFAULT_GAIN_K,
-    DEFAULT_GAIN_T,
-    DEFAULT_TOLERANCE,
-    ApproachRequest,
-    ExitRequest,
-    Law,
-    PathKind,
-    Request,
-    TrackRequest,
-)
+from feasplan.io.problem import problem_from_mapping
+from feasplan.io.schema import field_help, json_schema, problem_keys
+from feasplan.request.base import Request
+from feasplan.request.settings import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE, Law, PathKind
+from feasplan.request.tasks import ApproachRequest, ExitRequest, TrackRequest
 
 DATA = Path(__file__).parent / "data"
 

@@ -24,7 +24,7 @@ from feasplan import (
     plan_track,
 )
 from feasplan.io.problem import problem_from_mapping
-from feasplan.request.tasks import limits_from
+from feasplan.request.settings import limits_from
 
 
 @pytest.fixture(scope="module")

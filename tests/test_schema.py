@@ -19,7 +19,7 @@ SHIPPED = sorted((ROOT / "problems").glob("*.yaml"))
 
 @pytest.fixture(scope="module")
 def schema():
-    return __import__("feasplan.io.problem", fromlist=["json_schema"]).json_schema()
+    return __import__("feasplan.io.schema", fromlist=["json_schema"]).json_schema()
 
 
 def test_schema_command_prints_the_schema(capsys, schema):

@@ -12,6 +12,7 @@ from robots import planar2r, planar2r_fk_numpy
 
 from feasplan import analyze, make_robot, plan_approach, plan_exit
 from feasplan.analysis.self_motion import trace_self_motion
+from feasplan.analysis.third_order import third_order, third_order_rate
 from feasplan.report.summary import result_document
 
 
@@ -291,7 +292,7 @@ def test_third_order_rate_against_finite_differences(z):
 
     h = 1e-3
     fd = (-y_n(3 * h) + 8 * y_n(2 * h) - 13 * y_n(h) + 13 * y_n(-h) - 8 * y_n(-2 * h) + y_n(-3 * h)) / (8 * h**3)
-    assert s.third_order_rate(xd, xdd, z) == pytest.approx(fd, rel=1e-6)
+    assert third_order_rate(s, xd, xdd, z) == pytest.approx(fd, rel=1e-6)
 
 
 def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
@@ -303,8 +304,8 @@ def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
     robot, q0, s = _centred("ur5", "wrist")
     d = np.r_[1.0, 0, 0, 0, 0, 0]
     assert "the third derivative decides" in s.check(d, np.zeros(6)).reason
-    assert s.third_order(d, np.zeros(6), np.zeros(6)).reason.startswith("the third derivative is met for every z")
-    jerk = s.third_order(d, np.zeros(6), s.u_n)
+    assert third_order(s, d, np.zeros(6), np.zeros(6)).reason.startswith("the third derivative is met for every z")
+    jerk = third_order(s, d, np.zeros(6), s.u_n)
     assert not jerk.feasible and "reached by no real z" in jerk.reason
     x0 = s.x
     formulas = [f"{float(x0[0])!r} + t"] + [repr(float(v)) for v in x0[1:]]

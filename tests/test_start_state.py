@@ -6,7 +6,8 @@ import pytest
 from feasplan import InvalidInput, make_robot
 from feasplan.analysis.start_state import classify_start, nearest_singular
 from feasplan.planning import plan, plan_exit
-from feasplan.request.tasks import EscapeGoal, ExitRequest
+from feasplan.request.goals import EscapeGoal
+from feasplan.request.tasks import ExitRequest
 from feasplan.robots.models import planar2r
 
 V2 = [1.5, 1.5]

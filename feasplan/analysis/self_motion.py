@@ -31,7 +31,8 @@ import numpy as np
 from ..robots.robot import Robot
 from ..trajectory.paths import SplinePath
 from ..util.arrays import fmt_vec
-from .singularity import Singularity, analyze_in_chart, canonical_svd
+from .singularity import Case, Singularity, analyze_in_chart
+from .svd import canonical_svd
 
 __all__ = ["SelfMotion", "SelfMotionTrace", "SelfMotionPoint", "trace_self_motion", "STEP", "MAX_ARC",
            "POSE_RTOL", "SINGULAR_RTOL", "ROOT_ATOL"]
@@ -288,7 +289,7 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
     s = analyze_in_chart(robot, q)
     if s.rank != s.n - 1:
         return SelfMotion(s, False, f"no self-motion is traced at rank {s.rank} (case {s.case})", {})
-    if s.case == "a_nonzero":
+    if s.case is Case.A_NONZERO:
         return SelfMotion(s, False, "a ≠ 0: motion along v_n moves the tool (no self-motion)", {})
     traces = {d: _trace(robot, s, d, step, max_arc) for d in (1, -1)}
     short = [t for t in traces.values() if t.arc.size <= MIN_STEPS]

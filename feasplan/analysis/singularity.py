@@ -33,26 +33,22 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from enum import Enum
 
 import numpy as np
 
 from ..errors import InvalidInput
 from ..robots.robot import Robot
 from ..util.arrays import as_vector, fmt_vec
+from .svd import RANK_RTOL, canonical_svd, sigma_n_gradient
 
-__all__ = [
-    "RANK_RTOL", "COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL",
-    "CASES", "Singularity", "Feasibility", "analyze", "canonical_svd", "signed_sigma_n",
-    "signed_sigma_n_many",
-    "analyze_in_chart",
-]
+__all__ = ["Case", "COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL", "CASES", "Singularity", "Feasibility", "analyze",
+           "analyze_in_chart"]
 
 SIDE_DOMINANCE = 0.9
 """A side of the singular set is named by one joint (``"q3 > 0"``) when that joint carries
 at least this fraction of the set's normal (:meth:`Singularity.side_words`)."""
 
-RANK_RTOL = 1e-8
-"""Relative rank tolerance: singular values ``σ_i ≤ RANK_RTOL·σ₁`` are zero."""
 
 COEFF_RTOL = 1e-9
 """Relative tolerance under which ``a`` (and ``ẋᵀB``, ``C``) count as zero."""
@@ -62,6 +58,34 @@ VELOCITY_RTOL = 1e-9
 
 BOUND_RTOL = 1e-9
 """Relative tolerance for ``ÿ_n(0)`` sitting exactly on the bound ``ÿ*`` (double root)."""
+
+class Case(str, Enum):
+    """The case of the analysis at a configuration (Propositions 3.1/3.2), string-valued
+    (``"a_nonzero"`` in JSON); :attr:`meaning` says it in the paper's terms."""
+
+    REGULAR = "regular"
+    A_NONZERO = "a_nonzero"
+    A_ZERO_LINEAR = "a_zero_linear"
+    A_ZERO_IMPOSED = "a_zero_imposed"
+    A_ZERO_THIRD_ORDER = "a_zero_third_order"
+    RANK_DEFICIENT = "rank_deficient_by_more_than_one"
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+    @property
+    def a_zero(self) -> bool:
+        """One of the ``a = 0`` cases of Proposition 3.2."""
+        return self in (Case.A_ZERO_LINEAR, Case.A_ZERO_IMPOSED, Case.A_ZERO_THIRD_ORDER)
+
+    @property
+    def meaning(self) -> str:
+        """One sentence in the paper's terms."""
+        return CASES[self.value]
+
 
 CASES = {
     "regular": "J is invertible: every trajectory can be followed with q̇ = J⁻¹ẋ",
@@ -74,60 +98,7 @@ CASES = {
     "rank_deficient_by_more_than_one": "rank ≤ n − 2: several degenerate directions, "
                                        "outside the paper's analysis",
 }
-"""The cases of the analysis and what each means."""
-
-
-def canonical_svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """SVD ``J = U diag(s) Vᵀ`` with canonical signs.
-
-    Each pair ``(u_i, v_i)`` is flipped so that the entry of largest magnitude of ``v_i``
-    is positive (ties: the first such entry).
-
-    Returns:
-        ``U`` (m, m), ``s`` (min(m, n),) in decreasing order, ``V`` (n, n) (columns ``v_i``).
-    """
-    u, s, vt = np.linalg.svd(jac)
-    v = vt.T.copy()
-    u = u.copy()
-    for i in range(v.shape[1]):
-        k = int(np.argmax(np.abs(v[:, i]) > np.abs(v[:, i]).max() * (1 - 1e-12)))
-        if v[k, i] < 0:
-            v[:, i] *= -1
-            if i < u.shape[1]:
-                u[:, i] *= -1
-    return u, s, v
-
-
-def sigma_n_gradient(djac: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``∇σ_n``: ``g_k = uᵀ (∂J/∂q_k) v`` for a simple smallest singular value with singular
-    vectors ``u`` (shape ``(m,)``) and ``v`` (``(n,)``); ``djac[r, c, k] = ∂J_rc/∂q_k``, shape
-    ``(m, n, n)`` (:meth:`~feasplan.robots.robot.Robot.kinematics`). Shape ``(n,)``."""
-    return np.einsum("r,rck,c->k", u, djac, v)
-
-
-def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
-    """``σ_n`` with a sign that is continuous through zero: ``det J / ∏_{i<n} σ_i · sign_ref``.
-
-    ``sign_ref = det U0 · det V0`` of the canonical SVD at the singular reference
-    (:attr:`Singularity.sign_reference`) makes it equal to ``u_n(0)ᵀ J v_n(0)`` to first
-    order, so its sign tells the branch (docs/method.md §3).
-    """
-    s = np.linalg.svd(jac, compute_uv=False)
-    prod = float(np.prod(s[:-1])) if s.size > 1 else 1.0
-    if prod == 0:
-        return 0.0
-    return float(np.linalg.det(jac)) / prod * sign_ref
-
-
-def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0, *,
-                        with_sigma_1: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``;
-    with ``with_sigma_1`` also ``σ₁`` of each, ``(N,)`` (from the same SVD)."""
-    s = np.linalg.svd(jacs, compute_uv=False)
-    prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
-    det = np.linalg.det(jacs)
-    signed = np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref
-    return (signed, s[:, 0]) if with_sigma_1 else signed
+"""Each :class:`Case` (by value) and what it means."""
 
 
 @dataclass(frozen=True)
@@ -169,7 +140,7 @@ class Singularity:
         V: right singular vectors (columns), shape ``(n, n)``.
         tolerance: the absolute rank tolerance ``RANK_RTOL·σ₁``.
         rank: the numerical rank.
-        case: a key of :data:`CASES`.
+        case: the :class:`Case`.
         dL: ``∂L`` for each degenerate direction, shape ``(k, n, n)`` (k = n − rank).
         a: ``a`` for each degenerate direction, shape ``(k,)``.
         B: ``B`` of eq. 7 for ``u_n`` (rank n − 1), shape ``(m,)``; else ``None``.
@@ -187,7 +158,7 @@ class Singularity:
     V: np.ndarray
     tolerance: float
     rank: int
-    case: str
+    case: Case
     dL: np.ndarray
     a: np.ndarray
     B: np.ndarray | None
@@ -236,7 +207,7 @@ class Singularity:
     @property
     def feasible_acceleration_direction(self) -> np.ndarray | None:
         """``sign(a)·u_n`` for case ``a_nonzero`` (the side an exit from rest may take)."""
-        if self.case != "a_nonzero":
+        if self.case is not Case.A_NONZERO:
             return None
         return float(np.sign(self.a[0])) * self.u_n
 
@@ -249,7 +220,7 @@ class Singularity:
     def branch_side(self, branch: int) -> float:
         """The sign of the signed ``σ_n`` just off the singularity on ``branch`` (``+1`` or
         ``−1``): ``branch·sign(a)`` for case ``a_nonzero``, else 0 (no side is implied)."""
-        return float(branch * np.sign(self.a[0])) if self.case == "a_nonzero" else 0.0
+        return float(branch * np.sign(self.a[0])) if self.case is Case.A_NONZERO else 0.0
 
     def side_words(self, sigma_sign: float, singular_q: np.ndarray | None = None) -> str:
         """The side of the singular set where the signed ``σ_n`` has sign ``sigma_sign``, in
@@ -295,7 +266,7 @@ class Singularity:
         Returns:
             ``(ÿ*, ">=" | "<=")`` in task units/s².
         """
-        if self.case != "a_nonzero":
+        if self.case is not Case.A_NONZERO:
             raise InvalidInput(f"the bound ÿ* exists for case a_nonzero only; this is {self.case}")
         a, b, c = self.eq7(xd0)
         return c - b * b / (4 * a), (">=" if a > 0 else "<=")
@@ -320,7 +291,7 @@ class Singularity:
             return Feasibility(True, f"regular configuration (σ_min = {self.sigma_min:.3g} > "
                                      f"tolerance {self.tolerance:.3g}): w = J⁻¹ẋ", roots={},
                                joint_velocities={1: w, -1: w})
-        if self.case == "rank_deficient_by_more_than_one":
+        if self.case is Case.RANK_DEFICIENT:
             return Feasibility(False, f"rank {self.rank} < n − 1 = {self.n - 1}: several degenerate "
                                       "directions, outside Propositions 3.1/3.2")
         u = self.u_n
@@ -332,7 +303,7 @@ class Singularity:
         ydd = float(u @ xdd)
         a, b, c = self.eq7(xd)
         scale = self.a_tolerance / COEFF_RTOL  # ‖∂J/∂q‖: the natural size of a, B·σ₁, C·σ₁²
-        if self.case == "a_nonzero":
+        if self.case is Case.A_NONZERO:
             bound, side = self.acceleration_bound(xd)
             disc = b * b - 4 * a * (c - ydd)
             ok_side = (ydd >= bound) if a > 0 else (ydd <= bound)
@@ -359,14 +330,14 @@ class Singularity:
             z1, z2 = (-b + sq) / (2 * a), (-b - sq) / (2 * a)
             roots = {1: max(z1, z2), -1: min(z1, z2)}
             return Feasibility(True, f"Proposition 3.1: ÿ_n(0) = {ydd:.6g} {side} ÿ* = {bound:.6g}; "
-                                     "two branches", ydd, bound, side, roots, self._w0(xd, roots))
+                                     "two branches", ydd, bound, side, roots, self.joint_velocities_of_roots(xd, roots))
         # a = 0 (Proposition 3.2)
         if abs(b) > COEFF_RTOL * scale * max(np.linalg.norm(xd), 1e-300) / self.singular_values[0]:
             z = (ydd - c) / b
             roots = {1: z}
             return Feasibility(True, f"Proposition 3.2 (a = 0): eq. 7 is linear, ẋᵀB = {b:.4g} ≠ 0; "
                                      "one branch", ydd, roots=roots,
-                               joint_velocities=self._w0(xd, roots))
+                               joint_velocities=self.joint_velocities_of_roots(xd, roots))
         if abs(ydd - c) > COEFF_RTOL * max(scale * (1 + (np.linalg.norm(xd) / self.singular_values[0]) ** 2),
                                            abs(c)):
             if np.linalg.norm(xd) <= VELOCITY_RTOL:
@@ -380,71 +351,8 @@ class Singularity:
                                   "is met but z is not determined at second order; the third "
                                   "derivative decides (not handled)", ydd)
 
-    def third_order_rate(self, xd0: object, xdd0: object, z: float) -> float:
-        r"""``y⃛_n(0) = u_nᵀx⃛(0)`` of the motion with ``w(0) = J0⁺ẋ(0) + z v_n``.
-
-        With ``w = J0⁺ẋ + z v_n`` and ``q̈(0) = r + δ v_n``, ``r = J0⁺(ẍ − H[w, w])`` (``H`` the
-        second derivative of ``f``), differentiating ``ÿ_n = wᵀ∂L w + L q̈`` once more gives
-
-        .. math::  \dddot y_n(0) = T[w, w, w] + 3\,w^T ∂L\, r + 3 δ\, w^T ∂L\, v_n,
-                   \qquad T = u_n^T ∂^3 f,
-
-        and ``wᵀ∂L v_n = (ẋᵀB)/2 + z a`` vanishes in the third-order case (``a = ẋᵀB = 0``),
-        so ``y⃛_n(0)`` is a cubic in ``z`` alone (docs/method.md §7). Only there is the value
-        independent of ``δ``; elsewhere the ``δ = 0`` part is returned.
-        """
-        self._require_corank_one("the third-order term")
-        m = self.x.shape[0]
-        xd, xdd = as_vector(xd0, m, "xd0"), as_vector(xdd0, m, "xdd0")
-        _, _, djac = self.robot.kinematics(self.q)
-        d3 = self.robot.third_derivative(self.q)
-        u = self.u_n
-        w = self.pinv @ xd + float(z) * self.v_n
-        H = np.einsum("rck,c,k->r", djac, w, w)  # ∂²f[w, w]
-        r = self.pinv @ (xdd - H)
-        T = np.einsum("r,rckl->ckl", u, d3)
-        return float(np.einsum("ckl,c,k,l->", T, w, w, w) + 3.0 * w @ self.dL[0] @ r)
-
-    def _third_order_scale(self, xd: np.ndarray, xdd: np.ndarray, z: float) -> float:
-        """The natural size of ``y⃛_n(0)`` at ``z``: ``‖T‖‖w‖³ + 3‖∂L‖‖w‖‖r‖``."""
-        _, _, djac = self.robot.kinematics(self.q)
-        d3 = self.robot.third_derivative(self.q)
-        w = self.pinv @ xd + z * self.v_n
-        r = self.pinv @ (xdd - np.einsum("rck,c,k->r", djac, w, w))
-        return float(np.linalg.norm(d3) * np.linalg.norm(w) ** 3
-                     + 3 * np.linalg.norm(self.dL[0]) * np.linalg.norm(w) * np.linalg.norm(r))
-
-    def third_order(self, xd0: object, xdd0: object, xddd0: object) -> Feasibility:
-        """Where ``a = ẋᵀB = 0`` and eq. 7 holds for every ``z``, the third derivative decides:
-        the requested ``u_nᵀξ⃛(0)`` must equal the cubic :meth:`third_order_rate` for a real
-        ``z`` (the paper: "in an analogous way"). The verdict, with the real roots ``z``.
-
-        Theorem 4.1 needs ``σ̇_n(0) ≠ 0``, which fails here (``σ̇_n(0) = (2az + ẋᵀB)/2 = 0``):
-        feasplan reports the verdict but does not plan such motions.
-        """
-        m = self.x.shape[0]
-        target = float(self.u_n @ as_vector(xddd0, m, "xddd0"))
-        scale = max(float(np.linalg.norm(self.pinv @ as_vector(xd0, m, "xd0"))), 1e-3)
-        zs = scale * np.array([-2.0, -1.0, 1.0, 2.0])
-        values = np.array([self.third_order_rate(xd0, xdd0, z) for z in zs]) - target
-        coeffs = np.polyfit(zs, values, 3)
-        xd, xdd = as_vector(xd0, m, "xd0"), as_vector(xdd0, m, "xdd0")
-        size = max(abs(target), max(self._third_order_scale(xd, xdd, z) for z in zs), np.finfo(float).tiny)
-        coeffs[np.abs(coeffs) * scale ** np.arange(3, -1, -1) <= COEFF_RTOL * size] = 0.0
-        nz = np.nonzero(coeffs)[0]
-        if nz.size == 0:
-            return Feasibility(True, "the third derivative is met for every z (a higher order decides)")
-        roots = np.roots(coeffs[nz[0]:])
-        real = sorted(float(z.real) for z in roots if abs(z.imag) <= 1e-9 * max(1.0, abs(z)))
-        if not real:
-            return Feasibility(False, f"a = ẋᵀB = 0: the third derivative decides, and u_nᵀξ⃛(0) = {target:.4g} "
-                                      "is reached by no real z (no motion with this ξ⃛(0))")
-        roots_by = {1: real[-1], -1: real[0]} if len(real) > 1 else {1: real[0]}
-        return Feasibility(True, f"a = ẋᵀB = 0: the third derivative decides: u_nᵀξ⃛(0) = {target:.4g} for z = "
-                                 f"{', '.join(f'{z:.4g}' for z in real)} (σ̇_n(0) = 0: feasplan does not plan it)",
-                           roots=roots_by, joint_velocities=self._w0(as_vector(xd0, m, "xd0"), roots_by))
-
-    def _w0(self, xd: np.ndarray, roots: dict[int, float]) -> dict[int, np.ndarray]:
+    def joint_velocities_of_roots(self, xd: np.ndarray, roots: dict[int, float]) -> dict[int, np.ndarray]:
+        """``w(0) = J0⁺ẋ(0) + z v_n`` for each root ``z`` of ``roots`` (by branch), ``(n,)`` [rad/s]."""
         base = self.pinv @ xd
         return {k: base + z * self.v_n for k, z in roots.items()}
 
@@ -469,8 +377,8 @@ class Singularity:
             "singular_values": self.singular_values.tolist(),
             "rank": int(self.rank),
             "tolerance": float(self.tolerance),
-            "case": self.case,
-            "case_meaning": CASES[self.case],
+            "case": self.case.value,
+            "case_meaning": self.case.meaning,
             "degenerate_directions": self.degenerate_directions.tolist(),
             "null_directions": self.null_directions.tolist(),
             "a": self.a.tolist(),
@@ -487,7 +395,7 @@ class Singularity:
             ("x = f(q)", fmt_vec(self.x, 6)),
             ("singular values", fmt_vec(self.singular_values, 6)),
             ("rank (tolerance)", f"{self.rank} of {self.n} (σ ≤ {self.tolerance:.3g} counts as 0)"),
-            ("case", f"{self.case}: {CASES[self.case]}"),
+            ("case", f"{self.case}: {self.case.meaning}"),
         ]
         for i, (u, v) in enumerate(zip(self.degenerate_directions, self.null_directions)):
             tag = "" if self.rank == self.n - 1 else f" #{i + 1}"
@@ -558,19 +466,19 @@ def analyze_in_chart(robot: Robot, q: object, assume_rank: int | None = None) ->
         a[i] = v @ dL[i] @ v
     B = C = None
     if k == 0:
-        case = "regular"
+        case = Case.REGULAR
     elif k > 1:
-        case = "rank_deficient_by_more_than_one"
+        case = Case.RANK_DEFICIENT
     else:
         v = V[:, -1]
         B = pinv.T @ (dL[0] + dL[0].T) @ v
         C = pinv.T @ dL[0] @ pinv
         if abs(a[0]) > a_tol:
-            case = "a_nonzero"
+            case = Case.A_NONZERO
         elif np.linalg.norm(B) > a_tol / s[0]:
-            case = "a_zero_linear"
+            case = Case.A_ZERO_LINEAR
         elif np.linalg.norm(C) > a_tol / s[0] ** 2:
-            case = "a_zero_imposed"
+            case = Case.A_ZERO_IMPOSED
         else:
-            case = "a_zero_third_order"
+            case = Case.A_ZERO_THIRD_ORDER
     return Singularity(robot, q, x, jac, U, s, V, tol, rank, case, dL, a, B, C, pinv, a_tol)

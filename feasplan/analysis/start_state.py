@@ -25,13 +25,15 @@ result reports how far from singular it was (``σ_n/σ₁``, ``κ``, ``‖q − 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from enum import Enum
 
 import numpy as np
 
 from ..robots.robot import Robot
-from .singularity import Singularity, analyze_in_chart, sigma_n_gradient, signed_sigma_n
+from .singularity import Case, Singularity, analyze_in_chart
+from .svd import sigma_n_gradient, signed_sigma_n
 
-__all__ = ["StartState", "classify_start", "nearest_singular", "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
+__all__ = ["StartKind", "StartState", "classify_start", "nearest_singular", "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
 
 NEAR_SINGULAR_DISTANCE = 0.05
 """A singular configuration within this joint distance [rad] (2-norm) of the measured start
@@ -41,12 +43,23 @@ NEWTON_STEPS = 30
 """Most Newton steps on ``σ_n(q) = 0`` in :func:`nearest_singular`."""
 
 
+class StartKind(str, Enum):
+    """Where an exit starts (string-valued: ``"near_singular"`` in JSON)."""
+
+    SINGULAR = "singular"
+    NEAR_SINGULAR = "near_singular"
+    REGULAR = "regular"
+
+    def __str__(self) -> str:
+        return self.value
+
+
 @dataclass(frozen=True)
 class StartState:
     """The measured start of an exit and what is near it.
 
     Attributes:
-        kind: ``"singular"``, ``"near_singular"`` or ``"regular"``.
+        kind: the :class:`StartKind`.
         q: the measured configuration, shape ``(n,)`` [rad].
         sigma_ratio: ``σ_n/σ₁`` of the task Jacobian at ``q``.
         nearest: the nearest singular configuration ``q*`` found (``None`` for a regular
@@ -57,7 +70,7 @@ class StartState:
             the measured ones, its directions and ``a`` those of ``q*``).
     """
 
-    kind: str
+    kind: StartKind
     q: np.ndarray
     sigma_ratio: float
     nearest: np.ndarray | None
@@ -72,23 +85,23 @@ class StartState:
     @property
     def side(self) -> float:
         """The sign of the signed ``σ_n`` at the measured start (near-singular), else 0."""
-        if self.kind != "near_singular" or not self.analysis.is_singular:
+        if self.kind is not StartKind.NEAR_SINGULAR or not self.analysis.is_singular:
             return 0.0
         s = self.analysis
         return float(np.sign(signed_sigma_n(s.robot.jacobian(self.q), s.sign_reference)))
 
     def describe(self) -> str:
         """One phrase for messages and reports."""
-        if self.kind == "singular":
+        if self.kind is StartKind.SINGULAR:
             return "singular start"
-        if self.kind == "near_singular":
+        if self.kind is StartKind.NEAR_SINGULAR:
             return (f"near-singular start (σ_n/σ₁ = {self.sigma_ratio:.2g}, κ = {self.condition_number:.3g}; "
                     f"the nearest singular configuration is {self.distance:.3g} rad away)")
         return f"regular start (κ = {self.condition_number:.3g})"
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready figures."""
-        return {"kind": self.kind, "q": self.q.tolist(), "sigma_ratio": self.sigma_ratio,
+        return {"kind": self.kind.value, "q": self.q.tolist(), "sigma_ratio": self.sigma_ratio,
                 "condition_number": self.condition_number,
                 "nearest_singular": None if self.nearest is None else self.nearest.tolist(),
                 "distance": self.distance}
@@ -129,13 +142,13 @@ def classify_start(robot: Robot, q: object) -> StartState:
     s = analyze_in_chart(robot, q)
     ratio = float(s.singular_values[-1] / s.singular_values[0]) if s.singular_values[0] > 0 else 0.0
     if s.is_singular:
-        return StartState("singular", q, ratio, q.copy(), 0.0, s)
+        return StartState(StartKind.SINGULAR, q, ratio, q.copy(), 0.0, s)
     near = nearest_singular(robot, q)
     if near is None:
-        return StartState("regular", q, ratio, None, float("nan"), s)
+        return StartState(StartKind.REGULAR, q, ratio, None, float("nan"), s)
     s_near = analyze_in_chart(robot, near, assume_rank=robot.n_joints - 1)
     distance = float(np.linalg.norm(q - near))
-    if s_near.case != "a_nonzero":  # a = 0 there: no side to shape for; a plain line from q
-        return StartState("near_singular", q, ratio, near, distance, s)
+    if s_near.case is not Case.A_NONZERO:  # a = 0 there: no side to shape for; a plain line from q
+        return StartState(StartKind.NEAR_SINGULAR, q, ratio, near, distance, s)
     shaped = replace(s_near, q=q.copy(), x=robot.fk(q))
-    return StartState("near_singular", q, ratio, near, distance, shaped)
+    return StartState(StartKind.NEAR_SINGULAR, q, ratio, near, distance, shaped)

@@ -27,7 +27,7 @@ from .. import __version__
 from ..errors import FeasplanError, InvalidInput, did_you_mean
 from ..io.loader import LoadedProblem, ProblemOrigin, rebuild
 from ..report.summary import Summary, invalid_document, plain, result_document
-from ..request.tasks import Request
+from ..request.base import Request
 from ..status import Status
 from ..trajectory.samples import EXPORT_FORMATS, sample_times
 

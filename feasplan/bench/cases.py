@@ -36,7 +36,9 @@ from ..control import Controller, DampedLeastSquares, PseudoInverse
 from ..planning import PlanResult, plan
 from ..planning.stages.lift import path_size
 from ..planning.stages.verify import ARRIVAL_TOLERANCE
-from ..request.tasks import DEFAULT_TOLERANCE, ApproachRequest, Request, TrackRequest
+from ..request.base import Request
+from ..request.settings import DEFAULT_TOLERANCE
+from ..request.tasks import ApproachRequest, TrackRequest
 from ..robots.robot import Robot
 from ..simulation.simulator import SimulationResult, simulate
 from ..trajectory.paths import Trajectory

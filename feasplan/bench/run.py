@@ -79,7 +79,8 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..io.loader import load_problems
-from ..request.tasks import ExitRequest, Request
+from ..request.base import Request
+from ..request.tasks import ExitRequest
 from .cases import run_case
 from .engines import batch_memory, engine_throughput
 from .markdown import render_markdown

@@ -35,7 +35,8 @@ from ..planning import plan
 from ..planning.stages.lift import lift_path, path_grid
 from ..planning.stages.path import plan_line
 from ..planning.timing.toppra import retime_toppra
-from ..request.tasks import ExitRequest, Request
+from ..request.base import Request
+from ..request.tasks import ExitRequest
 
 __all__ = ["grid_scaling", "dof_scaling", "batch_problems", "batch_throughput", "cold_start", "write_batch_problems"]
 

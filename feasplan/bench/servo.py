@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.singularity import RANK_RTOL
-from ..control.base import Controller, svd
+from ..analysis.svd import RANK_RTOL, svd
+from ..control.base import Controller
 from ..errors import InvalidInput
 from ..robots.robot import Robot
 from ..trajectory.paths import ReferenceSample

@@ -16,7 +16,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..analysis.singularity import RANK_RTOL, analyze_in_chart
+from ..analysis.singularity import analyze_in_chart
+from ..analysis.svd import RANK_RTOL, svd
 from ..robots.robot import Robot
 from ..trajectory.paths import ReferenceSample
 
@@ -24,12 +25,6 @@ __all__ = ["Controller", "svd", "limit_velocity", "CLEAR_RTOL"]
 
 CLEAR_RTOL = 1e-3
 """Above this (relative) bound on σ_n the laws skip the SVD and solve by LU."""
-
-
-def svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``J = U diag(s) Vᵀ``; returns ``U`` (m, m), ``s`` (n,), ``V`` (n, n)."""
-    u, s, vt = np.linalg.svd(jac)
-    return u, s, vt.T
 
 
 def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray,

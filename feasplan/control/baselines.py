@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.singularity import RANK_RTOL
+from ..analysis.svd import RANK_RTOL
 from ..errors import InvalidInput
 from ..robots.robot import Robot
 from ..trajectory.paths import ReferenceSample

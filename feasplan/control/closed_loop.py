@@ -25,11 +25,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..analysis.singularity import analyze_in_chart
+from ..analysis.svd import svd
 from ..errors import InvalidInput
 from ..robots.robot import Robot
 from ..trajectory.paths import ReferenceSample
 from ..util.arrays import as_vector
-from .base import Controller, svd
+from .base import Controller
 
 __all__ = ["ClosedLoop", "gain_matrix"]
 

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..analysis.svd import svd
 from ..robots.robot import Robot
 from ..trajectory.paths import ReferenceSample
-from .base import Controller, svd
+from .base import Controller
 
 __all__ = ["OpenLoop"]
 

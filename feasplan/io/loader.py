@@ -22,9 +22,11 @@ from pathlib import Path
 import yaml
 
 from ..errors import FeasplanError, InvalidProblem
-from ..request.tasks import Request
+from ..request.base import Request
 from ..util.arrays import short_repr
-from .problem import one_line, problem_from_mapping, usable_name
+from .messages import one_line
+from .problem import problem_from_mapping
+from .schema import usable_name
 
 __all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "iter_problems", "iter_files", "problem_files",
            "rebuild", "MAX_FILE_BYTES",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..request.tasks import Request
+from ..request.base import Request
 from ..status import Status
 from .result import PlanResult
 from .stages.branch import Candidate

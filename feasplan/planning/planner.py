@@ -29,18 +29,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..request.tasks import (
-    DEFAULT_TOLERANCE,
-    TRAJECTORY_CHECK_SAMPLES,
-    ApproachRequest,
-    ExitRequest,
-    Gains,
-    PathKind,
-    Request,
-    TrackRequest,
-    VerifySettings,
-    limits_from,
-)
+from ..analysis.singularity import Case
+from ..analysis.start_state import StartKind
+from ..analysis.third_order import third_order
+from ..request.base import Request
+from ..request.settings import DEFAULT_TOLERANCE, Gains, PathKind, VerifySettings, limits_from
+from ..request.tasks import TRAJECTORY_CHECK_SAMPLES, ApproachRequest, ExitRequest, TrackRequest
 from ..robots.robot import Robot
 from ..status import Status
 from ..trajectory.paths import Trajectory
@@ -99,9 +93,9 @@ def _plan_track(request: TrackRequest, started: float) -> PlanResult:
 
     if not verdict.feasible:
         why = verdict.reason
-        if s.case.startswith("a_zero") and "third derivative decides" in why and hasattr(traj.path, "derivatives"):
+        if s.case.a_zero and "third derivative decides" in why and hasattr(traj.path, "derivatives"):
             xddd = traj.path.derivatives(0.0)[3]  # s = t: the third derivative of the formulas
-            why += f"; at third order: {s.third_order(ref.xd, ref.xdd, xddd).reason}"
+            why += f"; at third order: {third_order(s, ref.xd, ref.xdd, xddd).reason}"
         timings["total"] = time.perf_counter() - started
         return PlanResult(request, Status.INFEASIBLE, f"the trajectory fails Section 3 at t = 0: {why}",
                           timeline=timeline(None), timings=timings)
@@ -131,7 +125,7 @@ def _plan_track(request: TrackRequest, started: float) -> PlanResult:
 
 def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> PlanResult:
     s = request.analysis
-    if s.case == "rank_deficient_by_more_than_one":
+    if s.case is Case.RANK_DEFICIENT:
         return _stopped(request, started, Status.INFEASIBLE, f"rank {s.rank} < n − 1: several degenerate "
                         "directions, outside Propositions 3.1/3.2")
     waypoints = request.path.waypoints
@@ -153,11 +147,11 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
         timings["path"] = shared.solve_time
         if not shared.ok:
             refused = _stopped(request, started, Status.INFEASIBLE, shared.reason, timings, shared)
-            if s.case.startswith("a_zero") and waypoints is None:  # Proposition 3.2: the self-motion may help
+            if s.case.a_zero and waypoints is None:  # Proposition 3.2: the self-motion may help
                 return plan_through_self_motion(request, target, refused, started)
             return refused
     branches = [request.branch] if request.branch is not None else [1, -1]
-    if s.case != "a_nonzero":  # eq. 7 is linear (a = 0), or a regular start: one branch
+    if s.case is not Case.A_NONZERO:  # eq. 7 is linear (a = 0), or a regular start: one branch
         branches = branches[:1]
     side = request.start_state.side
     if side:  # near-singular: the measured start is on one branch's side already
@@ -174,9 +168,9 @@ def _plan_motion(request: ExitRequest | ApproachRequest, started: float) -> Plan
     verdicts = verify_shortest_first(request, candidates, timings)
     result = choose(request, candidates, verdicts, timings, started)
     start = request.start_state
-    if start.kind == "near_singular" and result.status is not Status.OK and isinstance(request, ExitRequest):
+    if start.kind is StartKind.NEAR_SINGULAR and result.status is not Status.OK and isinstance(request, ExitRequest):
         result = plan_via_nearest(request, result, plan, started)  # through q* itself
-    if start.kind != "singular":  # say where it really started
+    if start.kind is not StartKind.SINGULAR:  # say where it really started
         result = replace(result, message=f"from a {start.describe()}: {result.message}")
     return result
 

@@ -11,7 +11,8 @@ import numpy as np
 from ..analysis.singularity import Singularity
 from ..checks import Check
 from ..errors import InvalidInput
-from ..request.tasks import Request, Task
+from ..request.base import Request
+from ..request.settings import Task
 from ..status import Status
 from ..trajectory.paths import Trajectory
 from ..trajectory.samples import JointSamples, planned_samples, sample_times

@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...analysis.singularity import Singularity, signed_sigma_n
+from ...analysis.singularity import Singularity
+from ...analysis.svd import signed_sigma_n
 from ...request.tasks import ApproachRequest, ExitRequest
 from ...robots.limits import JointLimits
 from ...robots.robot import Robot

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...analysis.singularity import analyze_in_chart, signed_sigma_n_many
+from ...analysis.singularity import analyze_in_chart
+from ...analysis.svd import signed_sigma_n_many
 from ...control.open_loop import OpenLoop
 from ...robots.robot import Robot
 from ...status import Status

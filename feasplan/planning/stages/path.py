@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ...analysis.singularity import Singularity
+from ...analysis.singularity import Case, Singularity
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath, basis, casadi_bezier, derivative_operator, gram
@@ -152,7 +152,7 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
         add(e[k + 1] - e[k], 0.0, np.inf)  # φ' ≥ 0 (convex hull of φ')
     along_un = abs(dn) > 1e-9 * length
     if along_un:
-        if s.case != "a_nonzero":
+        if s.case is not Case.A_NONZERO:
             return _infeasible("line", _prop32_reason(s) + "; the line has a component "
                                f"{dn:.3g} along it")
         if np.sign(s.a[0]) * dn <= 0:
@@ -177,7 +177,7 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
 def plan_waypoints(s: Singularity, waypoints: np.ndarray, x_goal: np.ndarray) -> TaskPathPlan:
     """A smooth Bézier path through ``waypoints`` (shape ``(K, m)``) to ``x_goal`` (osqp QP)."""
     t0 = time.perf_counter()
-    if s.case != "a_nonzero":
+    if s.case is not Case.A_NONZERO:
         return _infeasible("waypoints", _prop32_reason(s))
     x_s = s.x
     pts = np.vstack([x_s, np.asarray(waypoints, float).reshape(-1, x_s.size), x_goal])
@@ -243,7 +243,7 @@ def _rate_row(s: Singularity, deg: int, branch: int) -> np.ndarray:
     """Row ``r`` with ``r·vec(Q) = branch·sign(a)·σ_n'(0) = branch·sign(a)·d(Q_1 − Q_0)ᵀ∂L v_n``."""
     n = s.n
     g = s.dL[0] @ s.v_n
-    sa = float(np.sign(s.a[0])) if s.case == "a_nonzero" else 1.0
+    sa = float(np.sign(s.a[0])) if s.case is Case.A_NONZERO else 1.0
     D1 = derivative_operator(deg, 1)[0]
     row = np.zeros((deg + 1) * n)
     for i in range(n):

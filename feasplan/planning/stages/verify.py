@@ -37,7 +37,9 @@ import numpy as np
 
 from ...checks import LIMIT_SLACK, Check
 from ...control import ClosedLoop, Controller, JointTracking, OpenLoop, PhasedController
-from ...request.tasks import ApproachRequest, Law, Request
+from ...request.base import Request
+from ...request.settings import Law
+from ...request.tasks import ApproachRequest
 from ...robots.robot import Robot
 from ...simulation.simulator import SimulationResult, simulate
 from ...trajectory.samples import CHECK_RATE, planned_samples, sample_times

@@ -28,9 +28,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...analysis.singularity import Singularity, sigma_n_gradient
+from ...analysis.singularity import Case, Singularity
+from ...analysis.svd import sigma_n_gradient
 from ...checks import Check
-from ...request.tasks import EscapeGoal, ExitRequest
+from ...request.goals import EscapeGoal
+from ...request.tasks import ExitRequest
 from ...status import Status
 from ..result import PlanResult
 from ..stages.verify import Verification
@@ -58,7 +60,7 @@ def escape_direction(request: ExitRequest, goal: EscapeGoal) -> np.ndarray | str
     if goal.direction is not None:
         d = np.asarray(goal.direction, float)
     elif s.is_singular and s.rank == s.n - 1:
-        d = s.feasible_acceleration_direction if s.case == "a_nonzero" else s.u_n
+        d = s.feasible_acceleration_direction if s.case is Case.A_NONZERO else s.u_n
     else:  # regular or near-singular without a shaping analysis: grow σ_n fastest
         q = request.q_singular
         _, jac, djac = robot.kinematics(q)

@@ -23,7 +23,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...request.tasks import EscapeGoal, ExitRequest
+from ...request.goals import EscapeGoal
+from ...request.tasks import ExitRequest
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath

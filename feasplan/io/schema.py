@@ -1,0 +1,283 @@
+"""The schema of a problem file: one pydantic model per section, one per task.
+
+The models are the one place the file format is written down: its keys, their types, the
+task each belongs to, the defaults and one line of help each. ``feasplan schema`` prints
+them as JSON Schema (:func:`json_schema`), which editors use for completion and checking
+while typing (see the README). They check the *shape* of a problem (which keys, of which
+types, which words); the values are checked by the request constructors
+(:mod:`feasplan.request`).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictBool,
+    StrictFloat,
+    StrictInt,
+    StrictStr,
+    TypeAdapter,
+    field_validator,
+)
+
+from ..request.goals import SERVO_CONDITION_NUMBER
+from ..request.settings import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE
+
+__all__ = ["TrackProblem", "ExitProblem", "ApproachProblem", "ProblemModel", "ProblemFile", "PROBLEM", "TASK_MODELS",
+           "SECTIONS", "POSE_KEYS", "EXPECTATIONS", "json_schema", "field_help", "problem_keys", "usable_name"]
+
+
+EXPECTATIONS = ("ok", "infeasible", "failed")
+"""``expect`` values: the outcome a problem is shipped to show (default ``ok``)."""
+
+
+Number = Annotated[Union[StrictInt, StrictFloat], Field(description="a number")]
+
+
+Vector = list[Number]
+
+
+Formula = Annotated[StrictStr, Field(description="a constant formula, e.g. '-pi/4'")]
+
+
+Configuration = Union[list[Union[Number, Formula]], StrictStr]
+
+
+_NAME_RE = re.compile(r"^[^\x00-\x1f\x7f/\\]{1,100}$")
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PositionLimitsModel(_Section):
+    """``limits.joint_position:`` — joint position bounds."""
+
+    lower: Number | Vector | None = Field(None, description="n numbers or one for all [rad] (default: the "
+                                                            "robot's)")
+    upper: Number | Vector | None = Field(None, description="n numbers or one for all [rad] (default: the "
+                                                            "robot's)")
+
+
+class LimitsModel(_Section):
+    """``limits:`` — symmetric joint limits, one number per joint, or one number for all."""
+
+    joint_velocity: Number | Vector | None = Field(None, description="n positive numbers or one for all "
+                                                   "[rad/s] (default for exit/approach: the robot's — a URDF's "
+                                                   "<limit velocity>, a catalog model's)")
+    joint_acceleration: Number | Vector | None = Field(None, description="n positive numbers or one for all "
+                                                       "[rad/s²] (default: the robot's)")
+    joint_jerk: Number | Vector | None = Field(None, description="n positive numbers or one for all [rad/s³] "
+                                               "(default: none; selects the jerk-limited timing)")
+    joint_position: PositionLimitsModel | None = Field(None, description="{lower, upper} [rad] (default: the "
+                                                                         "robot's)")
+
+
+class GainsModel(_Section):
+    """``verify.gains:`` — the Section 5 gains."""
+
+    k: Number | Vector = Field(DEFAULT_GAIN_K, description=f"gain(s) k_i ≥ 0 [1/s]: one number or n "
+                                                           f"numbers (default {DEFAULT_GAIN_K:g})")
+    c: Number = Field(DEFAULT_GAIN_C, description=f"slope of k_n(t) = c·t ≥ 0 [1/s²] (default "
+                                                  f"{DEFAULT_GAIN_C:g})")
+    T: Number = Field(DEFAULT_GAIN_T, description=f"time at which k_n stops growing [s], > 0 (default "
+                                                  f"{DEFAULT_GAIN_T:g})")
+
+
+class VerifyModel(_Section):
+    """``verify:`` — how the plan is checked in simulation."""
+
+    controller: Literal["open_loop", "closed_loop"] = Field("open_loop", description="open_loop | "
+                                                            "closed_loop (default open_loop)")
+    initial_error: Vector | None = Field(None, description="joint offset added to the start [rad] "
+                                                           "(n numbers)")
+    gains: GainsModel | None = Field(None, description="closed_loop only: {k, c, T}")
+    tolerance: Number = Field(DEFAULT_TOLERANCE, description=f"task error tolerance relative to the path "
+                                                             f"size, > 0 (default {DEFAULT_TOLERANCE:g})")
+
+
+class TrajectoryModel(_Section):
+    """``trajectory:`` — a track's prescribed ``ξ(t)``."""
+
+    x: list[StrictStr | Number] = Field(description="one formula in t [s] per task coordinate, e.g. "
+                                                    "['2 - t^2', '0']")
+    duration: Number = Field(description="length of the trajectory [s], > 0")
+
+
+class WaypointsModel(_Section):
+    """``path: {waypoints: …}``."""
+
+    waypoints: list[Vector] = Field(description="intermediate task points, K lists of m numbers")
+
+
+Path = Union[Literal["line", "free"], WaypointsModel]
+
+
+class _ProblemBase(_Section):
+    name: StrictStr | None = Field(None, description="unique name in a batch (default: the file stem, "
+                                                     "with -1, -2… in lists)")
+    robot: StrictStr | dict[str, Any] = Field(description="robot spec: a model name, 'name:k=v,…' or "
+                                                          "{model: name, param: value…}; {urdf: FILE, …} "
+                                                          "for a URDF (relative to the problem file)")
+    q_singular: Configuration = Field(description="the singular configuration [rad] (n numbers or a "
+                                                  "named configuration): start of track/exit, end of "
+                                                  "approach; an exit may start at a measured "
+                                                  "configuration near a singularity, or a regular one")
+    branch: Number | None = Field(None, description="+1 | -1 | null: the root of eq. 7 to leave/arrive "
+                                                    "on (default: the planner picks)")
+    unit: Literal["rad", "deg"] = Field("rad", description="rad | deg: the unit of every joint angle and "
+                                        "joint limit of this problem (q_singular, q_start, limits [unit/s…], "
+                                        "verify.initial_error) and of rpy/rotvec goals (default rad)")
+    limits: LimitsModel = Field(default_factory=LimitsModel, description="joint limits")
+    verify: VerifyModel = Field(default_factory=VerifyModel, description="how the plan is checked in "
+                                                                         "simulation")
+    expect: Literal["ok", "infeasible", "failed"] = Field("ok", description="ok | infeasible | failed: the "
+                                                          "outcome this problem is meant to show "
+                                                          "(default ok); the exit code counts outcomes "
+                                                          "that differ")
+
+    @field_validator("name")
+    @classmethod
+    def _usable_name(cls, value: str | None) -> str | None:
+        if value is not None and usable_name(value) is None:
+            raise ValueError("must be a non-empty string of at most 100 characters without control "
+                             "characters, '/' or '\\'")
+        return value
+
+
+class TrackProblem(_ProblemBase):
+    """Follow a prescribed trajectory ``ξ(t)`` from the singular configuration."""
+
+    task: Literal["track"] = Field(description="track | exit | approach (required)")
+    trajectory: TrajectoryModel = Field(description="track only: the prescribed task-space trajectory")
+
+
+class EscapeModel(_Section):
+    """``goal: {escape: …}`` — leave the singular region for ``κ ≤ condition_number``."""
+
+    condition_number: Number = Field(SERVO_CONDITION_NUMBER, description="the largest condition number "
+                                     "σ₁/σ_min of the geometric Jacobian at the end, > 1 (default "
+                                     f"{SERVO_CONDITION_NUMBER:g}: MoveIt Servo's slow-down threshold)")
+    direction: Vector | None = Field(None, description="task direction to move in (m numbers; default: "
+                                                       "sign(a)·u_n, or u_n through the self-motion)")
+    hold_orientation: StrictBool = Field(False, description="6-DOF: keep the tool orientation (default "
+                                                            "false)")
+
+
+class EscapeGoalModel(_Section):
+    """``goal: {escape: {condition_number: 17}}``."""
+
+    escape: EscapeModel = Field(description="leave the singular region by the fastest exact motion that ends "
+                                            "at rest where κ ≤ condition_number")
+
+
+class PoseGoalModel(_Section):
+    """``goal: {position: …, rpy | quaternion | rotvec: …}`` — a pose as people write it."""
+
+    position: Vector | None = Field(None, description="tip position [m] in the base frame (3 numbers); with "
+                                                      "relative: the displacement (default: keep the start's)")
+    rpy: Vector | None = Field(None, description="roll, pitch, yaw [rad] (R = Rz(y) Ry(p) Rx(r), URDF/ROS)")
+    quaternion: Vector | None = Field(None, description="unit quaternion [w, x, y, z] (scalar first)")
+    rotvec: Vector | None = Field(None, description="rotation vector [rx, ry, rz] = angle·axis [rad] "
+                                                    "(Universal Robots)")
+    relative: StrictBool = Field(False, description="relative to the start pose (default false: absolute, "
+                                                    "in the base frame)")
+    frame: Literal["base", "tool"] = Field("base", description="relative goals: base | tool (default base)")
+
+
+class ExitProblem(_ProblemBase):
+    """Leave the singular configuration (or a measured one near it) for a task-space goal."""
+
+    task: Literal["exit"] = Field(description="track | exit | approach (required)")
+    goal: Vector | EscapeGoalModel | PoseGoalModel = Field(
+        description="exit only: a pose {position: [x, y, z], rpy | quaternion | rotvec: […], relative, frame}, "
+                    "the task coordinates (m numbers; 6-DOF orientation in the chart centred at q_singular), "
+                    "or {escape: {condition_number: 17}}")
+    path: Path = Field("line", description="exit/approach: line | free | {waypoints: [[…], …]} "
+                                           "(default line)")
+
+
+class ApproachProblem(_ProblemBase):
+    """Arrive at the singular configuration from a regular one."""
+
+    task: Literal["approach"] = Field(description="track | exit | approach (required)")
+    q_start: Configuration = Field(description="approach only: the regular start configuration (n "
+                                               "numbers or a name)")
+    path: Path = Field("line", description="exit/approach: line | free | {waypoints: [[…], …]} "
+                                           "(default line)")
+
+
+ProblemModel = Annotated[Union[TrackProblem, ExitProblem, ApproachProblem], Field(discriminator="task")]
+"""One problem: a track, an exit or an approach, told apart by ``task``."""
+
+
+PROBLEM = TypeAdapter(ProblemModel)
+
+
+TASK_MODELS = {"track": TrackProblem, "exit": ExitProblem, "approach": ApproachProblem}
+
+
+class ProblemFile(BaseModel):
+    """A file holding a list of problems."""
+
+    model_config = ConfigDict(extra="forbid")
+    problems: list[ProblemModel] = Field(min_length=1, description="the problems of this file")
+
+
+def json_schema() -> dict[str, Any]:
+    """The JSON Schema of a problem file: one problem, or ``{problems: [...]}``."""
+    one = PROBLEM.json_schema(ref_template="#/$defs/{model}")
+    many = ProblemFile.model_json_schema(ref_template="#/$defs/{model}")
+    defs = {**one.pop("$defs", {}), **many.pop("$defs", {})}
+    many["title"] = "ProblemFile"
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": "feasplan problem file",
+            "description": "One feasplan problem (track, exit or approach) or a list under problems:.",
+            "anyOf": [one, many], "$defs": defs}
+
+
+def problem_keys() -> tuple[str, ...]:
+    """Every key a problem may have, in the order of the README."""
+    order = ("name", "robot", "task", "unit", "q_singular", "trajectory", "goal", "path", "q_start", "branch",
+             "limits", "verify", "expect")
+    known = {k for model in TASK_MODELS.values() for k in model.model_fields}
+    return tuple(k for k in order if k in known)
+
+
+SECTIONS: dict[str, type[BaseModel]] = {"limits": LimitsModel, "verify": VerifyModel,
+                                         "limits.joint_position": PositionLimitsModel,
+                                         "verify.gains": GainsModel, "trajectory": TrajectoryModel,
+                                         "path": WaypointsModel, "goal": EscapeGoalModel,
+                                         "goal.escape": EscapeModel}
+
+
+POSE_KEYS = tuple(PoseGoalModel.model_fields)
+
+
+def field_help() -> dict[str, str]:
+    """One line of help per field path (``"limits.joint_velocity"``), from the model."""
+    out: dict[str, str] = {}
+    for key in problem_keys():
+        model = next(m for m in TASK_MODELS.values() if key in m.model_fields)
+        out[key] = model.model_fields[key].description or ""
+        if key in SECTIONS:
+            for sub, info in SECTIONS[key].model_fields.items():
+                out[f"{key}.{sub}"] = info.description or ""
+                if f"{key}.{sub}" in SECTIONS:
+                    for leaf, leaf_info in SECTIONS[f"{key}.{sub}"].model_fields.items():
+                        out[f"{key}.{sub}.{leaf}"] = leaf_info.description or ""
+    for sub, info in PoseGoalModel.model_fields.items():  # the other mapping a goal may be
+        out[f"goal.{sub}"] = info.description or ""
+    return out
+
+
+def usable_name(value: object) -> str | None:
+    """``value`` if it is a usable problem name (also a file name), else ``None``."""
+    if isinstance(value, str) and _NAME_RE.match(value) and value.strip() not in ("", ".", ".."):
+        return value
+    return None

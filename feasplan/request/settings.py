@@ -1,0 +1,204 @@
+"""The settings of a request: the task and path words, the control law, its gains, how a
+plan is verified, and joint limits from plain numbers; the defaults live here, once."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from ..errors import InvalidInput, did_you_mean
+from ..robots.limits import LIMIT_FIELDS, JointLimits
+from ..robots.robot import Robot
+from ..util.arrays import as_scalar, as_vector, is_number, short_repr
+
+__all__ = ["Task", "PathKind", "Law", "Choice", "Gains", "VerifySettings", "limits_from", "joint_words", "task_words",
+           "DEFAULT_TOLERANCE", "DEFAULT_GAIN_K", "DEFAULT_GAIN_C", "DEFAULT_GAIN_T"]
+
+DEFAULT_TOLERANCE = 1e-6
+"""Default task-error tolerance of the verification, relative to the path size."""
+
+
+DEFAULT_GAIN_K = 10.0
+"""Default closed-loop gains ``k_1 … k_{n−1}`` [1/s] (docs/method.md §4)."""
+
+
+DEFAULT_GAIN_C = 50.0
+"""Default slope ``c`` of ``k_n(t) = c·min(t, T)`` [1/s²]."""
+
+
+DEFAULT_GAIN_T = 0.2
+"""Default time ``T`` after which ``k_n`` stays at ``c·T`` [s]."""
+
+
+class Choice(str, Enum):
+    """A string-valued choice whose constructor names the field and the near miss."""
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+    @classmethod
+    def parse(cls, value: object, field: str, noun: str) -> Choice:
+        """``cls(value)``, or InvalidInput naming ``field`` and the allowed words."""
+        if isinstance(value, cls):
+            return value
+        words = [m.value for m in cls]
+        if isinstance(value, str) and value in words:
+            return cls(value)
+        raise InvalidInput(f"{field}: unknown {noun} {short_repr(value)}{did_you_mean(str(value), words)}; "
+                           f"allowed: {', '.join(words)}", field=field)
+
+
+class Task(Choice):
+    """What a request asks for."""
+
+    TRACK = "track"
+    EXIT = "exit"
+    APPROACH = "approach"
+
+
+class PathKind(Choice):
+    """The shape of an exit's or an approach's task path (docs/method.md §8)."""
+
+    LINE = "line"
+    FREE = "free"
+    WAYPOINTS = "waypoints"
+
+
+class Law(Choice):
+    """The control law a plan is verified with: Theorem 4.1 or Section 5 (§3, §4)."""
+
+    OPEN_LOOP = "open_loop"
+    CLOSED_LOOP = "closed_loop"
+
+
+def joint_words(robot: Robot) -> str:
+    return ", ".join(robot.joint_names)
+
+
+def task_words(robot: Robot) -> str:
+    return ", ".join(robot.task_names)
+
+
+@dataclass(frozen=True)
+class Gains:
+    """The gains of the Section 5 law ``K(t) = U(0) diag(k_1, …, k_{n−1}, c·min(t, T)) U(0)ᵀ``.
+
+    Attributes:
+        k: ``k_i ≥ 0`` [1/s]: one number for every joint, or ``n`` numbers (the last is
+            replaced by ``k_n(t)``); a tuple once validated.
+        c: slope of ``k_n(t) = c·t`` [1/s²], ≥ 0.
+        T: time after which ``k_n = c·T`` [s], > 0.
+    """
+
+    k: float | tuple[float, ...] = DEFAULT_GAIN_K
+    c: float = DEFAULT_GAIN_C
+    T: float = DEFAULT_GAIN_T
+
+    def __post_init__(self) -> None:
+        if is_number(self.k):
+            k: float | tuple[float, ...] = as_scalar(self.k, "verify.gains.k", nonnegative=True,
+                                                     allowed="one number ≥ 0 or n numbers ≥ 0 [1/s]")
+        else:
+            size = len(self.k) if isinstance(self.k, (list, tuple, np.ndarray)) else 0
+            k = tuple(as_vector(self.k, size, "verify.gains.k", nonnegative=True,
+                                allowed="one number ≥ 0 or n numbers ≥ 0 [1/s]").tolist())
+        object.__setattr__(self, "k", k)
+        object.__setattr__(self, "c", as_scalar(self.c, "verify.gains.c", nonnegative=True,
+                                                allowed="a number ≥ 0 [1/s²]"))
+        object.__setattr__(self, "T", as_scalar(self.T, "verify.gains.T", positive=True,
+                                                allowed="a positive number [s]"))
+
+    def k_vector(self, robot: Robot) -> np.ndarray:
+        """``k`` as ``n`` numbers (a single number broadcast), checked against the robot."""
+        n = robot.n_joints
+        if isinstance(self.k, tuple):
+            return as_vector(self.k, n, "verify.gains.k", nonnegative=True,
+                             allowed=f"one number ≥ 0 or {n} numbers ≥ 0 ({joint_words(robot)}) [1/s]")
+        return np.full(n, float(self.k))
+
+
+@dataclass(frozen=True)
+class VerifySettings:
+    """How a plan is verified: the control law simulated on it (docs/method.md §8).
+
+    Attributes:
+        controller: :class:`Law` (``"open_loop"`` or ``"closed_loop"``).
+        initial_error: joint offset added to the start [rad], ``(n,)``, or ``None``. With
+            it the *final* task error is checked (the open loop keeps an initial error).
+        gains: the closed-loop :class:`Gains` (``None``: the defaults); only for
+            ``closed_loop``.
+        tolerance: task-error tolerance relative to the path size, > 0.
+    """
+
+    controller: Law | str = Law.OPEN_LOOP
+    initial_error: np.ndarray | None = None
+    gains: Gains | None = None
+    tolerance: float = DEFAULT_TOLERANCE
+
+    def __post_init__(self) -> None:
+        law = Law.parse(self.controller, "verify.controller", "controller")
+        object.__setattr__(self, "controller", law)
+        if self.gains is not None:
+            if law is not Law.CLOSED_LOOP:
+                raise InvalidInput(f"verify.gains: is only used by controller closed_loop (this "
+                                   f"problem's controller is {law})", field="verify.gains")
+            if isinstance(self.gains, Mapping):
+                object.__setattr__(self, "gains", Gains(**dict(self.gains)))
+            elif not isinstance(self.gains, Gains):
+                raise InvalidInput(f"verify.gains: must be {{k, c, T}}, got {short_repr(self.gains)}",
+                                   field="verify.gains")
+        object.__setattr__(self, "tolerance", as_scalar(
+            self.tolerance, "verify.tolerance", positive=True,
+            allowed="a positive number (relative to the path size)"))
+
+    @property
+    def effective_gains(self) -> Gains:
+        """The gains in use (the defaults when none were given)."""
+        return self.gains if self.gains is not None else Gains()
+
+
+def limits_from(robot: Robot, velocity: object = None, acceleration: object = None,
+                jerk: object = None, *, robot_velocity: bool = False, position_lower: object = None,
+                position_upper: object = None) -> JointLimits:
+    """``robot.limits`` with the given bounds. A single number stands for every joint.
+
+    Args:
+        robot: the robot (its limits are the defaults).
+        velocity, acceleration, jerk: ``|q̇|``, ``|q̈|``, ``|q⃛|`` bounds, ``(n,)`` or one number
+            [rad/s], [rad/s²], [rad/s³]; ``None``: no speed limit (the robot's with
+            ``robot_velocity``: a URDF's ``<limit velocity>``, a catalog model's), the
+            robot's acceleration limit, no jerk limit.
+        position_lower, position_upper: joint position bounds, ``(n,)`` or one number [rad]
+            (``None``: the robot's).
+    """
+    changes: dict[str, object] = {"velocity": velocity, "jerk": jerk}
+    if velocity is None and robot_velocity:
+        changes["velocity"] = robot.limits.velocity
+    if acceleration is not None:
+        changes["acceleration"] = acceleration
+    n = robot.n_joints
+    for attr in ("velocity", "acceleration", "jerk"):  # name the joints in the message
+        value = changes.get(attr)
+        key, unit = LIMIT_FIELDS[attr]
+        if value is not None:
+            changes[attr] = _per_joint(value, n, f"limits.{key}", positive=True,
+                                       allowed=f"{n} positive finite numbers ({joint_words(robot)}) or one for all "
+                                               f"[{unit}]")
+    for attr, value in (("position_lower", position_lower), ("position_upper", position_upper)):
+        if value is not None:
+            changes[attr] = _per_joint(value, n, f"limits.joint_position.{attr.split('_')[1]}",
+                                       allowed=f"{n} finite numbers ({joint_words(robot)}) or one for all [rad]")
+    return robot.limits.replace(**changes)
+
+
+def _per_joint(value: object, n: int, field_name: str, **kw) -> np.ndarray:
+    """``value`` as ``(n,)``; one number stands for every joint."""
+    if is_number(value):
+        value = [float(value)] * n
+    return as_vector(value, n, field_name, **kw)
