@@ -23,7 +23,7 @@ import numpy as np
 import feasplan
 from feasplan.control import ClosedLoop, DampedLeastSquares, OpenLoop, PseudoInverse
 from feasplan.simulation.simulator import simulate
-from feasplan.trajectory.paths import formula_trajectory
+from feasplan.trajectory.reference import formula_trajectory
 
 
 def run() -> list[tuple[str, feasplan.simulation.simulator.SimulationResult]]:
@@ -43,7 +43,7 @@ def run() -> list[tuple[str, feasplan.simulation.simulator.SimulationResult]]:
         ("DLS λ=0.01 + feedback k=10, q(0)=(0,1e-3)", DampedLeastSquares(robot, 1e-2, k=10.0), err),
     ]
     t_eval = np.concatenate([[0.0], np.geomspace(1e-4, 1.0, 400)])
-    return [(label, simulate(robot, traj, ctrl, q0, initial_error=e, t_eval=t_eval, q_singular=q0))
+    return [(label, simulate(robot, traj, ctrl, q0, initial_error=e, samples=t_eval, q_singular=q0))
             for label, ctrl, e in cases]
 
 

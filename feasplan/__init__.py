@@ -11,8 +11,10 @@ The pipeline: build a request (:class:`TrackRequest`, :class:`ExitRequest`,
 
 import logging
 
+from ._version import __version__
+from .analysis.cases import CASES
 from .analysis.self_motion import SelfMotion, trace_self_motion
-from .analysis.singularity import CASES, Feasibility, Singularity, analyze
+from .analysis.singularity import Feasibility, Singularity, analyze
 from .checks import Check
 from .errors import (
     FeasplanError,
@@ -23,24 +25,26 @@ from .errors import (
     NotSingular,
     PlanningError,
 )
-from .planning import PlanResult, Verification, plan, plan_approach, plan_exit, plan_track
+from .planning import PlanOptions, PlanResult, Verification, plan, plan_approach, plan_exit, plan_track
+from .reasons import Reason, Why
 from .request.base import Request
 from .request.path_spec import PathSpec
 from .request.settings import Gains, Law, PathKind, Task, VerifySettings
 from .request.tasks import ApproachRequest, ExitRequest, TrackRequest
 from .robots import JointLimits, Robot, catalog, make_robot
 from .status import Status
-from .trajectory.paths import formula_trajectory
+from .trajectory.reference import formula_trajectory
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
-__version__ = "0.1.0"
 
 __all__ = [
+    "__version__",
     "analyze", "Singularity", "Feasibility", "CASES", "trace_self_motion", "SelfMotion",
     "Request", "TrackRequest", "ExitRequest", "ApproachRequest", "VerifySettings", "Gains", "PathSpec",
     "Task", "PathKind", "Law", "formula_trajectory",
-    "plan", "plan_exit", "plan_approach", "plan_track", "PlanResult", "Verification", "Check", "Status",
+    "plan", "plan_exit", "plan_approach", "plan_track", "PlanOptions", "PlanResult", "Verification", "Check", "Status",
+    "Reason", "Why",
     "Robot", "JointLimits", "make_robot", "catalog",
     "FeasplanError", "InvalidInput", "InvalidRobotSpec", "InvalidFormula", "InvalidProblem",
     "NotSingular", "PlanningError",

@@ -11,6 +11,7 @@ from robots import fd_jacobian, fd_second_derivative, planar2r, planar2r_fk_nump
 
 from feasplan import analyze, make_robot
 from feasplan.analysis.svd import RANK_RTOL
+from feasplan.reasons import Reason
 
 
 def a_stretched(l1: float, l2: float) -> float:
@@ -58,7 +59,7 @@ def test_folded_equal_links_is_a_zero_linear():
     assert s.feasible_acceleration_direction is None
     # from rest no acceleration along u_n
     v = s.check([0, 0], s.u_n * -1.0)
-    assert not v.feasible and "a = 0 (Proposition 3.2)" in v.reason
+    assert not v.feasible and v.reason is Reason.A_ZERO_FROM_REST and "a = 0 (Proposition 3.2)" in v.message
     # with a velocity along B, eq. 7 is linear and any ÿ_n is reached
     xd = s.pinv.T @ s.pinv @ s.B  # a velocity in Im J with ẋᵀB ≠ 0
     xd = xd - (s.u_n @ xd) * s.u_n
@@ -157,16 +158,18 @@ def test_wrong_side_and_not_in_image_are_explained():
     """Requests that break Section 3 are refused with the reason in the paper's terms."""
     s = analyze(planar2r(), [0.0, 0.0])
     out = s.check([0, 0], [+1.0, 0])  # outward from full reach
-    assert not out.feasible and "sign(a)·u_n" in out.reason
+    assert not out.feasible and "sign(a)·u_n" in out.message
     assert not s.check([0.1, 0], [-1, 0]).feasible  # velocity along u_n
-    assert "not in Im J" in s.check([0.1, 0], [-1, 0]).reason
+    assert s.check([0.1, 0], [-1, 0]).reason is Reason.VELOCITY_NOT_IN_IMAGE
+    assert "not in Im J" in s.check([0.1, 0], [-1, 0]).message
     xd = np.array([0, 1.0])
     bound, side = s.acceleration_bound(xd)
     assert side == "<="
     assert not s.check(xd, [bound + 0.1, 0]).feasible
-    assert "wrong side of the bound" in s.check(xd, [bound + 0.1, 0]).reason
+    assert s.check(xd, [bound + 0.1, 0]).reason is Reason.WRONG_SIDE_OF_BOUND
+    assert "wrong side of the bound" in s.check(xd, [bound + 0.1, 0]).message
     assert not s.check(xd, [bound, 0]).feasible  # on the bound: double root
-    assert "double root" in s.check(xd, [bound, 0]).reason
+    assert s.check(xd, [bound, 0]).reason is Reason.ON_THE_BOUND and "double root" in s.check(xd, [bound, 0]).message
     assert s.check(xd, [bound - 0.1, 0]).feasible
 
 

@@ -206,11 +206,10 @@ def test_plan_outputs_and_workers_agree(run, tmp_path):
             assert doc1["verification"]["max_task_error"] == doc2["verification"]["max_task_error"]
 
 
-def test_shipped_problems_are_a_regression_suite(tmp_path):
+def test_shipped_problems_are_a_regression_suite(shipped_run):
     """`feasplan plan problems/` (the README's main job): every problem as expected."""
-    proc = feasplan("plan", os.path.join(ROOT, "problems"), "--out", str(tmp_path), "--workers", "2")
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    assert "all as expected" in proc.stdout
+    assert shipped_run.returncode == 0, shipped_run.stdout[-3000:] + shipped_run.stderr[-3000:]
+    assert "all as expected" in shipped_run.stdout
 
 
 def test_analyze_reports_the_self_motion(run):

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from feasplan.analysis.svd import NEAR_SINGULAR_RTOL
 from feasplan.io.loader import load_problems
-from feasplan.planning import plan
+from feasplan.planning import PlanOptions, plan
 from feasplan.request.tasks import ApproachRequest
-from feasplan.simulation import compiled
 from feasplan.simulation import simulator as simulate_module
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -35,10 +35,9 @@ def _requests():
 
 
 @pytest.mark.parametrize("request_", _requests())
-def test_compiled_verification_matches_python_law(request_, monkeypatch):
+def test_compiled_verification_matches_python_law(request_):
     fast = plan(request_)
-    monkeypatch.setattr(simulate_module, "COMPILED_VERIFICATION", False)
-    slow = plan(request_)
+    slow = plan(request_, PlanOptions(compiled_verification=False))
     assert fast.status == slow.status, (fast.message, slow.message)
     assert fast.message == slow.message
     if slow.verification is None:
@@ -58,8 +57,8 @@ def test_stepper_cache_reuses_per_robot_spec():
     from feasplan.robots import make_robot
 
     a, b = make_robot("planar2r"), make_robot("planar2r")
-    assert compiled.robot_key(a) == compiled.robot_key(b)
-    assert compiled.robot_key(make_robot("ur5")) != compiled.robot_key(a)
+    assert a.task_map_key == b.task_map_key
+    assert make_robot("ur5").task_map_key != a.task_map_key
 
 
 LIFT_AGREEMENT = 1e-8
@@ -68,12 +67,9 @@ relative tolerance, and the spline through either is refined to 1e-10; measured 
 
 
 @pytest.mark.parametrize("request_", _requests())
-def test_compiled_lift_matches_python_lift(request_, monkeypatch):
-    from feasplan.planning.stages import lift
-
+def test_compiled_lift_matches_python_lift(request_):
     fast = plan(request_)
-    monkeypatch.setattr(lift, "COMPILED_LIFT", False)
-    slow = plan(request_)
+    slow = plan(request_, PlanOptions(compiled_lift=False))
     assert fast.status == slow.status, (fast.message, slow.message)
     if slow.joint_plan is None or slow.joint_plan.path is None:
         return
@@ -84,10 +80,10 @@ def test_compiled_lift_matches_python_lift(request_, monkeypatch):
     assert fast.timing.duration == pytest.approx(slow.timing.duration, rel=1e-6)
 
 
-def test_an_approach_arrives_under_the_compiled_steps_as_under_the_python_law(monkeypatch):
+def test_an_approach_arrives_under_the_compiled_steps_as_under_the_python_law():
     """PUMA 560 shoulder (a ≈ −0.036), a line approach: the compiled steps' round-off at the
     fold is amplified as √(2ε/|a|). Handing over at σ_n/σ₁ = 1e−6 it arrived 1.4e−6 rad off
-    (failed); from COMPILED_MIN_SIGMA_RATIO it arrives within the bound as the Python law does."""
+    (failed); from NEAR_SINGULAR_RTOL it arrives within the bound as the Python law does."""
     from feasplan import make_robot, plan_approach
 
     base = make_robot("puma560")
@@ -96,8 +92,8 @@ def test_an_approach_arrives_under_the_compiled_steps_as_under_the_python_law(mo
              0.7706796610549165, -0.38376368444378556]
     arrivals = {}
     for compiled_steps in (True, False):
-        monkeypatch.setattr(simulate_module, "COMPILED_VERIFICATION", compiled_steps)
-        res = plan_approach(robot, "shoulder", start, velocity=[2.0] * 6)
+        res = plan_approach(robot, "shoulder", start, velocity=[2.0] * 6,
+                            options=PlanOptions(compiled_verification=compiled_steps))
         assert res.status == "ok", res.message
         arrivals[compiled_steps] = res.verification.check("arrival").value
     assert arrivals[False] < 1e-8 and arrivals[True] < 2e-7
@@ -106,14 +102,14 @@ def test_an_approach_arrives_under_the_compiled_steps_as_under_the_python_law(mo
 def test_an_approach_that_runs_near_singular_all_the_way_is_left_to_the_python_law():
     """planar 3R, a free approach from q2 = −0.018 (σ_n/σ₁ ≈ 2e−3 at the start, falling):
     the compiled QR steps drifted 1e−13 in task and the arrival missed by 4.7e−6 rad when only
-    the last stretch was watched. From the first node below COMPILED_MIN_SIGMA_RATIO the
+    the last stretch was watched. From the first node below NEAR_SINGULAR_RTOL the
     Python law takes every step, and the arrival is within the bound."""
     from feasplan import make_robot, plan_approach
 
     robot = make_robot("planar3r")
     start = [-0.17397830366469946, -0.018345357243584253, -0.24057358115420932]
     sv = np.linalg.svd(robot.jacobian(start), compute_uv=False)
-    assert sv[-1] / sv[0] < 10 * simulate_module.COMPILED_MIN_SIGMA_RATIO  # near-singular from the start
+    assert sv[-1] / sv[0] < 10 * NEAR_SINGULAR_RTOL  # near-singular from the start
     res = plan_approach(robot, "stretched", start, velocity=[2.0] * 3, path="free")
     assert res.status == "ok", res.message
     assert res.verification.check("arrival").value < 1e-6

@@ -9,7 +9,7 @@ from robots import planar2r
 from feasplan import analyze
 from feasplan.control import ClosedLoop, DampedLeastSquares, OpenLoop, PseudoInverse, limit_velocity
 from feasplan.simulation.simulator import simulate
-from feasplan.trajectory.paths import formula_trajectory
+from feasplan.trajectory.reference import formula_trajectory
 
 SECTION6 = ["2 - t^2", "0"]
 
@@ -74,7 +74,7 @@ def test_approach_arrives_with_bounded_continuous_velocity(robot, branch):
     """Section 6 run backwards from q(1) arrives at (0, 0) with w(T) = ∓(−1, 2)."""
     q1 = branch * np.array([-2 * np.arcsin(0.5), 4 * np.arcsin(0.5)])
     tr = formula_trajectory(SECTION6, 1.0).reversed()
-    res = simulate(robot, tr, OpenLoop(robot), q1, n_samples=2001)
+    res = simulate(robot, tr, OpenLoop(robot), q1, samples=2001)
     assert res.success and res.max_task_error <= 1e-8
     np.testing.assert_allclose(res.q[-1], [0, 0], atol=1e-8)
     np.testing.assert_allclose(res.qd[-1], -branch * np.array([-1.0, 2.0]), atol=1e-6)

@@ -14,7 +14,7 @@ import yaml
 from feasplan import analyze, make_robot
 from feasplan.io.loader import load_problems
 from feasplan.planning import plan, plan_exit
-from feasplan.request.pose_goals import rotation_to_quaternion, rotation_to_rotvec, rpy_to_rotation
+from feasplan.robots.rotations import rotation_to_quaternion, rotation_to_rotvec, rpy_to_rotation
 
 PANDA = Path(__file__).resolve().parent / "data" / "panda.urdf"
 
@@ -39,7 +39,7 @@ def test_pose_goals_plan_the_same_motion_as_the_chart_goal(tmp_path, orientation
     p, R = ur5.tip_pose(q_goal)
     value = {"rpy": None, "quaternion": rotation_to_quaternion(R), "rotvec": rotation_to_rotvec(R)}[orientation]
     if orientation == "rpy":
-        from feasplan.request.pose_goals import rotation_to_rpy
+        from feasplan.robots.rotations import rotation_to_rpy
 
         value = rotation_to_rpy(R)
         np.testing.assert_allclose(rpy_to_rotation(value), R, atol=1e-12)

@@ -73,7 +73,7 @@ def test_within_two_percent_of_a_fine_grid_optimum(line_2r):
     60-node timing is within 2 % of the same transcription on 400 nodes, and not below it."""
     v, a, j = np.full(2, 2.0), np.full(2, 20.0), np.full(2, 100.0)
     planned = retime_jerk(line_2r, v, a, j, path_grid())
-    assert planned.status == "ok", planned.reason
+    assert planned.status == "ok", planned.message
     fine, _ = transcribe(line_2r, v, a, j, retime_toppra(line_2r, v, a, path_grid()).time_law, 400)
     assert fine is not None
     assert fine.duration * (1 - 1e-3) <= planned.duration <= 1.02 * fine.duration

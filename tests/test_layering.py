@@ -79,7 +79,7 @@ def _reaches(start: str) -> set[str]:
 
 
 ROOMS = (
-    ("feasplan.util", "feasplan.errors", "feasplan.status", "feasplan.checks", "feasplan._version"),
+    ("feasplan.util", "feasplan.errors", "feasplan.status", "feasplan.reasons", "feasplan.checks", "feasplan._version"),
     ("feasplan.robots",),
     ("feasplan.trajectory",),
     ("feasplan.analysis",),

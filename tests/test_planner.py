@@ -13,6 +13,7 @@ from feasplan import NotSingular
 from feasplan.planning import plan_approach, plan_exit
 from feasplan.planning.stages.lift import path_grid
 from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
+from feasplan.reasons import Reason
 from feasplan.trajectory.paths import SplinePath
 
 V = np.array([1.5, 1.5])
@@ -335,7 +336,7 @@ def test_an_approach_from_the_infeasible_side_says_so_in_approach_words():
     s = analyze(robot, "shoulder")
     assert np.sign((robot.fk(start) - s.x) @ s.u_n) == -np.sign(s.a[0])  # the infeasible side, independently
     res = plan_approach(robot, "shoulder", start, velocity=[2.0] * 6)
-    assert res.status == "infeasible"
+    assert res.status == "infeasible" and res.reason is Reason.GOAL_NEEDS_OTHER_SIDE  # the exit's code
     assert res.message.startswith("arriving from q_start's pose needs acceleration along")
     assert "next: a q_start whose pose lies on the feasible side sign(a)·u_n" in res.message
     assert "goal" not in res.message
@@ -346,7 +347,7 @@ def test_a_track_that_runs_out_of_the_workspace_says_where():
     t ≈ 0.2 s and then past it. The law holds the arm on the singular set and the error
     grows from there; the message names the time and the singular configuration."""
     from feasplan import make_robot, plan_track
-    from feasplan.trajectory.paths import formula_trajectory
+    from feasplan.trajectory.reference import formula_trajectory
 
     forms = ["1.55884572681 + 0.0451626038326*t^2/2 + 0.168910745244*t^3/6",
              "0 + 0.161095726705*t^2/2 + -0.0287387707809*t^3/6",
@@ -373,13 +374,13 @@ def test_an_approach_from_next_to_the_singular_set(model, q_name, start):
     f(q_start) with a component along its u_n, so q(σ) turns steeply at σ = 1. The grid is
     graded at that end too; the approach verifies, arrives, and really starts at q_start."""
     from feasplan import make_robot, plan_approach
-    from feasplan.planning.stages.lift import NEAR_SINGULAR_END_RATIO
+    from feasplan.analysis.svd import NEAR_SINGULAR_RTOL
 
     robot = make_robot(model)
     if robot.tip is not None:  # a pose task: the chart at q_singular
         robot = robot.centred_at(robot.named_configurations[q_name])
     sv = np.linalg.svd(robot.jacobian(start), compute_uv=False)
-    assert sv[-1] < NEAR_SINGULAR_END_RATIO * sv[0]
+    assert sv[-1] < NEAR_SINGULAR_RTOL * sv[0]
     res = plan_approach(robot, q_name, start, velocity=[2.0] * robot.n_joints)
     assert res.status == "ok", res.message
     assert res.verification.check("arrival").value < 1e-6

@@ -19,11 +19,13 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from feasplan.errors import InvalidInput
-from feasplan.request.pose_goals import (
-    PoseGoal,
-    chart_goal,
-    check_chart_goal,
-    pose_of_chart,
+from feasplan.request.pose_goals import PoseGoal, chart_goal, check_chart_goal, pose_of_chart
+from feasplan.robots import JointLimits, make_robot
+from feasplan.robots.chains import dh_chain
+from feasplan.robots.models import UR5_DH
+from feasplan.robots.orientation import task_robot
+from feasplan.robots.robot import symbols
+from feasplan.robots.rotations import (
     quaternion_to_rotation,
     rotation_angle,
     rotation_to_quaternion,
@@ -32,11 +34,6 @@ from feasplan.request.pose_goals import (
     rotvec_to_rotation,
     rpy_to_rotation,
 )
-from feasplan.robots import JointLimits, make_robot
-from feasplan.robots.chains import dh_chain
-from feasplan.robots.models import UR5_DH
-from feasplan.robots.orientation import task_robot
-from feasplan.robots.robot import symbols
 
 CENTRES = ("elbow", "wrist")
 ELBOW_URDF = str(Path(__file__).parent / "data" / "elbow3.urdf")
@@ -502,3 +499,16 @@ def test_conversions_reject_bad_input():
         rotvec_to_rotation([0, 1])
     with pytest.raises(InvalidInput, match="^q_start: ur5 has no named configuration 'elbw'"):
         chart_goal(make_robot("ur5"), "elbw", PoseGoal(position=[0, 0, 0.5]))
+
+
+def test_the_figures_turn_a_half_turn_about_the_right_axis():
+    """A half-turn about (1, −1, 0)/√2 (θ = π, where acos-based copies lose the axis sign):
+    the one rotation module gives ±π·k with the true axis, as scipy does; the figures use it."""
+    from scipy.spatial.transform import Rotation
+
+    k = np.array([1.0, -1.0, 0.0]) / np.sqrt(2.0)
+    R = Rotation.from_rotvec(np.pi * k).as_matrix()
+    r = rotation_to_rotvec(R)
+    assert np.linalg.norm(r) == pytest.approx(np.pi, abs=1e-9)
+    assert abs(float(r @ k)) == pytest.approx(np.pi, abs=1e-9)  # along ±k, not along (1, 1, 0)
+    np.testing.assert_allclose(Rotation.from_rotvec(r).as_matrix(), R, atol=1e-12)

@@ -24,6 +24,7 @@ from feasplan import (
     plan_track,
 )
 from feasplan.io.problem import problem_from_mapping
+from feasplan.reasons import Reason, Why
 from feasplan.request.settings import limits_from
 
 
@@ -126,7 +127,7 @@ def test_a_result_is_ok_exactly_when_verified(robot):
     """PlanResult refuses to be built 'ok' without a passed verification."""
     req = ExitRequest(robot=robot, q_singular=[0, 0], goal=[1.2, 0.6], limits=limits_from(robot, [2, 2]))
     with pytest.raises(ValueError, match="ok exactly when its verification passed"):
-        PlanResult(req, Status.OK, "fake")
+        PlanResult(req, Status.OK, Why(Reason.VERIFIED))
     res = plan(req)
     assert res.ok and res.verification.passed and res.request is req
     with pytest.raises(TypeError):

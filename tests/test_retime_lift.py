@@ -10,6 +10,7 @@ from feasplan import analyze
 from feasplan.planning.stages.lift import lift_path, path_grid
 from feasplan.planning.stages.path import plan_line
 from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
+from feasplan.reasons import Reason
 from feasplan.trajectory.bezier import BezierPath
 
 
@@ -52,9 +53,10 @@ def test_lift_reports_leaving_the_workspace():
     assert line.ok
     lifted = lift_path(robot, line.path, s.q, 1)
     assert lifted.status == "infeasible"
-    assert "the lift stops at σ = 0.85" in lifted.reason and "out of the workspace" in lifted.reason
+    assert lifted.why.reason is Reason.LIFT_STOPS_AT_SINGULAR  # full reach: the stretched arm
+    assert "the lift stops at σ = 0.85" in lifted.message
     # the line leaves the reachable disc (radius 2) at σ where ‖ξ(σ)‖ = 2
-    sigma = float(lifted.reason.split("σ = ")[1].split(":")[0])
+    sigma = float(lifted.why.details["sigma"])
     assert np.linalg.norm(line.path.evaluate(sigma)[0]) == pytest.approx(2.0, abs=2e-3)
 
 
@@ -96,7 +98,8 @@ def test_simulation_failing_in_the_first_step_is_reported():
     """A controller that returns NaN at once: success False with a message, no crash."""
     from feasplan.control import Controller
     from feasplan.simulation.simulator import simulate
-    from feasplan.trajectory.paths import TabulatedTime, Trajectory
+    from feasplan.trajectory.reference import Trajectory
+    from feasplan.trajectory.time_laws import TabulatedTime
 
     class Broken(Controller):
         name = "broken"

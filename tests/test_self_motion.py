@@ -13,6 +13,7 @@ from robots import planar2r, planar2r_fk_numpy
 from feasplan import analyze, make_robot, plan_approach, plan_exit
 from feasplan.analysis.self_motion import trace_self_motion
 from feasplan.analysis.third_order import third_order, third_order_rate
+from feasplan.reasons import Reason
 from feasplan.report.summary import result_document
 
 
@@ -83,7 +84,7 @@ def test_no_self_motion_where_a_is_not_zero():
     assert not trace_self_motion(robot, "stretched").exists
     unequal = planar2r(1.0, 0.6)
     motion = trace_self_motion(unequal, "folded")
-    assert not motion.exists and "a ≠ 0" in motion.reason
+    assert not motion.exists and motion.why.reason is Reason.NO_SELF_MOTION_A_NONZERO and "a ≠ 0" in motion.message
 
 
 # -- plans through it ------------------------------------------------------------------------
@@ -303,10 +304,10 @@ def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
 
     robot, q0, s = _centred("ur5", "wrist")
     d = np.r_[1.0, 0, 0, 0, 0, 0]
-    assert "the third derivative decides" in s.check(d, np.zeros(6)).reason
-    assert third_order(s, d, np.zeros(6), np.zeros(6)).reason.startswith("the third derivative is met for every z")
+    assert s.check(d, np.zeros(6)).reason is Reason.THIRD_ORDER_DECIDES
+    assert third_order(s, d, np.zeros(6), np.zeros(6)).reason is Reason.THIRD_ORDER_ANY_Z
     jerk = third_order(s, d, np.zeros(6), s.u_n)
-    assert not jerk.feasible and "reached by no real z" in jerk.reason
+    assert not jerk.feasible and jerk.reason is Reason.THIRD_ORDER_NO_REAL_Z and "reached by no real z" in jerk.message
     x0 = s.x
     formulas = [f"{float(x0[0])!r} + t"] + [repr(float(v)) for v in x0[1:]]
     res = plan_track(robot, q0, formula_trajectory(formulas, 0.2))
@@ -317,9 +318,9 @@ def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularit
     """2R folded, jerk-limited: after the self-motion the exit leaves the fold slowly (σ ~ t³),
     and where σ_n/σ₁ ~ 1e−4 the simulated and exported joints differ by ~1e−5 rad along v_n
     while both are on the task to 1e−9 — the task fixes the joints only to ε/σ_n there. The
-    joint comparison starts at σ_n/σ₁ = JOINT_REFERENCE_MIN_RATIO; the gap in the skipped
+    joint comparison starts at σ_n/σ₁ = NEAR_SINGULAR_RTOL; the gap in the skipped
     zone, weighted by σ_n, is a task-size error."""
-    from feasplan.planning.stages.verify import JOINT_REFERENCE_MIN_RATIO
+    from feasplan.analysis.svd import NEAR_SINGULAR_RTOL
 
     robot = planar2r()
     res = plan_exit(robot, "folded", [0.0994629654546339, 0.010349806904977023], velocity=[2.0, 2.0],
@@ -329,7 +330,7 @@ def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularit
     law = res.trajectory.time_law.evaluate_many(sim.t)
     gap = np.linalg.norm(sim.q - res.timeline.joint_path.evaluate_many(law[:, 0])[0], axis=1)
     sigma_1 = res.request.analysis.singular_values[0]
-    near = (np.abs(sim.sigma_n) < JOINT_REFERENCE_MIN_RATIO * sigma_1) & (sim.t > res.phases[1]["start"])
+    near = (np.abs(sim.sigma_n) < NEAR_SINGULAR_RTOL * sigma_1) & (sim.t > res.phases[1]["start"])
     assert near.any() and np.max(gap[near]) > 1e-6  # the ill-conditioned zone is really there
     assert np.max(gap[near] * np.abs(sim.sigma_n[near])) < 1e-8
     assert res.verification.check("joint_reference").value < 1e-5

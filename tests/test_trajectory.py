@@ -7,14 +7,9 @@ import pytest
 
 from feasplan import InvalidFormula, InvalidInput
 from feasplan.trajectory.bezier import BezierPath
-from feasplan.trajectory.paths import (
-    IdentityTime,
-    ReversedLaw,
-    SplinePath,
-    TabulatedTime,
-    Trajectory,
-    formula_trajectory,
-)
+from feasplan.trajectory.paths import SplinePath
+from feasplan.trajectory.reference import Trajectory, formula_trajectory
+from feasplan.trajectory.time_laws import IdentityTime, ReversedLaw, TabulatedTime
 
 
 def test_formula_trajectory_derivatives():

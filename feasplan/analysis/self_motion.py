@@ -28,14 +28,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..reasons import Reason, Why
 from ..robots.robot import Robot
 from ..trajectory.paths import SplinePath
 from ..util.arrays import fmt_vec
-from .singularity import Case, Singularity, analyze_in_chart
-from .svd import canonical_svd
+from .cases import Case
+from .singularity import Singularity, analyze_in_chart
+from .svd import RANK_RTOL, canonical_svd
 
 __all__ = ["SelfMotion", "SelfMotionTrace", "SelfMotionPoint", "trace_self_motion", "STEP", "MAX_ARC",
-           "POSE_RTOL", "SINGULAR_RTOL", "ROOT_ATOL"]
+           "POSE_RTOL", "ROOT_ATOL"]
 
 STEP = 0.02
 """Arc-length step of the trace [rad] (joint space)."""
@@ -46,8 +48,6 @@ MAX_ARC = 2 * np.pi
 POSE_RTOL = 1e-12
 """A projected sample is on the pose when ``‖f(q) − f(q_s)‖ ≤ POSE_RTOL·max(1, ‖f(q_s)‖)``."""
 
-SINGULAR_RTOL = 1e-8
-"""Along a self-motion every sample must have ``σ_n ≤ SINGULAR_RTOL·σ₁``."""
 
 ROOT_ATOL = 1e-9
 """``|u_nᵀd|`` (``d`` of unit length) below this is round-off: it does not make a root."""
@@ -134,7 +134,7 @@ def _trace(robot: Robot, s: Singularity, direction: int, step: float, max_arc: f
             stop = f"the pose cannot be kept at arc {arc + h:.3g} rad (no self-motion there)"
             break
         U, sv, V = canonical_svd(robot.jacobian_unchecked(cand))
-        if sv[-1] > SINGULAR_RTOL * sv[0]:
+        if sv[-1] > RANK_RTOL * sv[0]:  # every sample of a self-motion is singular
             stop = f"the configuration becomes regular at arc {arc + h:.3g} rad (σ_n/σ₁ = {sv[-1] / sv[0]:.2g})"
             break
         if np.any(cand < lo) or np.any(cand > hi):
@@ -161,14 +161,19 @@ class SelfMotion:
         analysis: the Section 3 analysis at ``q_s`` (its robot, pose and directions).
         exists: whether ``q_s`` lies on an exact self-motion (at least :data:`MIN_STEPS`
             samples each way on the pose and singular).
-        reason: one sentence: what was found.
+        why: what was found (:class:`~feasplan.reasons.Why`; :attr:`message` says it).
         traces: the two traces, ``{+1: …, −1: …}``.
     """
 
     analysis: Singularity
     exists: bool
-    reason: str
+    why: Why
     traces: dict[int, SelfMotionTrace]
+
+    @property
+    def message(self) -> str:
+        """What was found, in one sentence."""
+        return self.why.message
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -254,14 +259,15 @@ class SelfMotion:
         """JSON-ready: whether it exists, the joints it moves, the traced lengths, and where
         the direction lost at ``q_s`` (``u_n``) lies in ``Im J`` (``lost_direction_feasible_at``)."""
         points = self.points_where(self.analysis.u_n) if self.exists else []
-        return {"exists": self.exists, "reason": self.reason, "joints": list(self.joints),
+        return {"exists": self.exists, "reason": self.why.reason.value, "message": self.message,
+                "joints": list(self.joints),
                 "traced": {str(k): {"length": t.length, "stop": t.stop} for k, t in self.traces.items()},
                 "lost_direction_feasible_at": [{"direction": p.direction, "arc": p.arc, "q": p.q.tolist(),
                                                 "u_n": p.u_n.tolist()} for p in points]}
 
     def summary(self) -> list[tuple[str, str]]:
         """Rows for ``feasplan analyze``: whether it exists, the joints, where ``u_n`` is recovered."""
-        rows = [("self-motion", self.reason)]
+        rows = [("self-motion", self.message)]
         if self.exists:
             rows.append(("self-motion joints", ", ".join(self.joints)))
             for p in self.points_where(self.analysis.u_n):
@@ -288,13 +294,12 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
     q = robot.configuration(q_singular, "q_singular")
     s = analyze_in_chart(robot, q)
     if s.rank != s.n - 1:
-        return SelfMotion(s, False, f"no self-motion is traced at rank {s.rank} (case {s.case})", {})
+        return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION_AT_RANK, {"rank": s.rank, "case": s.case.value}), {})
     if s.case is Case.A_NONZERO:
-        return SelfMotion(s, False, "a ≠ 0: motion along v_n moves the tool (no self-motion)", {})
+        return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION_A_NONZERO), {})
     traces = {d: _trace(robot, s, d, step, max_arc) for d in (1, -1)}
     short = [t for t in traces.values() if t.arc.size <= MIN_STEPS]
     if short:
-        return SelfMotion(s, False, f"no self-motion through q_s: {short[0].stop}", traces)
-    return SelfMotion(s, True, "q_s lies on a self-motion: "
-                      + "; ".join(f"{'+' if d > 0 else '−'}v_n way {t.length:.3g} rad ({t.stop})"
-                                  for d, t in traces.items()), traces)
+        return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION, {"stop": short[0].stop}), traces)
+    ways = "; ".join(f"{'+' if d > 0 else '−'}v_n way {t.length:.3g} rad ({t.stop})" for d, t in traces.items())
+    return SelfMotion(s, True, Why(Reason.ON_SELF_MOTION, {"ways": ways}), traces)

@@ -33,17 +33,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import Enum
 
 import numpy as np
 
 from ..errors import InvalidInput
+from ..reasons import Reason, Why
 from ..robots.robot import Robot
 from ..util.arrays import as_vector, fmt_vec
+from .cases import Case
 from .svd import RANK_RTOL, canonical_svd, sigma_n_gradient
 
-__all__ = ["Case", "COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL", "CASES", "Singularity", "Feasibility", "analyze",
-           "analyze_in_chart"]
+__all__ = ["COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL", "Singularity", "Feasibility", "analyze", "analyze_in_chart"]
 
 SIDE_DOMINANCE = 0.9
 """A side of the singular set is named by one joint (``"q3 > 0"``) when that joint carries
@@ -59,47 +59,6 @@ VELOCITY_RTOL = 1e-9
 BOUND_RTOL = 1e-9
 """Relative tolerance for ``ÿ_n(0)`` sitting exactly on the bound ``ÿ*`` (double root)."""
 
-class Case(str, Enum):
-    """The case of the analysis at a configuration (Propositions 3.1/3.2), string-valued
-    (``"a_nonzero"`` in JSON); :attr:`meaning` says it in the paper's terms."""
-
-    REGULAR = "regular"
-    A_NONZERO = "a_nonzero"
-    A_ZERO_LINEAR = "a_zero_linear"
-    A_ZERO_IMPOSED = "a_zero_imposed"
-    A_ZERO_THIRD_ORDER = "a_zero_third_order"
-    RANK_DEFICIENT = "rank_deficient_by_more_than_one"
-
-    def __str__(self) -> str:
-        return self.value
-
-    def __format__(self, spec: str) -> str:
-        return format(self.value, spec)
-
-    @property
-    def a_zero(self) -> bool:
-        """One of the ``a = 0`` cases of Proposition 3.2."""
-        return self in (Case.A_ZERO_LINEAR, Case.A_ZERO_IMPOSED, Case.A_ZERO_THIRD_ORDER)
-
-    @property
-    def meaning(self) -> str:
-        """One sentence in the paper's terms."""
-        return CASES[self.value]
-
-
-CASES = {
-    "regular": "J is invertible: every trajectory can be followed with q̇ = J⁻¹ẋ",
-    "a_nonzero": "Proposition 3.1: a ≠ 0, motion along u_n is feasible on the side sign(a)·u_n",
-    "a_zero_linear": "Proposition 3.2: a = 0, B ≠ 0; feasibility depends on ẋ(0)ᵀB "
-                     "(from rest no acceleration along u_n)",
-    "a_zero_imposed": "Proposition 3.2: a = 0, B = 0; ÿ_n(0) = ẋᵀCẋ is imposed",
-    "a_zero_third_order": "Proposition 3.2: a = 0, B = 0, C = 0; ÿ_n(0) = 0 for every trajectory, "
-                          "the third derivative decides",
-    "rank_deficient_by_more_than_one": "rank ≤ n − 2: several degenerate directions, "
-                                       "outside the paper's analysis",
-}
-"""Each :class:`Case` (by value) and what it means."""
-
 
 @dataclass(frozen=True)
 class Feasibility:
@@ -108,7 +67,7 @@ class Feasibility:
     Attributes:
         feasible: whether the request can be followed with finite joint velocities and
             Theorem 4.1 applies (``σ̇_n(0) ≠ 0``).
-        reason: one sentence in the paper's terms.
+        why: the :class:`~feasplan.reasons.Why` of the verdict (:attr:`reason`, :attr:`message`).
         ydd_n: requested ``ÿ_n(0) = u_nᵀẍ(0)`` [task units/s²] (``nan`` if regular).
         bound: ``ÿ*`` of Proposition 3.1 (``nan`` where it does not apply).
         side: ``">="`` or ``"<="``: the side of ``ÿ*`` that is feasible, or ``""``.
@@ -118,12 +77,22 @@ class Feasibility:
     """
 
     feasible: bool
-    reason: str
+    why: Why
     ydd_n: float = float("nan")
     bound: float = float("nan")
     side: str = ""
     roots: dict[int, float] = field(default_factory=dict)
     joint_velocities: dict[int, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def reason(self) -> Reason:
+        """The code of the verdict."""
+        return self.why.reason
+
+    @property
+    def message(self) -> str:
+        """The verdict in one sentence, in the paper's terms."""
+        return self.why.message
 
 
 @dataclass(frozen=True)
@@ -257,6 +226,34 @@ class Singularity:
         xd = as_vector(xd0, self.x.shape[0], "xd0")
         return float(self.a[0]), float(xd @ self.B), float(xd @ self.C @ xd)
 
+    def b_tolerance(self, xd: np.ndarray) -> float:
+        """The absolute tolerance under which ``ẋᵀB`` counts as zero for the velocity ``ẋ``:
+        ``COEFF_RTOL·‖∂J/∂q‖·‖ẋ‖/σ₁`` (the natural size of ``ẋᵀB``)."""
+        return self.a_tolerance * max(float(np.linalg.norm(xd)), 1e-300) / float(self.singular_values[0])
+
+    def eq7_roots(self, xd: np.ndarray, ydd: float) -> dict[int, float]:
+        """The roots ``z`` of eq. 7, ``a z² + (ẋᵀB) z + ẋᵀCẋ = ÿ_n``, by branch: ``+1`` the larger.
+
+        ``|a|`` above :attr:`a_tolerance`: the two roots of the quadratic (its discriminant
+        taken as 0 where it is negative by round-off: the double root on the bound).
+        Otherwise (``a = 0``, Proposition 3.2) eq. 7 is linear: ``z = (ÿ_n − ẋᵀCẋ)/ẋᵀB`` on
+        both branches when ``|ẋᵀB|`` is above :meth:`b_tolerance`, else ``z = 0`` (eq. 7 does
+        not fix ``z``; the minimum-norm ``w``). The one home of these roots: the analysis
+        and the control laws' limit form both take them from here.
+
+        Args:
+            xd: ``ẋ(0)`` (or ``P'(s)``) in ``Im J0``, shape ``(m,)``.
+            ydd: ``ÿ_n(0) = u_nᵀẍ(0)`` (or ``u_nᵀP''(s)``).
+        """
+        a, b, c = self.eq7(xd)
+        y = float(ydd)
+        if abs(a) > self.a_tolerance:
+            sq = np.sqrt(max(b * b - 4 * a * (c - y), 0.0))
+            z1, z2 = (-b + sq) / (2 * a), (-b - sq) / (2 * a)
+            return {1: max(z1, z2), -1: min(z1, z2)}
+        z = (y - c) / b if abs(b) > self.b_tolerance(xd) else 0.0
+        return {1: z, -1: z}
+
     def acceleration_bound(self, xd0: object) -> tuple[float, str]:
         """The bound ``ÿ*`` of Proposition 3.1 and its feasible side for ``ẋ(0)``.
 
@@ -288,18 +285,16 @@ class Singularity:
         xdd = as_vector(xdd0, m, "xdd0")
         if not self.is_singular:
             w = np.linalg.solve(self.jacobian, xd)
-            return Feasibility(True, f"regular configuration (σ_min = {self.sigma_min:.3g} > "
-                                     f"tolerance {self.tolerance:.3g}): w = J⁻¹ẋ", roots={},
-                               joint_velocities={1: w, -1: w})
+            return Feasibility(True, Why(Reason.REGULAR_START, {"sigma_min": self.sigma_min,
+                                                                "tolerance": self.tolerance}),
+                               roots={}, joint_velocities={1: w, -1: w})
         if self.case is Case.RANK_DEFICIENT:
-            return Feasibility(False, f"rank {self.rank} < n − 1 = {self.n - 1}: several degenerate "
-                                      "directions, outside Propositions 3.1/3.2")
+            return Feasibility(False, self.several_lost_directions())
         u = self.u_n
         off = float(u @ xd)
         if abs(off) > VELOCITY_RTOL * max(np.linalg.norm(xd), 1.0):
-            return Feasibility(False, f"the initial velocity {fmt_vec(xd)} is not in Im J: its "
-                                      f"component along the degenerate direction u_n = {fmt_vec(u)} "
-                                      f"is {off:.3g} (must be 0)")
+            return Feasibility(False, Why(Reason.VELOCITY_NOT_IN_IMAGE, {"xd": fmt_vec(xd), "u_n": fmt_vec(u),
+                                                                         "off": off}))
         ydd = float(u @ xdd)
         a, b, c = self.eq7(xd)
         scale = self.a_tolerance / COEFF_RTOL  # ‖∂J/∂q‖: the natural size of a, B·σ₁, C·σ₁²
@@ -307,49 +302,39 @@ class Singularity:
             bound, side = self.acceleration_bound(xd)
             disc = b * b - 4 * a * (c - ydd)
             ok_side = (ydd >= bound) if a > 0 else (ydd <= bound)
-            fdir = fmt_vec(np.sign(a) * u)
+            feasible = fmt_vec(np.sign(a) * u)
             # double root: the discriminant vanishes relative to its own terms (unit-consistent)
             if abs(disc) <= BOUND_RTOL * (b * b + 4 * abs(a) * (abs(c) + abs(ydd))) or (
                     disc == 0.0):
-                return Feasibility(False, f"ÿ_n(0) = {ydd:.6g} lies on the bound ÿ* = {bound:.6g}: "
-                                          "eq. 7 has a double root and σ̇_n(0) = 0, so Theorem 4.1 "
-                                          "does not apply (such a motion may exist, e.g. along the "
-                                          "singular surface, but feasplan does not plan it); move "
-                                          f"off the bound towards sign(a)·u_n = {fdir}",
-                                   ydd, bound, side)
+                return Feasibility(False, Why(Reason.ON_THE_BOUND, {"ydd": ydd, "bound": bound,
+                                                                    "feasible": feasible}), ydd, bound, side)
             if not ok_side:
                 if np.linalg.norm(xd) <= VELOCITY_RTOL:
-                    why = (f"from rest the acceleration must point along sign(a)·u_n = {fdir}, but "
-                           f"ÿ_n(0) = {ydd:.6g} points the other way")
+                    why = Why(Reason.FROM_REST_WRONG_SIDE, {"feasible": feasible, "ydd": ydd})
                 else:
-                    why = (f"ÿ_n(0) = {ydd:.6g} is on the wrong side of the bound: need "
-                           f"ÿ_n(0) {side} ÿ* = {bound:.6g} (a = {a:.4g}, feasible side "
-                           f"sign(a)·u_n = {fdir})")
+                    why = Why(Reason.WRONG_SIDE_OF_BOUND, {"ydd": ydd, "side": side, "bound": bound, "a": a,
+                                                           "feasible": feasible})
                 return Feasibility(False, why, ydd, bound, side)
-            sq = np.sqrt(max(disc, 0.0))
-            z1, z2 = (-b + sq) / (2 * a), (-b - sq) / (2 * a)
-            roots = {1: max(z1, z2), -1: min(z1, z2)}
-            return Feasibility(True, f"Proposition 3.1: ÿ_n(0) = {ydd:.6g} {side} ÿ* = {bound:.6g}; "
-                                     "two branches", ydd, bound, side, roots, self.joint_velocities_of_roots(xd, roots))
+            roots = self.eq7_roots(xd, ydd)
+            return Feasibility(True, Why(Reason.TWO_BRANCHES, {"ydd": ydd, "side": side, "bound": bound}),
+                               ydd, bound, side, roots, self.joint_velocities_of_roots(xd, roots))
         # a = 0 (Proposition 3.2)
-        if abs(b) > COEFF_RTOL * scale * max(np.linalg.norm(xd), 1e-300) / self.singular_values[0]:
-            z = (ydd - c) / b
-            roots = {1: z}
-            return Feasibility(True, f"Proposition 3.2 (a = 0): eq. 7 is linear, ẋᵀB = {b:.4g} ≠ 0; "
-                                     "one branch", ydd, roots=roots,
+        if abs(b) > self.b_tolerance(xd):
+            roots = {1: self.eq7_roots(xd, ydd)[1]}
+            return Feasibility(True, Why(Reason.ONE_BRANCH, {"b": b}), ydd, roots=roots,
                                joint_velocities=self.joint_velocities_of_roots(xd, roots))
         if abs(ydd - c) > COEFF_RTOL * max(scale * (1 + (np.linalg.norm(xd) / self.singular_values[0]) ** 2),
                                            abs(c)):
             if np.linalg.norm(xd) <= VELOCITY_RTOL:
-                why = (f"a = 0 (Proposition 3.2): no exit from rest with non-zero acceleration along "
-                       f"u_n = {fmt_vec(u)} (requested ÿ_n(0) = {ydd:.6g})")
+                why = Why(Reason.A_ZERO_FROM_REST, {"u_n": fmt_vec(u), "ydd": ydd})
             else:
-                why = (f"a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.6g} is imposed, "
-                       f"requested {ydd:.6g}")
+                why = Why(Reason.A_ZERO_IMPOSED, {"c": c, "ydd": ydd})
             return Feasibility(False, why, ydd)
-        return Feasibility(False, f"a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.3g} "
-                                  "is met but z is not determined at second order; the third "
-                                  "derivative decides (not handled)", ydd)
+        return Feasibility(False, Why(Reason.THIRD_ORDER_DECIDES, {"c": c}), ydd)
+
+    def several_lost_directions(self) -> Why:
+        """Why a configuration of rank ``≤ n − 2`` is outside the paper's analysis."""
+        return Why(Reason.SEVERAL_LOST_DIRECTIONS, {"rank": self.rank, "n_minus_1": self.n - 1})
 
     def joint_velocities_of_roots(self, xd: np.ndarray, roots: dict[int, float]) -> dict[int, np.ndarray]:
         """``w(0) = J0⁺ẋ(0) + z v_n`` for each root ``z`` of ``roots`` (by branch), ``(n,)`` [rad/s]."""

@@ -30,8 +30,9 @@ from enum import Enum
 import numpy as np
 
 from ..robots.robot import Robot
-from .singularity import Case, Singularity, analyze_in_chart
-from .svd import sigma_n_gradient, signed_sigma_n
+from .cases import Case
+from .singularity import Singularity, analyze_in_chart
+from .svd import FOUND_SINGULAR_RTOL, NEWTON_SIGMA_RTOL, sigma_n_gradient, sigma_ratio, signed_sigma_n
 
 __all__ = ["StartKind", "StartState", "classify_start", "nearest_singular", "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
 
@@ -120,7 +121,7 @@ def nearest_singular(robot: Robot, q: object, max_distance: float = NEAR_SINGULA
     for _ in range(NEWTON_STEPS):
         _, jac, djac = robot.kinematics(x)
         U, s, Vt = np.linalg.svd(jac)
-        if s[-1] <= 1e-13 * max(s[0], 1e-300):
+        if s[-1] <= NEWTON_SIGMA_RTOL * max(s[0], 1e-300):
             break
         grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
         norm2 = float(grad @ grad)
@@ -129,8 +130,7 @@ def nearest_singular(robot: Robot, q: object, max_distance: float = NEAR_SINGULA
         x = x - s[-1] * grad / norm2
         if np.linalg.norm(x - q0) > max_distance:
             return None
-    s = np.linalg.svd(robot.jacobian(x), compute_uv=False)
-    if s[-1] > 1e-10 * s[0] or np.linalg.norm(x - q0) > max_distance:
+    if sigma_ratio(robot.jacobian(x)) > FOUND_SINGULAR_RTOL or np.linalg.norm(x - q0) > max_distance:
         return None
     return x
 

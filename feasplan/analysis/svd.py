@@ -1,4 +1,24 @@
-r"""SVD numerics: the canonical SVD, the signed smallest singular value and its gradient.
+r"""SVD numerics: the canonical SVD, the signed smallest singular value and its gradient, and
+the one set of singular-value tolerances.
+
+Every test of how singular a configuration is compares ``σ_n/σ₁`` of the task Jacobian
+(:func:`sigma_ratio`) with one of the bands below, relative so that it is unit-free:
+
+================================  ======  ==========================================================
+:data:`RANK_RTOL`                 1e-8    numerically singular: the rank drops, the laws take their
+                                          limit form, a self-motion's samples are singular
+:data:`ON_SINGULAR_SET_RTOL`      1e-6    on the singular set for the lift's crossing test and the
+                                          verification's diagnosis of a stalled task error
+:data:`NEAR_SINGULAR_RTOL`        1e-3    near-singular: the laws turn from LU to the SVD basis,
+                                          compiled steps hand over to the Python law, an approach's
+                                          far end gets a graded grid, the joint reference is not
+                                          compared, a stopped lift is traced to a singular
+                                          configuration
+================================  ======  ==========================================================
+
+and, for the searches that land on the singular set, :data:`NEWTON_SIGMA_RTOL` and
+:data:`FOUND_SINGULAR_RTOL`; the compiled lift's determinant test is
+:data:`SINGULAR_DET_RTOL`.
 
 Sign conventions. Singular vectors are defined up to a common sign; feasplan makes them
 canonical by making the entry of largest magnitude of each ``v_i`` positive (ties: the
@@ -9,10 +29,46 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["RANK_RTOL", "canonical_svd", "svd", "sigma_n_gradient", "signed_sigma_n", "signed_sigma_n_many"]
+__all__ = ["RANK_RTOL", "ON_SINGULAR_SET_RTOL", "NEAR_SINGULAR_RTOL", "NEWTON_SIGMA_RTOL", "FOUND_SINGULAR_RTOL",
+           "SINGULAR_DET_RTOL", "sigma_ratio", "sigma_ratios", "canonical_svd", "svd", "sigma_n_gradient",
+           "signed_sigma_n", "signed_sigma_n_many"]
 
 RANK_RTOL = 1e-8
 """Relative rank tolerance: singular values ``σ_i ≤ RANK_RTOL·σ₁`` are zero."""
+
+ON_SINGULAR_SET_RTOL = 1e-6
+"""``σ_n/σ₁`` below this is on the singular set: an interior crossing of a lifted path, and
+where a failed task error is traced to a singular configuration (the law stalls there)."""
+
+NEAR_SINGULAR_RTOL = 1e-3
+"""The near-singular band ``σ_n/σ₁ < NEAR_SINGULAR_RTOL``: below it the laws leave LU for the
+SVD basis, the compiled verification steps hand over to the Python law (their QR solves
+drift ~κ·1e−16 a step, which an arrival amplifies), an approach whose start lies in it gets
+a grid graded towards that end, the joint reference is not compared (the task fixes the
+joints only to ``ε/σ_n`` there), and a stopped lift is traced to a singular configuration.
+Above it every solve is regular and backward stable."""
+
+NEWTON_SIGMA_RTOL = 1e-13
+"""Newton's iteration towards the nearest singular configuration stops at ``σ_n/σ₁`` below this."""
+
+FOUND_SINGULAR_RTOL = 1e-10
+"""A configuration Newton's iteration ends at is singular when ``σ_n/σ₁`` is below this."""
+
+SINGULAR_DET_RTOL = 1e-10
+"""``J`` counts as singular for the compiled lift (its limit form applies) when
+``|det J| ≤ SINGULAR_DET_RTOL·‖J‖_F^n`` (no SVD inside a casadi expression)."""
+
+
+def sigma_ratio(jac: np.ndarray) -> float:
+    """``σ_n/σ₁`` of ``jac`` (shape ``(m, n)``), 0 when ``σ₁ = 0``: how singular it is, unit-free."""
+    s = np.linalg.svd(jac, compute_uv=False)
+    return float(s[-1] / s[0]) if s[0] > 0 else 0.0
+
+
+def sigma_ratios(jacs: np.ndarray) -> np.ndarray:
+    """:func:`sigma_ratio` of a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``."""
+    s = np.linalg.svd(jacs, compute_uv=False)
+    return np.where(s[:, 0] > 0, s[:, -1] / np.where(s[:, 0] > 0, s[:, 0], 1.0), 0.0)
 
 
 def canonical_svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

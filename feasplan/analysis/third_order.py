@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..reasons import Reason, Why
 from ..util.arrays import as_vector
 from .singularity import COEFF_RTOL, Feasibility, Singularity
 
@@ -65,13 +66,12 @@ def third_order(s: Singularity, xd0: object, xdd0: object, xddd0: object) -> Fea
     coeffs[np.abs(coeffs) * scale ** np.arange(3, -1, -1) <= COEFF_RTOL * size] = 0.0
     nz = np.nonzero(coeffs)[0]
     if nz.size == 0:
-        return Feasibility(True, "the third derivative is met for every z (a higher order decides)")
+        return Feasibility(True, Why(Reason.THIRD_ORDER_ANY_Z))
     roots = np.roots(coeffs[nz[0]:])
     real = sorted(float(z.real) for z in roots if abs(z.imag) <= 1e-9 * max(1.0, abs(z)))
     if not real:
-        return Feasibility(False, f"a = ẋᵀB = 0: the third derivative decides, and u_nᵀξ⃛(0) = {target:.4g} "
-                                  "is reached by no real z (no motion with this ξ⃛(0))")
+        return Feasibility(False, Why(Reason.THIRD_ORDER_NO_REAL_Z, {"target": target}))
     roots_by = {1: real[-1], -1: real[0]} if len(real) > 1 else {1: real[0]}
-    return Feasibility(True, f"a = ẋᵀB = 0: the third derivative decides: u_nᵀξ⃛(0) = {target:.4g} for z = "
-                             f"{', '.join(f'{z:.4g}' for z in real)} (σ̇_n(0) = 0: feasplan does not plan it)",
+    return Feasibility(True, Why(Reason.THIRD_ORDER_ROOTS, {"target": target,
+                                                           "roots": ", ".join(f"{z:.4g}" for z in real)}),
                        roots=roots_by, joint_velocities=s.joint_velocities_of_roots(as_vector(xd0, m, "xd0"), roots_by))

@@ -23,9 +23,10 @@ import os
 import traceback
 from dataclasses import dataclass, field
 
-from .. import __version__
+from .._version import __version__
 from ..errors import FeasplanError, InvalidInput, did_you_mean
 from ..io.loader import LoadedProblem, ProblemOrigin, rebuild
+from ..reasons import Reason
 from ..report.summary import Summary, invalid_document, plain, result_document
 from ..request.base import Request
 from ..status import Status
@@ -125,11 +126,12 @@ def _with_batch_fields(document: dict[str, object], summary: Summary, digest: st
     return {**document, "summary": summary.to_dict(), "digest": digest, "feasplan_version": __version__}
 
 
-def failed_result(job: Job, message: str, attempts: int = 1, trace: str | None = None,
+def failed_result(job: Job, message: str, reason: Reason, attempts: int = 1, trace: str | None = None,
                   transient: bool = True) -> JobResult:
-    """The result of a job that produced none itself: timed out, its worker died (a
-    *transient* failure: ``--resume`` plans it again), or a bug (``transient=False``)."""
-    summary = Summary.failure(job.name, job.source, Status.FAILED, message, job.expect, job.task)
+    """The result of a job that produced none itself: timed out or its worker died (a
+    *transient* failure: ``--resume`` plans it again), or a bug (``transient=False``);
+    ``reason`` says which."""
+    summary = Summary.failure(job.name, job.source, Status.FAILED, message, job.expect, job.task, reason)
     doc = {**_with_batch_fields(invalid_document(summary, trace), summary, job.digest), "transient": transient}
     return JobResult(job.index, summary, ((job.stem + ".json", document_bytes(doc)),), attempts)
 
@@ -156,8 +158,8 @@ def run_job(job: Job, outputs: Outputs, loaded: LoadedProblem | None = None) -> 
         return JobResult(job.index, summary, tuple(files))
     except Exception as err:  # a bug must not stop the batch
         log.exception("problem %s failed", job.name)
-        return failed_result(job, f"internal error: {type(err).__name__}: {err}", trace=traceback.format_exc(),
-                             transient=False)
+        return failed_result(job, f"internal error: {type(err).__name__}: {err}", Reason.INTERNAL_ERROR,
+                             trace=traceback.format_exc(), transient=False)
     summary = Summary.of(result, job.source, job.expect)
     doc = _with_batch_fields(result_document(result, job.source, job.expect, outputs.rate), summary, job.digest)
     files = [(job.stem + ".json", document_bytes(doc))]

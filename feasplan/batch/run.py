@@ -37,7 +37,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
-from .. import __version__
+from .._version import __version__
 from ..errors import BatchInterrupted, InvalidInput, OutputError
 from ..io.loader import LoadedProblem, iter_files, problem_files
 from ..report.summary import Summary, invalid_document, summary_csv

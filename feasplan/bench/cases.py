@@ -36,12 +36,13 @@ from ..control import Controller, DampedLeastSquares, PseudoInverse
 from ..planning import PlanResult, plan
 from ..planning.stages.lift import path_size
 from ..planning.stages.verify import ARRIVAL_TOLERANCE
+from ..planning.timeline import SingularContact
 from ..request.base import Request
 from ..request.settings import DEFAULT_TOLERANCE
 from ..request.tasks import ApproachRequest, TrackRequest
 from ..robots.robot import Robot
 from ..simulation.simulator import SimulationResult, simulate
-from ..trajectory.paths import Trajectory
+from ..trajectory.reference import Trajectory
 from .ik_retime import ik_then_toppra
 from .optimum import radial_2r_optimum, velocity_limited_2r_line_optimum
 from .servo import LOWER_THRESHOLD, ServoSingularityScaling
@@ -179,9 +180,9 @@ def _simulation_row(ctx: _Context, method: str, sim: SimulationResult,
 
 def _simulate(ctx: _Context, controller: Controller) -> SimulationResult:
     T = ctx.trajectory.duration
+    arrival = (SingularContact(T, True),) if ctx.singular_end == "end" else ()
     return simulate(ctx.robot, ctx.trajectory, controller, ctx.q0, velocity_limits=ctx.vmax,
-                    q_singular=ctx.analysis.q, t_eval=_t_eval(T, ctx.singular_end),
-                    singular_end=ctx.singular_end)
+                    q_singular=ctx.analysis.q, samples=_t_eval(T, ctx.singular_end), contacts=arrival)
 
 
 def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dict[str, object]]:

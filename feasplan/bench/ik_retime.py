@@ -190,7 +190,7 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
     common = {"n_samples": n_samples, "ik_retries": used, "q": q, "max_joint_step": step,
               "max_deviation": max_dev, "max_deviation_u_n": max_dev_n, "elapsed": elapsed}
     if not timing.ok:
-        return IKRetimeResult("retime_failed", timing.reason, **common)
+        return IKRetimeResult("retime_failed", timing.message, **common)
     ratios = limit_ratios(spline, timing.time_law, vmax, amax)
     return IKRetimeResult("ok", f"{n_samples} waypoints, toppra on {grid_points} points: "
                           f"{timing.duration:.4g} s", duration=timing.duration, ratios=ratios,

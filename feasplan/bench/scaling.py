@@ -78,7 +78,7 @@ def grid_scaling(request: ExitRequest, sizes: Sequence[tuple[int, int]], repeat:
                              ("total", t3 - t0)):
                 times[key].append(val)
             if timing is None or not timing.ok:
-                status = jplan.reason if timing is None else timing.reason
+                status = jplan.message if timing is None else timing.message
             else:
                 duration = timing.duration
         rows.append({"n_uniform": n_uniform, "n_graded": n_graded, "grid_points": int(grid.size),

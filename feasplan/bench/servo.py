@@ -37,7 +37,7 @@ from ..analysis.svd import RANK_RTOL, svd
 from ..control.base import Controller
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory.paths import ReferenceSample
+from ..trajectory.reference import ReferenceSample
 
 __all__ = ["ServoSingularityScaling", "LOWER_THRESHOLD", "HARD_STOP_THRESHOLD",
            "LEAVING_MULTIPLIER", "PROBE_SCALE"]

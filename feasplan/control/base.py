@@ -13,18 +13,22 @@ form — the root of eq. 7 on the branch being followed (:func:`limit_velocity`)
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 import numpy as np
 
 from ..analysis.singularity import analyze_in_chart
-from ..analysis.svd import RANK_RTOL, svd
+from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
 from ..robots.robot import Robot
-from ..trajectory.paths import ReferenceSample
+from ..trajectory.reference import ReferenceSample
 
-__all__ = ["Controller", "svd", "limit_velocity", "CLEAR_RTOL"]
+__all__ = ["Controller", "CompiledSteps", "limit_velocity"]
 
-CLEAR_RTOL = 1e-3
-"""Above this (relative) bound on σ_n the laws skip the SVD and solve by LU."""
+CompiledSteps = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+                         tuple[np.ndarray, np.ndarray]]
+"""``(q0 (n,), steps (N,), x_s (N·stages, m), σ̇ (N·stages,), A, B) → (q (N, n), w (N, n))``: ``N``
+fixed steps of a Runge–Kutta tableau ``(A, B)`` in one call (:mod:`feasplan.control.compiled`)."""
+
 
 
 def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray,
@@ -51,18 +55,8 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
     s0 = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)
     u = s0.u_n
     xd = x_s - (u @ x_s) * u
-    a, b, c = s0.eq7(xd)
-    y = float(u @ ydd)
     base = s0.pinv @ xd
-    if abs(a) > s0.a_tolerance:
-        disc = max(b * b - 4 * a * (c - y), 0.0)
-        sq = np.sqrt(disc)
-        z1, z2 = (-b + sq) / (2 * a), (-b - sq) / (2 * a)
-        roots = {1: max(z1, z2), -1: min(z1, z2)}
-    elif abs(b) > 0:
-        roots = {1: (y - c) / b, -1: (y - c) / b}
-    else:
-        roots = {1: 0.0, -1: 0.0}
+    roots = s0.eq7_roots(xd, float(u @ ydd))
     cands = {k: base + z * s0.v_n for k, z in roots.items()}
     if previous is not None and np.linalg.norm(previous) > 0:
         return min(cands.values(), key=lambda w: float(np.linalg.norm(w - previous)))
@@ -90,6 +84,11 @@ class Controller(ABC):
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         """Joint velocity ``w``, shape ``(n,)`` [rad/s]."""
 
+    def compiled_steps(self) -> CompiledSteps | None:
+        """This law's compiled stepper for DOP853's fixed steps on a planned reference, or
+        ``None``: the Python law takes every step (the default)."""
+        return None
+
     def _remember(self, w_s: np.ndarray, sd: float) -> None:
         """Keep the direction of motion in time (for root continuity at a singularity)."""
         if sd > 0:
@@ -104,10 +103,10 @@ class Controller(ABC):
 
     @staticmethod
     def clearly_regular(det: float, frobenius_sq: float, n: int) -> bool:
-        """A sufficient test for ``σ_n > CLEAR_RTOL·σ₁`` without an SVD.
+        """A sufficient test for ``σ_n > NEAR_SINGULAR_RTOL·σ₁`` without an SVD.
 
         ``|det J| = ∏σ_i ≤ σ_n σ₁^{n−1} ≤ σ_n ‖J‖_F^{n−1}``, so
-        ``|det J| > CLEAR_RTOL ‖J‖_F^n`` implies ``σ_n > CLEAR_RTOL·σ₁``; there
+        ``|det J| > NEAR_SINGULAR_RTOL ‖J‖_F^n`` implies ``σ_n > NEAR_SINGULAR_RTOL·σ₁``; there
         ``J⁻¹ξ̇`` is computed by LU (same result as the SVD basis, to rounding).
 
         Args:
@@ -115,7 +114,7 @@ class Controller(ABC):
             frobenius_sq: ``‖J‖_F²``.
             n: the size of ``J``.
         """
-        return abs(det) > CLEAR_RTOL * frobenius_sq ** (n / 2)
+        return abs(det) > NEAR_SINGULAR_RTOL * frobenius_sq ** (n / 2)
 
     @staticmethod
     def numerically_singular(s: np.ndarray) -> bool:

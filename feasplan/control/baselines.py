@@ -14,7 +14,7 @@ import numpy as np
 from ..analysis.svd import RANK_RTOL
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory.paths import ReferenceSample
+from ..trajectory.reference import ReferenceSample
 from .base import Controller
 
 __all__ = ["PseudoInverse", "DampedLeastSquares"]

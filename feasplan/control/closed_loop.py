@@ -28,7 +28,7 @@ from ..analysis.singularity import analyze_in_chart
 from ..analysis.svd import svd
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory.paths import ReferenceSample
+from ..trajectory.reference import ReferenceSample
 from ..util.arrays import as_vector
 from .base import Controller
 

@@ -16,7 +16,8 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..robots.robot import Robot
-from ..trajectory.paths import Path, ReferenceSample
+from ..trajectory.paths import Path
+from ..trajectory.reference import ReferenceSample
 from .base import Controller
 
 __all__ = ["JointTracking"]

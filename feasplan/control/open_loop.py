@@ -10,12 +10,15 @@ root form needs no time derivatives of the SVD.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from ..analysis.svd import svd
 from ..robots.robot import Robot
-from ..trajectory.paths import ReferenceSample
-from .base import Controller
+from ..trajectory.reference import ReferenceSample
+from .base import CompiledSteps, Controller
+from .compiled import dop853_open_loop_steps
 
 __all__ = ["OpenLoop"]
 
@@ -46,6 +49,10 @@ class OpenLoop(Controller):
             self.used_limit = True
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
         return V @ ((U.T @ ref.x_s) / s)
+
+    def compiled_steps(self) -> CompiledSteps:
+        """The law stepped in one casadi call (:func:`~feasplan.control.compiled.dop853_open_loop_steps`)."""
+        return partial(dop853_open_loop_steps, self.robot)
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         w_s = self.path_velocity(q, ref)

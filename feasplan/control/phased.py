@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..trajectory.paths import ReferenceSample
+from ..trajectory.reference import ReferenceSample
 from .base import Controller
 
 __all__ = ["PhasedController"]

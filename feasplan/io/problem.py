@@ -36,7 +36,7 @@ from ..request.tasks import ApproachRequest, ExitRequest, TrackRequest
 from ..robots.catalog import make_robot
 from ..robots.robot import Robot
 from ..robots.spec import parse_robot_spec
-from ..trajectory.paths import formula_trajectory
+from ..trajectory.reference import formula_trajectory
 from ..util.arrays import short_repr
 from .messages import one_line, validation_message
 from .schema import (

@@ -1,17 +1,20 @@
-"""Stage 4 over the planned candidates, and the choice of the result."""
+"""Stage 4 over the planned candidates, and the choice of the result: the one place where
+branches (or ways along a self-motion) are verified shortest first and one is chosen."""
 
 from __future__ import annotations
 
-import time
-
+from ..reasons import Reason, Why
 from ..request.base import Request
+from ..request.tasks import ApproachRequest
 from ..status import Status
+from ..util.stopwatch import Stopwatch
+from .options import PlanOptions
 from .result import PlanResult
 from .stages.branch import Candidate
 from .stages.lift import path_size
 from .stages.verify import Verification, verify
 
-__all__ = ["verify_shortest_first", "choose", "DURATION_TIE_RTOL"]
+__all__ = ["choose_verified", "DURATION_TIE_RTOL"]
 
 DURATION_TIE_RTOL = 1e-6
 """Durations within this relative difference are a tie (symmetric branches: the two lifts
@@ -30,53 +33,67 @@ def shortest_first(candidates: list[Candidate], indices: list[int]) -> list[int]
     return order
 
 
-def verify_shortest_first(request: Request, candidates: list[Candidate],
-                          timings: dict[str, float]) -> dict[int, Verification]:
-    """Verify the planned candidates, shortest first, until one passes; by candidate index."""
+def verify_shortest_first(request: Request, candidates: list[Candidate], clock: Stopwatch,
+                          options: PlanOptions) -> dict[int, Verification]:
+    """Verify the planned candidates, shortest first, until one passes; by candidate index.
+    ``request.start`` is where the verifying simulation starts."""
     verdicts: dict[int, Verification] = {}
     order = shortest_first(candidates, [i for i, c in enumerate(candidates) if c.status is Status.OK])
     for i in order:
         c = candidates[i]
-        t0 = time.perf_counter()
-        size = path_size(c.path_plan.path, c.joint_plan.s)
-        verdicts[i] = verify(request, c.timeline, path_size=size)
-        timings["verify"] = timings.get("verify", 0.0) + time.perf_counter() - t0
+        with clock.stage("verify"):
+            size = path_size(c.path_plan.path, c.joint_plan.s)
+            verdicts[i] = verify(request, c.timeline, path_size=size, options=options)
         if verdicts[i].passed:
             break
     return verdicts
 
 
-def choose(request: Request, candidates: list[Candidate], verdicts: dict[int, Verification],
-           timings: dict[str, float], started: float) -> PlanResult:
-    """The result: the shortest verified candidate, else the shortest that failed its
-    verification, else the first; the others as one line each."""
+def choose_verified(request: Request, candidates: list[Candidate], clock: Stopwatch,
+                    options: PlanOptions, *, verified_as: Request | None = None) -> PlanResult:
+    """Verify ``candidates`` shortest first until one passes, and return the result: the
+    shortest verified candidate, else the shortest that failed its verification, else the
+    first; the others as one line each (:attr:`PlanResult.alternatives`).
 
-    def outcome(i: int) -> tuple[Status, str]:
+    Args:
+        request: what the result answers.
+        candidates: the motions planned through stage 3 (or where they stopped).
+        clock: the plan's stopwatch (``verify`` is counted; the result takes its timings).
+        options: how the verification simulates.
+        verified_as: the request the verification simulates, when it is not ``request``
+            (the plan from ``q*`` that starts at a measured near-singular configuration).
+    """
+    for c in candidates:
+        clock.merge(c.timings)
+    verdicts = verify_shortest_first(verified_as or request, candidates, clock, options)
+    approach = isinstance(request, ApproachRequest)
+
+    def outcome(i: int) -> tuple[Status, Why]:
         c, ver = candidates[i], verdicts.get(i)
         if c.status is not Status.OK:
-            return c.status, c.message
+            return c.status, c.why
         if ver is None:
-            return Status.OK, "planned, longer (not verified)"
-        return (Status.OK, f"{c.message}, verified") if ver.passed else (
-            Status.FAILED, f"branch {c.branch:+d}: {ver.message}")
+            return Status.OK, c.why
+        if ver.passed:
+            return Status.OK, Why(Reason.PLANNED_AND_VERIFIED, {"motion": c.motion})
+        return Status.FAILED, ver.why.within(prefix=f"branch {c.branch:+d}: ")
 
     outcomes = [outcome(i) for i in range(len(candidates))]
     verified = [i for i in verdicts if verdicts[i].passed]
-    failed = [i for i, o in enumerate(outcomes) if o[0] is Status.FAILED]
+    failed = [i for i, (status, _) in enumerate(outcomes) if status is Status.FAILED]
     best = shortest_first(candidates, verified or failed or list(range(len(candidates))))[0]
-    others = tuple(f"branch {c.branch:+d}: {_label(c, outcomes[i])}" for i, c in enumerate(candidates) if i != best)
+
+    def label(i: int) -> str:
+        c, (status, why) = candidates[i], outcomes[i]
+        if status is Status.OK and i not in verdicts:
+            return f"branch {c.branch:+d}: planned, longer (not verified): {c.motion}"
+        return f"branch {c.branch:+d}: {status}: {why.render(approach)}"
+
+    others = tuple(label(i) for i in range(len(candidates)) if i != best)
     if not verified and len(candidates) > 1 and all(c.status is Status.INFEASIBLE for c in candidates):
-        if len({c.message.split(": ", 1)[-1] for c in candidates}) == 1:
+        if all(c.why.same_as(candidates[0].why) for c in candidates):
             others = ()  # both branches refused for the same reason: say it once
-    status, message = outcomes[best]
-    timings["total"] = time.perf_counter() - started
+    status, why = outcomes[best]
     c = candidates[best]
-    return PlanResult(request, status, message, c.branch, c.path_plan, c.joint_plan, c.timing, c.timeline,
-                      verdicts.get(best), timings, others)
-
-
-def _label(c: Candidate, outcome: tuple[Status, str]) -> str:
-    status, message = outcome
-    if status is Status.OK and message.startswith("planned, longer"):
-        return f"{message}: {c.message}"
-    return f"{status}: {message}"
+    return PlanResult(request, status, why, c.branch, c.path_plan, c.joint_plan, c.timing, c.timeline,
+                      verdicts.get(best), clock.timings(), others)

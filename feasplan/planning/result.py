@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -11,10 +11,11 @@ import numpy as np
 from ..analysis.singularity import Singularity
 from ..checks import Check
 from ..errors import InvalidInput
+from ..reasons import DEFAULT_APPROACH_HINT, DEFAULT_HINT, Reason, Why
 from ..request.base import Request
 from ..request.settings import Task
 from ..status import Status
-from ..trajectory.paths import Trajectory
+from ..trajectory.reference import Trajectory
 from ..trajectory.samples import JointSamples, planned_samples, sample_times
 from .stages.lift import JointPathPlan
 from .stages.path import TaskPathPlan
@@ -38,7 +39,8 @@ class PlanResult:
         request: what was asked.
         status: :class:`~feasplan.status.Status`: ``OK`` only when planned *and* verified
             (an invariant, checked on construction).
-        message: one sentence (the reason in the paper's terms when infeasible).
+        why: the :class:`~feasplan.reasons.Why` of the outcome: :attr:`reason` is its code,
+            :attr:`message` its sentence.
         branch: the branch the motion leaves (exit, track) or arrives (approach) on.
         path_plan, joint_plan, timing: the results of stages 1–3 of the task-law phase
             (``None`` for a track, whose trajectory is given, and where planning stopped
@@ -53,7 +55,7 @@ class PlanResult:
 
     request: Request
     status: Status
-    message: str
+    why: Why
     branch: int | None = None
     path_plan: TaskPathPlan | None = None
     joint_plan: JointPathPlan | None = None
@@ -70,6 +72,26 @@ class PlanResult:
         if (self.status is Status.OK) != verified:
             raise ValueError(f"a PlanResult is ok exactly when its verification passed (status "
                              f"{self.status}, verification {'passed' if verified else 'not passed'})")
+
+    @property
+    def reason(self) -> Reason:
+        """The code of the outcome (``"goal_needs_other_side"``): what programs branch on."""
+        return self.why.reason
+
+    @property
+    def message(self) -> str:
+        """One sentence: the reason in the paper's terms when infeasible, in an approach's
+        words for an approach, with what to try next (``"; next: …"``) when infeasible."""
+        approach = self.request.task is Task.APPROACH
+        text = self.why.render(approach)
+        if self.status is Status.INFEASIBLE:
+            step = self.why.next_step(approach) or (DEFAULT_APPROACH_HINT if approach else DEFAULT_HINT)
+            text = f"{text}; next: {step}"
+        return text
+
+    def within(self, prefix: str = "", suffix: str = "") -> PlanResult:
+        """This result with more context around its message (the same reason)."""
+        return replace(self, why=self.why.within(prefix, suffix))
 
     @property
     def task(self) -> Task:

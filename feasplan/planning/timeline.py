@@ -20,9 +20,11 @@ from enum import Enum
 
 import numpy as np
 
-from ..trajectory.paths import ConcatenatedPath, ConcatenatedTime, Path, ReversedLaw, TimeLaw, Trajectory
+from ..trajectory.paths import ConcatenatedPath, Path
+from ..trajectory.reference import Trajectory
+from ..trajectory.time_laws import ConcatenatedTime, ReversedLaw, TimeLaw
 
-__all__ = ["PhaseKind", "Phase", "Timeline", "MOVED_TOLERANCE"]
+__all__ = ["PhaseKind", "Phase", "Timeline", "SingularContact", "MOVED_TOLERANCE"]
 
 MOVED_TOLERANCE = 1e-6
 """A joint whose position changes by more than this [rad] during a phase is reported as moved."""
@@ -44,6 +46,19 @@ class PhaseKind(str, Enum):
     def task_law(self) -> bool:
         """Followed by the task-space law (open or closed loop), not by joint tracking."""
         return self not in (PhaseKind.SELF_MOTION, PhaseKind.JOINT_MOVE)
+
+
+@dataclass(frozen=True)
+class SingularContact:
+    """A time where the motion meets a singular configuration.
+
+    Attributes:
+        t: when [s], on the motion's time axis.
+        arrives: it arrives there (an approach), else it leaves.
+    """
+
+    t: float
+    arrives: bool
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,15 +128,12 @@ class Timeline:
         """When each piece starts in path order, on the forward time axis [s]."""
         return np.concatenate([[0.0], np.cumsum([p.duration for p in self.pieces])])[:-1]
 
-    def singular_times(self) -> list[tuple[float, str]]:
-        """``(t, side)`` where a task-law phase meets its singular configuration on the
-        motion's time axis: ``"after"`` where it leaves it, ``"before"`` where it arrives."""
+    def singular_contacts(self) -> list[SingularContact]:
+        """Where a task-law phase meets its singular configuration on the motion's time axis:
+        where it leaves it, or (an approach) where it arrives."""
         T = self.duration
-        out = []
-        for start, piece in zip(self.piece_starts(), self.pieces):
-            if piece.kind.task_law:
-                out.append((T - float(start), "before") if self.reverse else (float(start), "after"))
-        return out
+        return [SingularContact(T - float(start), True) if self.reverse else SingularContact(float(start), False)
+                for start, piece in zip(self.piece_starts(), self.pieces) if piece.kind.task_law]
 
     def in_time_order(self) -> list[tuple[float, Phase]]:
         """``(start time [s], phase)`` as the motion runs them."""

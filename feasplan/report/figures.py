@@ -28,6 +28,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..planning.result import PlanResult
 from ..request.tasks import ApproachRequest, ExitRequest
+from ..robots.rotations import rotation_to_rotvec
 
 __all__ = ["FigureData", "figure_data", "FRAMES", "SAMPLES"]
 
@@ -94,20 +95,6 @@ def _point(robot, q: np.ndarray) -> np.ndarray:
     return np.array([x[0], x[1] if x.size > 1 else 0.0, 0.0])
 
 
-def _rotvec(R: np.ndarray) -> np.ndarray:
-    """The rotation vector ``θk`` [rad] of a rotation matrix (3, 3)."""
-    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    theta = float(np.arccos(c))
-    w = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = np.linalg.norm(w)
-    if s < 1e-12:
-        if theta < 1e-6:
-            return w
-        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))  # θ ≈ π
-        return theta * axis
-    return theta * w / s
-
-
 def figure_data(result: PlanResult, samples: int = SAMPLES, frames: int = FRAMES) -> FigureData | None:
     """The :class:`FigureData` of ``result``, or ``None`` when there is nothing to draw (no
     trajectory: infeasible, invalid, or failed before timing)."""
@@ -127,7 +114,7 @@ def figure_data(result: PlanResult, samples: int = SAMPLES, frames: int = FRAMES
     orientation = None
     if robot.tip is not None and robot.n_task == 6:
         R_start = robot.tip_pose(q[0])[1]
-        orientation = np.array([_rotvec(R_start.T @ robot.tip_pose(qk)[1]) for qk in q])
+        orientation = np.array([rotation_to_rotvec(R_start.T @ robot.tip_pose(qk)[1]) for qk in q])
     ver = result.verification
     sim = ver.simulation if ver is not None else None
     if sim is not None and sim.t.size:

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..planning.result import PlanResult
+from ..reasons import Reason
 from ..status import Status
 from ..util.files import write_atomic
 
@@ -25,7 +26,7 @@ __all__ = ["Summary", "result_document", "invalid_document", "write_atomic", "wr
 
 SUMMARY_COLUMNS = ("name", "task", "status", "expected", "duration_s", "max_task_error",
                    "final_task_error", "max_joint_velocity_ratio", "verified", "branch",
-                   "time_taken_s", "message")
+                   "time_taken_s", "reason", "message")
 """Columns of ``summary.csv`` (and of the table)."""
 
 
@@ -76,6 +77,7 @@ class Summary:
         max_joint_velocity_ratio: peak ``|q̇_i|/v_i`` of the simulation (``nan`` if none).
         verified: the verification passed (``None`` if there was none).
         time_taken: seconds spent on the problem.
+        reason: the outcome's code (a :class:`~feasplan.reasons.Reason` value).
     """
 
     name: str
@@ -91,6 +93,7 @@ class Summary:
     max_joint_velocity_ratio: float = float("nan")
     verified: bool | None = None
     time_taken: float = float("nan")
+    reason: str = ""
 
     @property
     def as_expected(self) -> bool:
@@ -106,13 +109,18 @@ class Summary:
                    result.duration, result.branch,
                    sim.max_task_error if sim else float("nan"), sim.final_task_error if sim else float("nan"),
                    sim.max_velocity_ratio if sim else float("nan"), None if ver is None else ver.passed,
-                   result.timings.get("total", float("nan")))
+                   result.timings.get("total", float("nan")), result.reason.value)
 
     @classmethod
     def failure(cls, name: str, source: str, status: Status, message: str, expect: str,
-                task: str = "") -> Summary:
-        """The row of a problem that was not planned: invalid, or a stage that raised."""
-        return cls(name, source, task, Status(status), expect, message)
+                task: str = "", reason: Reason | None = None) -> Summary:
+        """The row of a problem that was not planned: invalid, or a stage that raised
+        (``reason``: by default ``invalid_input`` for an invalid problem, else
+        ``internal_error``)."""
+        status = Status(status)
+        if reason is None:
+            reason = Reason.INVALID_INPUT if status is Status.INVALID else Reason.INTERNAL_ERROR
+        return cls(name, source, task, status, expect, message, reason=reason.value)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready fields (non-finite figures as ``None``); :meth:`from_dict` reads it back."""
@@ -124,7 +132,8 @@ class Summary:
         if not isinstance(data, dict):
             return None
         try:
-            fields = {k: data[k] for k in cls.__dataclass_fields__}
+            fields = {k: data[k] for k in cls.__dataclass_fields__ if k != "reason"}
+            fields["reason"] = str(data.get("reason", ""))
             fields["status"] = Status(fields["status"])
             for k in ("duration", "max_task_error", "final_task_error", "max_joint_velocity_ratio", "time_taken"):
                 fields[k] = float("nan") if fields[k] is None else float(fields[k])
@@ -141,7 +150,7 @@ class Summary:
                 "max_joint_velocity_ratio": self.max_joint_velocity_ratio,
                 "verified": "" if self.verified is None else ("yes" if self.verified else "no"),
                 "branch": "" if self.branch is None else f"{self.branch:+d}",
-                "time_taken_s": self.time_taken, "message": self.message}
+                "time_taken_s": self.time_taken, "reason": self.reason, "message": self.message}
 
 
 def result_document(result: PlanResult, source: str, expect: str,
@@ -155,7 +164,8 @@ def result_document(result: PlanResult, source: str, expect: str,
     problem = {**result.request.to_dict(), "expect": expect}
     return plain({
         "name": result.request.name, "source": source, "task": result.task.value, "status": result.status,
-        "expect": expect, "as_expected": result.status.value == expect, "message": result.message,
+        "expect": expect, "as_expected": result.status.value == expect, "reason": result.reason.value,
+        "message": result.message,
         "analysis": result.analysis.to_dict(), "start": result.request.start_state.to_dict(),
         "duration": result.duration, "branch": result.branch,
         "alternatives": list(result.alternatives), "phases": result.phases, "trajectory": trajectory,
@@ -168,7 +178,7 @@ def invalid_document(summary: Summary, traceback: str | None = None) -> dict[str
     """The JSON document of a problem that was not planned."""
     doc = {"name": summary.name, "source": summary.source, "task": summary.task or None,
            "status": summary.status.value, "expect": summary.expect, "as_expected": summary.as_expected,
-           "message": summary.message, "analysis": None, "duration": None, "branch": None,
+           "reason": summary.reason, "message": summary.message, "analysis": None, "duration": None, "branch": None,
            "alternatives": [], "phases": [], "trajectory": None, "verification": None, "timing": {},
            "problem": None}
     if traceback:

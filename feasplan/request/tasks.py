@@ -28,7 +28,7 @@ pose (docs/method.md §1), and ``f(q_singular)`` has orientation coordinates 0.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -36,7 +36,8 @@ import numpy as np
 from ..analysis.singularity import analyze_in_chart
 from ..analysis.start_state import StartKind
 from ..errors import InvalidInput
-from ..trajectory.paths import FormulaPath, Trajectory
+from ..trajectory.paths import FormulaPath
+from ..trajectory.reference import Trajectory
 from ..util.arrays import entries, fmt_vec, short_repr
 from .base import Request, checked_configuration, describe_configuration
 from .goals import START_RTOL, EscapeGoal, goal_in_chart
@@ -119,11 +120,16 @@ class ExitRequest(Request):
             :class:`EscapeGoal` (also as ``{"escape": {"condition_number": 17, …}}``).
         path: ``"line"`` (default), ``"free"``, ``{"waypoints": [[…], …]}`` or a
             :class:`PathSpec`; stored as a PathSpec.
+        measured_start: where the robot is when the motion starts, when that is not
+            ``q_singular`` (``None``): the exit from a near-singular start planned through
+            its nearest singular configuration ``q_singular = q*`` starts at the measured
+            ``q`` (:meth:`from_nearest_singular`, :meth:`starting_at`), shape ``(n,)``.
     """
 
     task: ClassVar[Task] = Task.EXIT
     goal: np.ndarray
     path: PathSpec | str | Mapping = PathKind.LINE.value
+    measured_start: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -144,6 +150,30 @@ class ExitRequest(Request):
         if self.start_state.kind is not StartKind.SINGULAR and self.path.kind is not PathKind.LINE:
             raise InvalidInput(f"path: {self.path.to_value()!r} is planned from a singular start only; this is a "
                                f"{self.start_state.describe()}; allowed: line", field="path")
+        if self.measured_start is not None:
+            object.__setattr__(self, "measured_start", checked_configuration(self.robot, self.measured_start,
+                                                                             "measured_start"))
+
+    @property
+    def start(self) -> np.ndarray:
+        """Where the motion starts: :attr:`measured_start`, else ``q_singular``."""
+        return self.q_singular if self.measured_start is None else self.measured_start
+
+    def with_goal(self, goal: np.ndarray, branch: int | None) -> ExitRequest:
+        """The same exit to another goal (task coordinates in this request's chart), on ``branch``."""
+        return replace(self, goal=goal, branch=branch)
+
+    def from_nearest_singular(self) -> ExitRequest:
+        """The same exit from the nearest singular configuration ``q*`` of a near-singular
+        start (its goal re-expressed in the chart centred at ``q*``)."""
+        q_star = self.start_state.nearest
+        if q_star is None:
+            raise InvalidInput("q_singular: no singular configuration is near this start", field="q_singular")
+        return replace(self, q_singular=q_star)
+
+    def starting_at(self, q: np.ndarray) -> ExitRequest:
+        """The same exit (from ``q_singular``) with the robot at ``q`` when it starts."""
+        return replace(self, measured_start=q)
 
     @property
     def escape(self) -> EscapeGoal | None:

@@ -35,9 +35,10 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InvalidInput
+from .rotations import elementary_rotation, rpy_to_rotation
 
 __all__ = ["DHLink", "ChainJoint", "JOINT_KINDS", "dh_chain", "dh_link_transform", "skeleton_of",
-           "joint_chain", "origin_transform", "rpy_matrix", "axis_rotation"]
+           "joint_chain", "origin_transform", "axis_rotation"]
 
 #: Joint kinds of a generic chain; ``fixed`` joints use no joint coordinate.
 JOINT_KINDS = ("revolute", "continuous", "prismatic", "fixed")
@@ -53,40 +54,16 @@ def _clean(matrix: np.ndarray) -> np.ndarray:
     return matrix
 
 
-def _rot_x(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rot_y(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def _rot_z(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """URDF roll-pitch-yaw rotation ``R_z(yaw) R_y(pitch) R_x(roll)``, shape ``(3, 3)``.
-
-    Args:
-        rpy: ``(roll, pitch, yaw)`` [rad] (fixed axes x, y, z in that order).
-    """
-    roll, pitch, yaw = (float(v) for v in rpy)
-    return _rot_z(yaw) @ _rot_y(pitch) @ _rot_x(roll)
-
-
 def origin_transform(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
     """The homogeneous transform ``Trans(xyz) · Rot(rpy)``, shape ``(4, 4)``.
 
     Args:
         xyz: translation [m], shape ``(3,)``.
-        rpy: roll, pitch, yaw [rad], shape ``(3,)`` (see :func:`rpy_matrix`).
+        rpy: roll, pitch, yaw [rad], shape ``(3,)``
+            (:func:`~feasplan.robots.rotations.rpy_to_rotation`).
     """
     T = np.eye(4)
-    T[:3, :3] = rpy_matrix(rpy)
+    T[:3, :3] = rpy_to_rotation(rpy)
     T[:3, 3] = np.asarray(xyz, dtype=float)
     return _clean(T)
 
@@ -94,7 +71,7 @@ def origin_transform(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
 def _dh_constant(d: float, a: float, alpha: float) -> np.ndarray:
     """``T_z(d) T_x(a) R_x(α)``, shape ``(4, 4)``."""
     T = np.eye(4)
-    T[:3, :3] = _rot_x(alpha)
+    T[:3, :3] = elementary_rotation(0, alpha)
     T[:3, 3] = (a, 0.0, d)
     return _clean(T)
 
@@ -168,7 +145,7 @@ def dh_link_transform(link: DHLink, qi: ca.SX) -> ca.SX:
         rot = _homogeneous(_rz_sym(qi + link.offset), ca.DM.zeros(3, 1))
         return ca.mtimes(rot, ca.DM(_dh_constant(link.d, link.a, link.alpha)))
     rot = np.eye(4)
-    rot[:3, :3] = _rot_z(link.offset)
+    rot[:3, :3] = elementary_rotation(2, link.offset)
     slide = _homogeneous(ca.SX.eye(3), ca.vertcat(0, 0, qi))
     return ca.mtimes([ca.DM(_clean(rot)), slide,
                       ca.DM(_dh_constant(link.d, link.a, link.alpha))])

@@ -47,6 +47,7 @@ import numpy as np
 from ..errors import InvalidInput, InvalidRobotSpec
 from .limits import JointLimits
 from .robot import Robot
+from .rotations import checked_rotation
 
 __all__ = ["CHARTS", "TASKS", "POSITION_NAMES", "ORIENTATION_NAMES", "vee",
            "orientation_chart", "chart_coordinates", "chart_rotation", "check_task",
@@ -81,16 +82,6 @@ def _check_chart(chart: str) -> None:
                            f"allowed: {', '.join(CHARTS)}")
 
 
-def _check_rotation(R0: object, name: str = "R0") -> np.ndarray:
-    R0 = np.asarray(R0, dtype=float)
-    if R0.shape != (3, 3) or not np.all(np.isfinite(R0)):
-        raise InvalidInput(f"{name} must be a finite (3, 3) rotation matrix, got shape {R0.shape}")
-    if np.max(np.abs(R0.T @ R0 - np.eye(3))) > 1e-6 or np.linalg.det(R0) < 0:
-        raise InvalidInput(f"{name} must be a rotation matrix (R0ᵀR0 = I, det = +1), "
-                           f"got {R0.tolist()}")
-    return R0
-
-
 def orientation_chart(R: ca.SX, R0: np.ndarray, chart: str = "quaternion") -> ca.SX:
     """Chart coordinates ``φ`` of ``R`` centred on ``R0``, casadi SX of shape ``(3, 1)``.
 
@@ -100,7 +91,7 @@ def orientation_chart(R: ca.SX, R0: np.ndarray, chart: str = "quaternion") -> ca
         chart: ``"quaternion"`` (``φ = 2 sin(θ/2) k``) or ``"skew"`` (``φ = sin θ k``).
     """
     _check_chart(chart)
-    A = ca.mtimes(ca.DM(_check_rotation(R0)).T, R)
+    A = ca.mtimes(ca.DM(checked_rotation(R0, "R0")).T, R)
     w = vee(A)  # sin θ · k
     if chart == "skew":
         return w
@@ -110,7 +101,7 @@ def orientation_chart(R: ca.SX, R0: np.ndarray, chart: str = "quaternion") -> ca
 def chart_coordinates(R: object, R0: object, chart: str = "quaternion") -> np.ndarray:
     """Numeric chart coordinates ``φ`` (3,) of a rotation ``R`` (3, 3) about ``R0``."""
     _check_chart(chart)
-    A = _check_rotation(R0).T @ _check_rotation(R, "R")
+    A = checked_rotation(R0, "R0").T @ checked_rotation(R, "R")
     w = vee(A)
     if chart == "skew":
         return w
@@ -137,7 +128,7 @@ def chart_rotation(phi: object, R0: object, chart: str = "quaternion") -> np.nda
     theta = 2 * np.arcsin(size / 2) if chart == "quaternion" else np.arcsin(size)
     k = phi / size if size > 0 else np.zeros(3)
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return _check_rotation(R0) @ (np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * K @ K)
+    return checked_rotation(R0, "R0") @ (np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * K @ K)
 
 
 def check_task(task: object, n_joints: int, model: str,

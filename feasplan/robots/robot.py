@@ -101,6 +101,15 @@ class Robot:
         """Number of task coordinates ``m``."""
         return int(self.x.shape[0])
 
+    @property
+    def task_map_key(self) -> object:
+        """What identifies this robot's task map across rebuilds, for caches of compiled
+        functions: its spec and parameters (the chart's centre among them); a robot built by
+        hand (no spec) only itself."""
+        if self.spec is None:
+            return ("object", id(self))
+        return (repr(sorted(self.spec.items())), repr(sorted(self.params.items())), self.n_joints)
+
     def casadi_functions(self) -> tuple[ca.Function, ca.Function]:
         """``(f, J)`` as casadi Functions of ``q`` (usable on ``MX`` inside an NLP)."""
         return self._f, self._j

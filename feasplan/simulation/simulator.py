@@ -8,7 +8,7 @@ jumps at toppra's grid times; an adaptive solver stalls on every jump (DOP853 at
 1e-12 took 35 000 evaluations for 2e-9 on a 2R exit), so they are integrated with
 DOP853's 8th-order step at *fixed* sizes that land exactly on those breakpoints (one step
 per interval, :data:`SINGULAR_END_SUBSTEPS` near the singular end): ~2 000 evaluations for
-a task error ~1e-13. Their time series are reported at the integration nodes (``t_eval``
+a task error ~1e-13. Their time series are reported at the integration nodes (``samples``
 is ignored), with a cubic Hermite interpolant in between.
 
 Figures (on :class:`SimulationResult`): max and final task error ``‖ξ(t) − f(q(t))‖``,
@@ -21,20 +21,19 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from ..analysis.singularity import analyze_in_chart
-from ..analysis.svd import signed_sigma_n_many
-from ..control.base import CLEAR_RTOL, Controller
-from ..control.open_loop import OpenLoop
+from ..analysis.svd import NEAR_SINGULAR_RTOL, sigma_ratios, signed_sigma_n_many
+from ..control.base import Controller
 from ..robots.robot import Robot
-from ..trajectory.paths import ReferenceSample, Trajectory
+from ..trajectory.reference import ReferenceSample, Trajectory
 from ..util.arrays import as_vector
-from .compiled import dop853_open_loop_steps
 from .dop853 import dop853_tableau
 
-__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "simulate"]
+__all__ = ["INTEGRATION_RTOL", "INTEGRATION_ATOL", "SimulationResult", "SingularContact", "simulate"]
 
 INTEGRATION_RTOL = 1e-12
 """Relative tolerance of the ODE solver."""
@@ -44,11 +43,6 @@ INTEGRATION_ATOL = 1e-12
 
 FIXED_MAX_STEP = 1.0 / 100
 """Largest fixed step on a planned reference, as a fraction of the duration."""
-
-COMPILED_VERIFICATION = True
-"""Planned references under the open-loop law are stepped by the compiled DOP853 stepper
-(:mod:`feasplan.simulation.compiled`) except at their ends; ``False``: by the Python law
-throughout (the oracle the tests compare the two with)."""
 
 SINGULAR_END_ZONE = 0.2
 """Fraction of the duration next to the singular end that gets finer steps."""
@@ -61,6 +55,16 @@ START_PROBE = 1e-7
 """The jump at ``t = 0⁺`` compares ``w(0)`` with the linear extrapolation to 0 of
 ``w(δ)`` and ``w(2δ)``, ``δ = START_PROBE·T`` (so a smooth acceleration is not a jump);
 likewise at ``t = T⁻``."""
+
+
+class SingularContact(Protocol):
+    """Where a reference meets a singular configuration (the planner's
+    :class:`~feasplan.planning.timeline.SingularContact`)."""
+
+    t: float
+    """The time [s]."""
+    arrives: bool
+    """It arrives there (an approach's end); else it leaves."""
 
 
 @dataclass(frozen=True)
@@ -146,7 +150,7 @@ class _Solution:
 
 
 def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: np.ndarray, T: float,
-                       q0: np.ndarray, arrival: float | None) -> _Solution:
+                       q0: np.ndarray, arrival: float | None, compiled: bool) -> _Solution:
     """DOP853's 8th-order steps of fixed size landing on every breakpoint.
 
     The step sizes are known in advance, so the reference is sampled once, vectorised, at
@@ -190,18 +194,18 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
         return _Solution(ts, dense, False, message, qs, ws)
 
     zone = None if arrival is None else arrival - SINGULAR_END_ZONE * T
-    compiled = _compiled_block(controller, starts)
+    stepper = controller.compiled_steps() if compiled else None
+    block = _compiled_block(starts) if stepper is not None else None
     k0 = controller(0.0, q, ref(0))
     i = 0
     while i < len(starts):
-        if compiled is not None and i == compiled[0]:  # the regular interior in one call
-            lo, hi = compiled
-            q_block, w_block = dop853_open_loop_steps(controller.robot, q, steps[lo:hi], x_s[lo * ns:hi * ns],
-                                                      law[lo * ns:hi * ns, 1], A, B)
+        if block is not None and i == block[0]:  # the regular interior in one call
+            lo, hi = block
+            q_block, w_block = stepper(q, steps[lo:hi], x_s[lo * ns:hi * ns], law[lo * ns:hi * ns, 1], A, B)
             if zone is not None:  # an arrival: the Python law takes over from the first near-singular node
                 cut = _regular_prefix(controller.robot, q_block)
                 if cut == 0:  # singular from the first node on: the Python law takes every step
-                    compiled = None
+                    block = None
                     continue
                 if cut < q_block.shape[0]:
                     q_block, w_block, hi = q_block[:cut], w_block[:cut], lo + cut
@@ -240,37 +244,34 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     return _Solution(ts, _dense(CubicHermiteSpline(ts, qs, ws)), True, "", qs, ws)
 
 
-COMPILED_MIN_SIGMA_RATIO = CLEAR_RTOL
-"""On an approach the compiled steps stop at the first node with ``σ_n/σ₁`` below this
-(``CLEAR_RTOL = 1e-3``, where the Python law itself turns from LU to the SVD basis); the
-Python law (SVD, and its limit form once ``σ_n/σ₁ ≤ RANK_RTOL = 1e-8``) takes the rest,
-from the start if the first node is already below it. Above it both solve a regular
-system with a backward-stable method (QR, LU) and differ by round-off; below it the
-compiled QR solve drifts ~κ·1e−16 a step, which the last joint figures of an approach
-amplify (docs/method.md §8). Measured: handing over at 1e-6 a PUMA 560 shoulder approach
-arrived 1.4e-6 rad off; at 1e-4 (watching only the last stretch) four free-path approaches
-that run near-singular all the way arrived 1.1e-6 to 4.7e-6 rad off (task error 1e-13,
-the Python law: 6e-16); at 1e-3 from the first node, 9e-10 to 2.5e-7 (bound 1e-6)."""
 
 
-def _compiled_block(controller: Controller, starts: np.ndarray) -> tuple[int, int] | None:
-    """The steps ``[lo, hi)`` the compiled open-loop stepper is given, for the open-loop
-    law: all but the first and the last, where a plan meets its singular configuration and
-    the Python law its limit form (near an arrival the block is cut further, see
-    :data:`COMPILED_MIN_SIGMA_RATIO`); ``None`` for any other law (the Python law takes
-    every step) or when fewer than two steps would be left to it."""
-    if type(controller) is not OpenLoop or not COMPILED_VERIFICATION:
-        return None
+def _compiled_block(starts: np.ndarray) -> tuple[int, int] | None:
+    """The steps ``[lo, hi)`` a law's compiled stepper is given: all but the first and the
+    last, where a plan meets its singular configuration and the Python law its limit form
+    (near an arrival the block is cut further, see :func:`_regular_prefix`);
+    ``None`` when fewer than two steps would be left to it."""
     hi = len(starts) - 1
     return (1, hi) if hi - 1 >= 2 else None
 
 
 def _regular_prefix(robot: Robot, q_nodes: np.ndarray) -> int:
     """How many leading nodes to keep: up to the first node with
-    ``σ_n/σ₁ < COMPILED_MIN_SIGMA_RATIO`` (or a non-finite one)."""
+    ``σ_n/σ₁ < NEAR_SINGULAR_RTOL`` (or a non-finite one).
+
+    On an approach the compiled steps stop there, where the Python law itself turns from LU
+    to the SVD basis; the Python law (SVD, and its limit form once ``σ_n/σ₁ ≤ RANK_RTOL``)
+    takes the rest, from the start if the first node is already below it. Above it both
+    solve a regular system with a backward-stable method (QR, LU) and differ by round-off;
+    below it the compiled QR solve drifts ~κ·1e−16 a step, which the last joint figures of
+    an approach amplify (docs/method.md §8). Measured: handing over at 1e-6 a PUMA 560
+    shoulder approach arrived 1.4e-6 rad off; at 1e-4 (watching only the last stretch) four
+    free-path approaches that run near-singular all the way arrived 1.1e-6 to 4.7e-6 rad off
+    (task error 1e-13, the Python law: 6e-16); at 1e-3 from the first node, 9e-10 to 2.5e-7
+    (bound 1e-6)."""
     ok = np.all(np.isfinite(q_nodes), axis=1)
-    sv = np.linalg.svd(robot.jacobian_many(np.where(ok[:, None], q_nodes, 0.0)), compute_uv=False)
-    low = (sv[:, -1] < COMPILED_MIN_SIGMA_RATIO * sv[:, 0]) | ~ok
+    ratios = sigma_ratios(robot.jacobian_many(np.where(ok[:, None], q_nodes, 0.0)))
+    low = (ratios < NEAR_SINGULAR_RTOL) | ~ok
     return int(np.argmax(low)) if low.any() else q_nodes.shape[0]
 
 
@@ -280,12 +281,10 @@ def _dense(spline):
 
 
 def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: object, *,
-             initial_error: object | None = None, n_samples: int = 401,
+             initial_error: object | None = None, samples: int | np.ndarray = 401,
              velocity_limits: object | None = None, q_singular: object | None = None,
-             t_eval: np.ndarray | None = None, singular_end: str | None = None,
-             arrival_time: float | None = None, probes: Sequence[tuple[float, str]] = (),
-             rtol: float = INTEGRATION_RTOL,
-             atol: float = INTEGRATION_ATOL) -> SimulationResult:
+             contacts: Sequence[SingularContact] = (), compiled: bool = True,
+             tolerances: tuple[float, float] = (INTEGRATION_RTOL, INTEGRATION_ATOL)) -> SimulationResult:
     """Integrate ``q̇ = controller(t, q, ξ(t))`` from ``q0 (+ initial_error)`` over the trajectory.
 
     Args:
@@ -294,19 +293,20 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         controller: the control law.
         q0: start configuration, shape ``(n,)``.
         initial_error: joint offset added to ``q0`` (e.g. ``[0, 1e-3]``), shape ``(n,)``.
-        n_samples: number of evenly spaced samples in the result (ignored with ``t_eval``).
+        samples: the number of evenly spaced output times, or the sorted times themselves
+            (in ``[0, T]``); planned references are reported at their integration nodes.
         velocity_limits: joint speed limits for the figures, shape ``(n,)`` [rad/s].
         q_singular: the singular reference; makes ``sigma_n`` signed.
-        t_eval: explicit sample times (sorted, in ``[0, T]``).
-        singular_end: ``"start"``, ``"end"`` or ``None``: where the reference meets the
-            singularity. Arriving there (``"end"``) gets finer fixed steps on planned
-            references: the arrival error in joint space is ``~√(task error)``.
-        arrival_time: the time a planned reference arrives at a singularity, when that is
-            not its end (a plan whose last phase is a self-motion): finer steps before it.
-        probes: ``(time, "after" | "before")`` pairs where the jump of ``w`` is measured
-            (against its linear extrapolation from that side), reported in
-            :attr:`SimulationResult.velocity_jumps`.
-        rtol, atol: ODE tolerances.
+        contacts: where the reference meets a singular configuration
+            (:class:`~feasplan.planning.timeline.SingularContact`-like: ``t`` [s] and
+            ``arrives``). Planned references get finer fixed steps before the last arrival
+            (the arrival error in joint space is ``~√(task error)``); the jump of ``w`` is
+            measured at every contact inside ``(0, T)`` from its side
+            (:attr:`SimulationResult.velocity_jumps`).
+        compiled: let the law's compiled stepper (:meth:`Controller.compiled_steps`) take
+            the regular interior of a planned reference; ``False``: the Python law takes
+            every step (the oracle).
+        tolerances: ``(rtol, atol)`` of the adaptive solver (formula references).
 
     Returns:
         A :class:`SimulationResult`; a failed integration has ``success = False`` and the
@@ -318,7 +318,11 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         q_start = q_start + as_vector(initial_error, n, "initial_error")
     limits = None if velocity_limits is None else as_vector(velocity_limits, n, "velocity_limits", positive=True)
     T = trajectory.duration
-    ts = np.linspace(0.0, T, max(int(n_samples), 2)) if t_eval is None else np.asarray(t_eval, float)
+    ts = np.linspace(0.0, T, max(int(samples), 2)) if np.ndim(samples) == 0 else np.asarray(samples, float)
+    rtol, atol = tolerances
+    arrivals = [float(c.t) for c in contacts if c.arrives]
+    arrival = max(arrivals) if arrivals else None
+    probes = [c for c in contacts if 0.0 < c.t < T]
     sign_ref = 1.0
     if q_singular is not None:
         sign_ref = analyze_in_chart(robot, q_singular).sign_reference
@@ -338,8 +342,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
                 sol = solve_ivp(rhs, (0.0, T), q_start, method="DOP853", rtol=rtol, atol=atol,
                                 dense_output=True, max_step=T / 50)
             else:
-                arrival = T if singular_end == "end" else arrival_time
-                sol = _fixed_step_dop853(controller, trajectory, breaks, T, q_start, arrival)
+                sol = _fixed_step_dop853(controller, trajectory, breaks, T, q_start, arrival, compiled)
         success = bool(sol.success)
         message = "" if success else str(sol.message)
         t_end = float(sol.t[-1])
@@ -371,11 +374,12 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
         if success:
             w2, w1, w0 = w(T - 2 * d), w(T - d), w(T)
             jump_end = float(np.linalg.norm(w0 - (2 * w1 - w2)))
-        for tb, side in probes:
+        for contact in probes:
+            tb = float(contact.t)
             if tb > t_end:
                 continue
             controller.reset()
-            if side == "after":
+            if not contact.arrives:
                 w0, w1, w2 = w(tb), w(tb + d), w(tb + 2 * d)
             else:
                 w2, w1, w0 = w(tb - 2 * d), w(tb - d), w(tb)

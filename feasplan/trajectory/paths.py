@@ -1,71 +1,24 @@
-r"""Task-space trajectories ``ξ(t)`` with exact derivatives.
+r"""Paths ``P(s)`` with their derivatives ``P'``, ``P''`` in their own parameter ``s``: casadi
+expressions (derivatives by AD), formulas in ``t``, quintic splines through samples, a
+constant pose, and concatenations (piece ``k`` is ``s ∈ [k, k + 1]``). A path composed
+with a time law is a trajectory (:mod:`.reference`).
 
-Every trajectory is a *path* composed with a *time law*: ``ξ(t) = P(s(t))`` with a path
-``P(s)`` given with its derivatives ``P'``, ``P''`` in its own parameter ``s`` and a time
-law ``s(t)`` with ``ṡ``, ``s̈``. Then
-
-.. math::  \dot ξ = P'(s)\,\dot s, \qquad \ddot ξ = P''(s)\,\dot s^2 + P'(s)\,\ddot s.
-
-A trajectory written as formulas in ``t`` is the special case ``s = t``. Keeping the two
-apart matters at a singularity (docs/method.md §6): the controllers evaluate the law in the path
-parameter, ``w(t) = ṡ(t)·w_s(q, s(t))``, which stays regular when the robot starts from rest
-in joint space (``ṡ(0) = 0``).
-
-Units: ``t`` [s]; task coordinates in the robot's task units.
+Units: task coordinates in the robot's task units (joint paths: [rad]).
 """
 
 from __future__ import annotations
 
-import bisect
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from ..errors import InvalidFormula, InvalidInput
-from ..util.arrays import as_scalar, is_number, short_repr
+from ..util.arrays import is_number, short_repr
 from ..util.fastcall import FastCall
 
-__all__ = [
-    "ReferenceSample", "Path", "CasadiPath", "FormulaPath", "SplinePath", "ConstantPath", "ConcatenatedPath",
-    "TimeLaw", "ConcatenatedTime",
-    "IdentityTime", "ReversedLaw", "TabulatedTime", "Trajectory", "formula_trajectory",
-]
-
-
-@dataclass(frozen=True)
-class ReferenceSample:
-    """The reference at one time.
-
-    Attributes:
-        t: time [s].
-        s: path parameter.
-        x: ``ξ``, shape ``(m,)``.
-        x_s: ``P'(s)``, shape ``(m,)``.
-        x_ss: ``P''(s)``, shape ``(m,)``.
-        sd: ``ṡ`` [1/s].
-        sdd: ``s̈`` [1/s²].
-    """
-
-    t: float
-    s: float
-    x: np.ndarray
-    x_s: np.ndarray
-    x_ss: np.ndarray
-    sd: float
-    sdd: float
-
-    @property
-    def xd(self) -> np.ndarray:
-        """``ξ̇ = P'ṡ``, shape ``(m,)``."""
-        return self.x_s * self.sd
-
-    @property
-    def xdd(self) -> np.ndarray:
-        """``ξ̈ = P''ṡ² + P's̈``, shape ``(m,)``."""
-        return self.x_ss * self.sd**2 + self.x_s * self.sdd
+__all__ = ["Path", "CasadiPath", "FormulaPath", "SplinePath", "ConstantPath", "ConcatenatedPath"]
 
 
 class Path(ABC):
@@ -292,191 +245,3 @@ class ConcatenatedPath(Path):
         return out
 
 
-class TimeLaw(ABC):
-    """``s(t)`` on ``[0, duration]`` with ``ṡ``, ``s̈``; clamped outside."""
-
-    duration: float
-
-    @abstractmethod
-    def evaluate(self, t: float) -> tuple[float, float, float]:
-        """``(s, ṡ, s̈)`` at time ``t`` [s]."""
-
-    def breakpoints(self) -> np.ndarray | None:
-        """Times where ``s̈`` jumps (integrators should step onto them), or ``None``."""
-        return None
-
-    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
-        """``(s, ṡ, s̈)`` at many times, shape ``(N, 3)``."""
-        return np.array([self.evaluate(t) for t in np.ravel(ts)]).reshape(-1, 3)
-
-
-@dataclass(frozen=True)
-class IdentityTime(TimeLaw):
-    """``s = t`` on ``[0, duration]``."""
-
-    duration: float
-
-    def evaluate(self, t: float) -> tuple[float, float, float]:
-        return min(max(float(t), 0.0), self.duration), 1.0, 0.0
-
-
-@dataclass(frozen=True)
-class ReversedLaw(TimeLaw):
-    """``s_rev(t) = s(T − t)``, ``ṡ_rev = −ṡ(T − t)``: a time law played backwards."""
-
-    law: TimeLaw
-
-    @property
-    def duration(self) -> float:  # type: ignore[override]
-        return self.law.duration
-
-    def evaluate(self, t: float) -> tuple[float, float, float]:
-        s, sd, sdd = self.law.evaluate(self.law.duration - float(t))
-        return s, -sd, sdd
-
-    def breakpoints(self) -> np.ndarray | None:
-        inner = self.law.breakpoints()
-        return None if inner is None else (self.law.duration - inner)[::-1]
-
-    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
-        out = self.law.evaluate_many(self.law.duration - np.ravel(np.asarray(ts, float)))
-        out[:, 1] *= -1
-        return out
-
-
-class TabulatedTime(TimeLaw):
-    """A piecewise-constant-acceleration time law from grid values.
-
-    Between consecutive grid times ``t_i`` the parameter follows
-    ``s = s_i + ṡ_i τ + ½ s̈_i τ²`` — the form toppra's ``ParametrizeConstAccel``
-    returns, exact for its output.
-
-    Args:
-        t: grid times, increasing, shape ``(N,)`` [s] (shifted to start at 0).
-        s: parameter at the grid times, shape ``(N,)``.
-        sd: ``ṡ`` at the grid times, shape ``(N,)``.
-    """
-
-    def __init__(self, t: np.ndarray, s: np.ndarray, sd: np.ndarray) -> None:
-        self.t = np.asarray(t, dtype=float) - float(np.asarray(t, dtype=float)[0])  # start at 0
-        self.s = np.asarray(s, dtype=float)
-        self.sd = np.asarray(sd, dtype=float)
-        dt = np.diff(self.t)
-        self.sdd = np.where(dt > 0, np.diff(self.sd) / np.where(dt > 0, dt, 1.0), 0.0)
-        self.duration = float(self.t[-1] - self.t[0])
-        self._tlist = self.t.tolist()
-        self._t0, self._t1, self._last = float(self.t[0]), float(self.t[-1]), self.t.size - 2
-
-    def evaluate(self, t: float) -> tuple[float, float, float]:
-        t = min(max(float(t), self._t0), self._t1)
-        i = min(max(bisect.bisect_right(self._tlist, t) - 1, 0), self._last)
-        tau = t - self._tlist[i]
-        a = self.sdd[i]
-        return (self.s[i] + self.sd[i] * tau + 0.5 * a * tau * tau, self.sd[i] + a * tau, a)
-
-    def breakpoints(self) -> np.ndarray:
-        return self.t - self.t[0]
-
-    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
-        t = np.clip(np.ravel(np.asarray(ts, float)), self._t0, self._t1)
-        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self._last)
-        tau = t - self.t[i]
-        a = self.sdd[i]
-        return np.c_[self.s[i] + self.sd[i] * tau + 0.5 * a * tau * tau, self.sd[i] + a * tau, a]
-
-
-class ConcatenatedTime(TimeLaw):
-    """Time laws one after the other, for a :class:`ConcatenatedPath`: during phase ``k``
-    (from ``t_k``, the sum of the durations before it) ``s = k + s_k(t − t_k)``.
-
-    Each law must run over ``[0, 1]``; the phases of a plan start and end at rest, so
-    ``ṡ`` is continuous across them (``s̈`` may jump: the boundaries are breakpoints).
-    """
-
-    def __init__(self, laws: list[TimeLaw]) -> None:
-        self.laws = tuple(laws)
-        self.starts = np.concatenate([[0.0], np.cumsum([law.duration for law in laws])])
-        self.duration = float(self.starts[-1])
-
-    def _phase(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        t = np.clip(np.ravel(np.asarray(ts, dtype=float)), 0.0, self.duration)
-        k = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.laws) - 1)
-        return k, t - self.starts[k]
-
-    def evaluate(self, t: float) -> tuple[float, float, float]:
-        row = self.evaluate_many(np.array([t]))[0]
-        return float(row[0]), float(row[1]), float(row[2])
-
-    def evaluate_many(self, ts: np.ndarray) -> np.ndarray:
-        k, local = self._phase(ts)
-        out = np.zeros((k.size, 3))
-        for i, law in enumerate(self.laws):
-            mask = k == i
-            if mask.any():
-                out[mask] = law.evaluate_many(local[mask])
-                out[mask, 0] += i
-        return out
-
-    def breakpoints(self) -> np.ndarray:
-        points = [self.starts]
-        for start, law in zip(self.starts[:-1], self.laws):
-            inner = law.breakpoints()
-            if inner is not None:
-                points.append(start + np.asarray(inner, dtype=float))
-        return np.unique(np.concatenate(points))
-
-
-@dataclass(frozen=True)
-class Trajectory:
-    """``ξ(t) = P(s(t))`` on ``[0, duration]``.
-
-    Attributes:
-        path: the task-space path ``P(s)``.
-        time_law: ``s(t)``.
-    """
-
-    path: Path
-    time_law: TimeLaw
-
-    @property
-    def duration(self) -> float:
-        """Length of the time interval [s]."""
-        return float(self.time_law.duration)
-
-    @property
-    def dim(self) -> int:
-        """Number of task coordinates."""
-        return self.path.dim
-
-    def sample(self, t: float) -> ReferenceSample:
-        """The reference at time ``t`` (clamped to ``[0, duration]``)."""
-        s, sd, sdd = self.time_law.evaluate(t)
-        x, x_s, x_ss = self.path.evaluate(s)
-        return ReferenceSample(float(t), s, x, x_s, x_ss, sd, sdd)
-
-    def __call__(self, t: float) -> np.ndarray:
-        """``ξ(t)``, shape ``(m,)``."""
-        return self.sample(t).x
-
-    def sample_many(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(ξ, ξ̇, ξ̈)`` at times ``ts``, each shape ``(N, m)``."""
-        law = self.time_law.evaluate_many(ts)
-        x, x_s, x_ss = self.path.evaluate_many(law[:, 0])
-        sd, sdd = law[:, 1:2], law[:, 2:3]
-        return x, x_s * sd, x_ss * sd**2 + x_s * sdd
-
-    def reversed(self) -> Trajectory:
-        """The same motion run backwards in time, ``ξ_rev(t) = ξ(T − t)`` (an approach is the
-        exit it reverses, docs/method.md §6)."""
-        return Trajectory(self.path, ReversedLaw(self.time_law))
-
-
-def formula_trajectory(formulas: Sequence[str | float], duration: float, variable: str = "t") -> Trajectory:
-    """``ξ(t)`` from formulas in ``t`` on ``[0, duration]`` (e.g. ``["2 - t^2", "0"]``).
-
-    Raises:
-        InvalidFormula: a formula breaks the grammar (``err.field = "trajectory.x[i]"``).
-        InvalidInput: ``duration`` is not a positive number of seconds.
-    """
-    duration = as_scalar(duration, "trajectory.duration", positive=True, allowed="a positive number [s]")
-    return Trajectory(FormulaPath(formulas, variable, 0.0, duration), IdentityTime(duration))

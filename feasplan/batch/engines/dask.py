@@ -20,6 +20,7 @@ import threading
 from collections.abc import Iterator, Sequence
 
 from ...errors import InvalidInput
+from ...reasons import Reason
 from ..jobs import Job, JobResult, Outputs, failed_result
 
 __all__ = ["DaskEngine", "chunk_size", "MIN_CHUNK", "MAX_CHUNK"]
@@ -101,7 +102,7 @@ class DaskEngine:
                 try:
                     results = future.result()
                 except Exception as err:  # the task itself failed (after the scheduler's retries)
-                    results = [failed_result(job, f"Dask task failed: {type(err).__name__}: {err}")
+                    results = [failed_result(job, f"Dask task failed: {type(err).__name__}: {err}", Reason.WORKER_LOST)
                                for job in owner[future.key]]
                 yield from results
         finally:

@@ -28,6 +28,7 @@ from multiprocessing.connection import Connection, wait
 
 from ...errors import PlanningError
 from ...io.loader import LoadedProblem
+from ...reasons import Reason
 from ..jobs import Job, JobResult, Outputs, failed_result, run_job
 
 __all__ = ["LocalPool", "InProcess", "DEFAULT_TIMEOUT", "RETRIES", "timeout_message"]
@@ -245,7 +246,7 @@ class LocalPool:
                         self._workers.remove(w)
                         w.kill()
                         pending.extendleft(reversed(w.queue))  # queued behind it: not started
-                        yield failed_result(job, timeout_message(self.timeout), attempt)
+                        yield failed_result(job, timeout_message(self.timeout), Reason.TIMED_OUT, attempt)
         except BaseException:
             self.close()
             raise
@@ -266,7 +267,7 @@ class LocalPool:
             pending.appendleft((job, attempt + 1))
             return None, False
         return failed_result(job, f"the worker process planning it died ({_ended(code)}), "
-                                  f"{attempt} times; not retried again", attempt), False
+                                  f"{attempt} times; not retried again", Reason.WORKER_LOST, attempt), False
 
 
 class InProcess:
@@ -301,7 +302,7 @@ class InProcess:
             try:
                 result = run_job(job, outputs, self.loaded.pop(job.index, None))
             except _TimedOut:
-                result = failed_result(job, timeout_message(self.timeout))
+                result = failed_result(job, timeout_message(self.timeout), Reason.TIMED_OUT)
             finally:
                 signal.setitimer(signal.ITIMER_REAL, 0)
                 signal.signal(signal.SIGALRM, previous)

@@ -3,34 +3,28 @@ leaving a singular configuration (an exit, or the exit an approach reverses)."""
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ...analysis.singularity import Singularity
-from ...analysis.svd import signed_sigma_n
+from ...analysis.svd import NEAR_SINGULAR_RTOL, sigma_ratio, signed_sigma_n
+from ...reasons import Reason, Why
 from ...request.tasks import ApproachRequest, ExitRequest
-from ...robots.limits import JointLimits
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.paths import Path
 from ...util.arrays import fmt_vec
+from ...util.stopwatch import Stopwatch
+from ..options import DEFAULT_OPTIONS, PlanOptions
 from ..timeline import Phase, PhaseKind, Timeline
-from ..timing.jerk import retime_jerk
-from ..timing.toppra import Timing, retime_toppra
-from .lift import (
-    NEAR_SINGULAR_END_RATIO,
-    JointPathPlan,
-    graded_at_both_ends,
-    joint_path_from_curve,
-    lift_path,
-    path_grid,
-)
+from ..timing.retime import retime
+from ..timing.toppra import Timing
+from .lift import JointPathPlan, graded_at_both_ends, joint_path_from_curve, lift_path, path_grid
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit
 from .verify import ARRIVAL_TOLERANCE
 
-__all__ = ["Candidate", "plan_branch", "retime", "inverse_kinematics"]
+__all__ = ["Candidate", "plan_branch", "inverse_kinematics", "side_text"]
 
 
 @dataclass(frozen=True)
@@ -39,7 +33,9 @@ class Candidate:
 
     Attributes:
         branch: the branch the motion (its task-law phase) leaves on.
-        status, message: how far it got, and why it stopped.
+        status: how far it got.
+        why: ``planned`` with the motion's description (``{"motion": "exit along a line path
+            on branch +1 …: 0.94 s"}``), or why it stopped.
         path_plan, joint_plan, timing: the stages of the task-law phase.
         timeline: the phases of the motion (one, or a self-motion first), when planned.
         timings: seconds per stage.
@@ -47,12 +43,17 @@ class Candidate:
 
     branch: int
     status: Status
-    message: str
+    why: Why
     path_plan: TaskPathPlan | None = None
     joint_plan: JointPathPlan | None = None
     timing: Timing | None = None
     timeline: Timeline | None = None
     timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def motion(self) -> str:
+        """The planned motion in words (``""`` when it was not planned)."""
+        return str(self.why.details.get("motion", "")) if self.why.reason is Reason.PLANNED else ""
 
     @property
     def duration(self) -> float:
@@ -83,16 +84,8 @@ def inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch:
     return best
 
 
-def retime(path: Path, limits: JointLimits, grid: np.ndarray) -> Timing:
-    """Stage 3 under ``limits``: toppra, or the jerk-limited transcription (:mod:`.jerk`)
-    when there is a jerk limit."""
-    if limits.jerk is not None:
-        return retime_jerk(path, limits.velocity, limits.acceleration, limits.jerk, grid)
-    return retime_toppra(path, limits.velocity, limits.acceleration, grid)
-
-
 def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: np.ndarray, branch: int,
-                shared_path: TaskPathPlan | None) -> Candidate:
+                shared_path: TaskPathPlan | None, options: PlanOptions = DEFAULT_OPTIONS) -> Candidate:
     """Stages 1–3 of the motion leaving ``s.q`` for ``target`` on ``branch``.
 
     Args:
@@ -103,54 +96,55 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         branch: ``+1`` or ``−1``.
         shared_path: the task path when it does not depend on the branch (lines,
             waypoints), else ``None`` (a ``free`` path is planned here).
+        options: whether the compiled lift may be tried first.
     """
     robot, limits = request.robot, request.limits
     approach = isinstance(request, ApproachRequest)
     kind = request.path.kind
-    timings: dict[str, float] = {}
+    clock = Stopwatch()
     grid = path_grid()
     near_singular_end = approach and _near_singular(robot, request.q_start)
     if near_singular_end:
         grid = graded_at_both_ends(grid)
     # -- stage 1: the task path (free paths depend on the branch)
-    t0 = time.perf_counter()
     if shared_path is not None:
         pplan = shared_path
-    elif not approach:
-        q_goal = inverse_kinematics(robot, s, target, branch)
-        if q_goal is None:
-            return Candidate(branch, Status.INFEASIBLE, f"the goal {fmt_vec(target)} is out of reach on branch "
-                             f"{branch:+d} (no inverse-kinematics solution on that side of the singularity)")
-        pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
+        clock.add("path", 0.0)
     else:
-        pplan = plan_free_approach(robot, s, request.q_start, branch, limits.velocity)
-    timings["path"] = 0.0 if shared_path is not None else time.perf_counter() - t0
+        with clock.stage("path"):
+            if not approach:
+                q_goal = inverse_kinematics(robot, s, target, branch)
+                if q_goal is None:
+                    return Candidate(branch, Status.INFEASIBLE, Why(Reason.GOAL_OUT_OF_REACH_ON_BRANCH,
+                                                                    {"goal": fmt_vec(target), "branch": branch}))
+                pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
+            else:
+                pplan = plan_free_approach(robot, s, request.q_start, branch, limits.velocity)
     if not pplan.ok:
-        return Candidate(branch, Status.INFEASIBLE, pplan.reason, pplan, timings=timings)
+        return Candidate(branch, Status.INFEASIBLE, pplan.why, pplan, timings=clock.stages())
     # -- stage 2: the joint path
-    t1 = time.perf_counter()
-    if pplan.joint_path is not None:
-        jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
-                                      s.branch_side(branch))
-    else:
-        jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch),
-                          compiled=not near_singular_end)
-    timings["lift"] = time.perf_counter() - t1
+    with clock.stage("lift"):
+        if pplan.joint_path is not None:
+            jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
+                                          s.branch_side(branch))
+        else:
+            jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch),
+                              compiled=options.compiled_lift and not near_singular_end)
     if not jplan.ok:
-        return Candidate(branch, jplan.status, f"branch {branch:+d}: {jplan.reason}", pplan, jplan, timings=timings)
+        return Candidate(branch, jplan.status, jplan.why.within(prefix=f"branch {branch:+d}: "), pplan, jplan,
+                         timings=clock.stages())
     if approach:
         end = jplan.q[-1]
         gap = float(np.linalg.norm(end - request.q_start))
         if gap > ARRIVAL_TOLERANCE:
-            return Candidate(branch, Status.INFEASIBLE, f"branch {branch:+d}: the {kind} path from q_start does "
-                             f"not arrive on this branch (its lift ends at {fmt_vec(end)}, {gap:.3g} from "
-                             "q_start)", pplan, jplan, timings=timings)
+            why = Why(Reason.APPROACH_MISSES_START, {"kind": kind, "end": fmt_vec(end), "gap": gap})
+            return Candidate(branch, Status.INFEASIBLE, why.within(prefix=f"branch {branch:+d}: "), pplan, jplan,
+                             timings=clock.stages())
     # -- stage 3: the time law
-    t2 = time.perf_counter()
-    timing = retime(jplan.path, limits, grid)
-    timings["retime"] = time.perf_counter() - t2
+    with clock.stage("retime"):
+        timing = retime(jplan.path, limits, grid)
     if not timing.ok:
-        return Candidate(branch, Status.FAILED, timing.reason, pplan, jplan, timing, timings=timings)
+        return Candidate(branch, Status.FAILED, timing.why, pplan, jplan, timing, timings=clock.stages())
     phase = Phase(PhaseKind.APPROACH if approach else PhaseKind.EXIT, pplan.path, jplan.path, timing.time_law,
                   s.q, branch)
     through = ""
@@ -158,14 +152,14 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
         through = f" (through a singular configuration at σ = {at})"
     side = side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)
-    message = f"{request.task} along a {kind} path on branch {branch:+d}{side}{through}: {timing.duration:.4g} s"
-    return Candidate(branch, Status.OK, message, pplan, jplan, timing, Timeline((phase,), approach), timings)
+    motion = f"{request.task} along a {kind} path on branch {branch:+d}{side}{through}: {timing.duration:.4g} s"
+    return Candidate(branch, Status.OK, Why(Reason.PLANNED, {"motion": motion}), pplan, jplan, timing,
+                     Timeline((phase,), approach), clock.stages())
 
 
 def _near_singular(robot: Robot, q: np.ndarray) -> bool:
-    """``σ_n/σ₁ < NEAR_SINGULAR_END_RATIO`` at ``q``."""
-    s = np.linalg.svd(robot.jacobian(q), compute_uv=False)
-    return bool(s[-1] < NEAR_SINGULAR_END_RATIO * s[0])
+    """``σ_n/σ₁ < NEAR_SINGULAR_RTOL`` at ``q``."""
+    return sigma_ratio(robot.jacobian(q)) < NEAR_SINGULAR_RTOL
 
 
 SIDE_PROBE = 0.02

@@ -4,7 +4,8 @@ The ODE of stage 2, ``dq/dσ = J(q)⁻¹ ξ'(σ)``, with ``ξ(σ)`` a Bézier cu
 profile or a waypoint path), is a casadi expression: the control points and the law's
 limit at the singular end are parameters, so one integrator serves every plan of a robot
 (built once, then cached). The solve is Householder QR. Where ``J`` is numerically
-singular (``|det J| ≤ SINGULAR_DET_RTOL·‖J‖_F^n``, at ``σ = 0``) the right-hand side is the
+singular (``|det J| ≤ SINGULAR_DET_RTOL·‖J‖_F^n``, :mod:`feasplan.analysis.svd`; at
+``σ = 0``) the right-hand side is the
 law's limit form, ``w_σ(0) = J0⁺ξ'(0) + z v_n`` computed by the Python law (the root of
 eq. 7 on the branch): without that switch CVODES lands far off. Adams with functional
 iteration (the ODE is not stiff along the path) at :data:`RTOL`.
@@ -20,11 +21,11 @@ from math import comb
 import casadi as ca
 import numpy as np
 
+from ...analysis.svd import SINGULAR_DET_RTOL
 from ...robots.robot import Robot
-from ...simulation.compiled import robot_key
 from ...trajectory.bezier import BezierPath
 
-__all__ = ["lift_samples", "RTOL", "ATOL", "SINGULAR_DET_RTOL"]
+__all__ = ["lift_samples", "RTOL", "ATOL"]
 
 RTOL = 1e-11
 """CVODES's relative tolerance."""
@@ -32,8 +33,6 @@ RTOL = 1e-11
 ATOL = 1e-13
 """CVODES's absolute tolerance [rad]."""
 
-SINGULAR_DET_RTOL = 1e-10
-"""``J`` counts as singular (the limit form applies) when ``|det J| ≤ SINGULAR_DET_RTOL·‖J‖_F^n``."""
 
 CACHE_SIZE = 32
 """Integrators kept per process."""
@@ -61,7 +60,7 @@ handing over to DOP853 (which says where it stops)."""
 
 
 def _integrator(robot: Robot, degree: int, points: np.ndarray) -> ca.Function:
-    key = (robot_key(robot), degree, points.size, hash(points.tobytes()))
+    key = (robot.task_map_key, degree, points.size, hash(points.tobytes()))
     if key in _CACHE:
         return _CACHE[key]
     n, m = robot.n_joints, robot.n_task

@@ -20,17 +20,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...analysis.singularity import analyze_in_chart
-from ...analysis.svd import signed_sigma_n_many
+from ...analysis.svd import NEAR_SINGULAR_RTOL, ON_SINGULAR_SET_RTOL, signed_sigma_n_many
 from ...control.open_loop import OpenLoop
+from ...reasons import Reason, Why
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath
-from ...trajectory.paths import Path, ReferenceSample, SplinePath
+from ...trajectory.paths import Path, SplinePath
+from ...trajectory.reference import ReferenceSample
 from ...util.arrays import fmt_vec
 from .compiled_lift import lift_samples
 
 __all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
-           "check_joint_path", "graded_at_both_ends", "NEAR_SINGULAR_END_RATIO"]
+           "check_joint_path", "graded_at_both_ends"]
 
 LIFT_TOLERANCE = 1e-8
 """Max ``‖f(q(σ)) − ξ(σ)‖`` of a joint path (at its samples and midpoints), relative to the
@@ -50,13 +52,6 @@ REFINE_LEVELS = 4
 """The compiled lift reports the grid halved this many times (enough for that many
 refinement rounds; the Python lift takes over where more are needed)."""
 
-COMPILED_LIFT = True
-"""Bézier task paths are lifted by casadi's CVODES (:mod:`.compiled_lift`); ``False``: by
-the Python law throughout (the oracle the tests compare the two with)."""
-
-STOP_SINGULAR_RTOL = 1e-3
-"""Where the lift stops at ``σ_n/σ₁`` below this it is at a singular configuration, and the
-reason names the failing condition (the path's velocity along ``u_n`` there)."""
 
 MAX_SINGULAR_EVALUATIONS = 200
 """The DOP853 lift gives up after this many evaluations of the law's limit form (``σ_n``
@@ -69,8 +64,6 @@ MAX_LIFT_EVALUATIONS = 20_000
 """The DOP853 lift gives up after this many evaluations of the law in all (a lift of a
 shipped problem takes 300–1300)."""
 
-CROSSING_RTOL = 1e-6
-"""An interior ``|σ_n| ≤ CROSSING_RTOL·σ₁`` (or a sign change of σ_n) is a singularity crossing."""
 
 
 def path_grid(n_uniform: int = 150, n_graded: int = 20) -> np.ndarray:
@@ -85,11 +78,6 @@ def path_grid(n_uniform: int = 150, n_graded: int = 20) -> np.ndarray:
     return np.unique(np.concatenate([np.linspace(0, 1, n_uniform), np.geomspace(1e-4, 0.05, n_graded)]))
 
 
-NEAR_SINGULAR_END_RATIO = 1e-3
-"""A joint path whose far end (``σ = 1``: an approach's ``q_start``) has ``σ_n/σ₁`` below this
-ends next to the singular set, where ``q(σ)`` turns steeply (a near square root: the chord
-from the singular pose meets ``f(q_start)`` with a component along its ``u_n``); its grid is
-graded towards that end too (:func:`graded_at_both_ends`)."""
 
 END_GRADED_POINTS = 40
 """Geometric points added in ``1 − [END_GRADED_FROM, 0.05]`` by :func:`graded_at_both_ends`."""
@@ -103,8 +91,12 @@ q3 = −5e−5 arrived 1.2e−6 rad off; at 1e−10 toppra found a PUMA 560 shou
 
 def graded_at_both_ends(grid: np.ndarray) -> np.ndarray:
     """``grid`` plus :data:`END_GRADED_POINTS` geometric points towards ``σ = 1``, down to
-    :data:`END_GRADED_FROM` from it. An approach from ``q3 = −5e−5`` on elbow3 needed them: the spline
-    refinement could not follow ``q(σ)`` in 8 rounds from the uniform grid."""
+    :data:`END_GRADED_FROM` from it: for a joint path whose far end (an approach's
+    ``q_start``) has ``σ_n/σ₁`` below ``NEAR_SINGULAR_RTOL``, which ends next to the singular
+    set where ``q(σ)`` turns steeply (a near square root: the chord from the singular pose
+    meets ``f(q_start)`` with a component along its ``u_n``). An approach from
+    ``q3 = −5e−5`` on elbow3 needed them: the spline refinement could not follow ``q(σ)`` in
+    8 rounds from the uniform grid."""
     return np.unique(np.concatenate([grid, 1.0 - np.geomspace(END_GRADED_FROM, 0.05, END_GRADED_POINTS)]))
 
 
@@ -118,7 +110,7 @@ class JointPathPlan:
             the integration stops); ``FAILED`` (the integration broke down, the joint path
             misses ``ξ(σ)`` by more than :data:`LIFT_TOLERANCE`, or it leaves on the other
             branch than requested).
-        reason: why, or a summary.
+        why: why, or a summary (:class:`~feasplan.reasons.Why`).
         branch: the branch it leaves the singular end on.
         path: ``q(σ)`` (a quintic spline through the samples, or the optimised curve).
         s: the grid, shape ``(N,)``.
@@ -130,7 +122,7 @@ class JointPathPlan:
     """
 
     status: Status
-    reason: str
+    why: Why
     branch: int
     path: Path | None
     s: np.ndarray
@@ -144,6 +136,11 @@ class JointPathPlan:
     def ok(self) -> bool:
         return self.status is Status.OK
 
+    @property
+    def message(self) -> str:
+        """:attr:`why` in one sentence."""
+        return self.why.message
+
 
 def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, sign_ref: float,
                      scale: float, expected_sign: float = 0.0,
@@ -152,14 +149,14 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
 
     Checks ``‖f(q(σ)) − ξ(σ)‖ ≤ LIFT_TOLERANCE·scale``; that the signed ``σ_n`` starts with
     the sign ``expected_sign`` of the requested branch (when given); and the joint position
-    limits. Where the signed ``σ_n`` changes sign or comes within ``CROSSING_RTOL·σ₁`` of zero
+    limits. Where the signed ``σ_n`` changes sign or comes within ``ON_SINGULAR_SET_RTOL·σ₁`` of zero
     away from the singular end, the path meets another singular configuration: refused for
     a joint-space curve (its task image may stall there), allowed with ``allow_crossing`` —
     a lifted task path that still meets ``ξ(σ)`` to the tolerance passes through it smoothly
     (docs/method.md §7), and the crossings are returned.
 
     Returns:
-        ``(status, reason, residual, signed σ_n at s, σ of the crossings)``.
+        ``(status, why, residual, signed σ_n at s, σ of the crossings)``.
     """
     q = path.evaluate_many(s)[0]
     x = robot.fk_many(q)
@@ -169,21 +166,22 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
     sig, s1 = signed_sigma_n_many(jacs, sign_ref, with_sigma_1=True)
     if residual > LIFT_TOLERANCE * max(scale, 1e-12):
         k = int(np.argmax(np.linalg.norm(x - xi, axis=1)))
-        return (Status.FAILED, f"the joint path misses ξ(σ) by {residual:.2g} at σ = {s[k]:.4f}", residual, sig,
-                ())
+        return (Status.FAILED, Why(Reason.JOINT_PATH_MISSES_TASK, {"residual": residual, "sigma": float(s[k])}),
+                residual, sig, ())
     moving = s > 0
     signs = np.sign(sig[moving])
     first = signs[signs != 0][:1]
     if expected_sign and first.size and first[0] != np.sign(expected_sign):
-        return Status.FAILED, "the joint path leaves on the other branch than requested", residual, sig, ()
+        return Status.FAILED, Why(Reason.JOINT_PATH_OTHER_BRANCH), residual, sig, ()
     flips = np.nonzero(signs[1:] != signs[:-1])[0]
-    near_zero = (s > 0.02) & (np.abs(sig) <= CROSSING_RTOL * s1)
+    near_zero = (s > 0.02) & (np.abs(sig) <= ON_SINGULAR_SET_RTOL * s1)
     crossings: tuple[float, ...] = ()
     if near_zero.any() or flips.size:
         k = int(np.argmax(near_zero)) if near_zero.any() else int(np.nonzero(moving)[0][flips[0] + 1])
         if not allow_crossing:
-            return (Status.INFEASIBLE, f"the path crosses another singular configuration at σ = {s[k]:.4f} "
-                                  f"(q = {np.round(q[k], 4).tolist()})", residual, sig, ())
+            return (Status.INFEASIBLE, Why(Reason.CROSSES_SINGULAR, {"sigma": float(s[k]),
+                                                                      "q": np.round(q[k], 4).tolist()}),
+                    residual, sig, ())
         at = np.nonzero(moving)[0][flips + 1] if flips.size else np.nonzero(near_zero)[0][:1]
         crossings = tuple(float(s[i]) for i in at)
     lo, hi = robot.limits.position_lower, robot.limits.position_upper
@@ -191,9 +189,10 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
     if bad.size:
         k = int(bad[0])
         j = int(np.argmax((q[k] < lo - 1e-9) | (q[k] > hi + 1e-9)))
-        return (Status.INFEASIBLE, f"joint {robot.joint_names[j]} leaves its limits [{lo[j]:.4g}, {hi[j]:.4g}] "
-                              f"at σ = {s[k]:.3f} (q = {q[k, j]:.4g})", residual, sig, ())
-    return Status.OK, f"residual {residual:.2g}", residual, sig, crossings
+        return (Status.INFEASIBLE, Why(Reason.LEAVES_JOINT_LIMITS, {
+            "joint": robot.joint_names[j], "lower": float(lo[j]), "upper": float(hi[j]), "sigma": float(s[k]),
+            "value": float(q[k, j])}), residual, sig, ())
+    return Status.OK, Why(Reason.LIFTED, {"residual": residual}), residual, sig, crossings
 
 
 def path_size(task_path: Path, s: np.ndarray) -> float:
@@ -202,18 +201,16 @@ def path_size(task_path: Path, s: np.ndarray) -> float:
     return float(np.max(np.linalg.norm(x - task_path.evaluate(0.0)[0], axis=1)))
 
 
-def _stop_reason(robot: Robot, task_path: Path, sigma: float, q: np.ndarray, message: str) -> str:
+def _stop_reason(robot: Robot, task_path: Path, sigma: float, q: np.ndarray, message: str) -> Why:
     """Why the lift cannot go on: which Section 3 condition fails where it stops."""
-    where = f"the lift stops at σ = {sigma:.3f}"
     s = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)
-    ratio = s.singular_values[-1] / s.singular_values[0]
-    if ratio > STOP_SINGULAR_RTOL:
-        return f"{where}: the path runs into a singularity or out of the workspace ({message})"
+    ratio = float(s.singular_values[-1] / s.singular_values[0])
+    if ratio > NEAR_SINGULAR_RTOL:
+        return Why(Reason.LIFT_STOPS, {"sigma": sigma, "solver": message})
     d = task_path.evaluate(sigma)[1]
     dn = float(s.u_n @ d) / max(float(np.linalg.norm(d)), np.finfo(float).tiny)
-    return (f"{where}: the path runs into a singularity or out of the workspace at the singular configuration "
-            f"q = {fmt_vec(q)} (σ_n/σ₁ = {ratio:.1g}), its velocity with a component {dn:.3g} along the "
-            f"degenerate direction u_n = {fmt_vec(s.u_n)} there: no finite joint velocity produces it")
+    return Why(Reason.LIFT_STOPS_AT_SINGULAR, {"sigma": sigma, "q": fmt_vec(q), "ratio": ratio, "along": dn,
+                                               "u_n": fmt_vec(s.u_n)})
 
 
 class _Hovering(Exception):
@@ -251,7 +248,7 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     grid = path_grid() if grid is None else np.asarray(grid, float)
     scale = path_size(task_path, grid)
     law = OpenLoop(robot, branch)
-    if COMPILED_LIFT and compiled and isinstance(task_path, BezierPath):
+    if compiled and isinstance(task_path, BezierPath):
         x, x_s, x_ss = task_path.evaluate(0.0)
         w0 = law.path_velocity(np.asarray(q_singular, float), ReferenceSample(0.0, 0.0, x, x_s, x_ss, 1.0, 0.0))
         dense = lift_samples(robot, task_path, np.asarray(q_singular, float), w0, grid, REFINE_LEVELS)
@@ -280,8 +277,8 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
             sol = solve_ivp(rhs, (0.0, 1.0), np.asarray(q_singular, float), method="DOP853",
                             rtol=LIFT_RTOL, atol=LIFT_RTOL * 0.1, dense_output=True, max_step=0.05)
     except (FloatingPointError, np.linalg.LinAlgError) as err:
-        return JointPathPlan(Status.FAILED, f"the lift broke down: {err}", branch, None, grid, empty, np.inf,
-                             np.zeros(0), time.perf_counter() - t0)
+        return JointPathPlan(Status.FAILED, Why(Reason.LIFT_BROKE_DOWN, {"error": str(err)}), branch, None, grid,
+                             empty, np.inf, np.zeros(0), time.perf_counter() - t0)
     except _Hovering as stop:
         message = (f"{stop.limit_calls} evaluations at a singular configuration" if stop.limit_calls >
                    MAX_SINGULAR_EVALUATIONS else f"{stop.calls} evaluations of the law")
@@ -321,11 +318,11 @@ def _refined(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: f
     if q is None:
         return None
     spline = SplinePath(samples, q, k=5)
-    status, reason, residual, sig, crossings = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
+    status, why, residual, sig, crossings = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
                                                                 sign_ref, scale, expected_sign, allow_crossing=True)
     if not converged:
-        reason += f"; the spline refinement stopped after {rounds} rounds ({samples.size} samples)"
-    return JointPathPlan(status, reason, branch, spline if status is Status.OK else None, samples, q, residual,
+        why = why.within(suffix=f"; the spline refinement stopped after {rounds} rounds ({samples.size} samples)")
+    return JointPathPlan(status, why, branch, spline if status is Status.OK else None, samples, q, residual,
                          sig, time.perf_counter() - t0, crossings)
 
 
@@ -336,8 +333,8 @@ def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: in
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
     scale = path_size(task_path, grid)
-    status, reason, residual, sig, _ = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
+    status, why, residual, sig, _ = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
                                                         sign_ref, scale, expected_sign)
     q = curve.evaluate_many(grid)[0]
-    return JointPathPlan(status, reason, branch, curve if status is Status.OK else None, grid, q, residual,
+    return JointPathPlan(status, why, branch, curve if status is Status.OK else None, grid, q, residual,
                          sig, time.perf_counter() - t0)

@@ -39,7 +39,9 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ...analysis.singularity import Case, Singularity
+from ...analysis.cases import Case
+from ...analysis.singularity import Singularity
+from ...reasons import Reason, Why
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath, basis, casadi_bezier, derivative_operator, gram
@@ -70,7 +72,7 @@ class TaskPathPlan:
 
     Attributes:
         status: ``OK`` or ``INFEASIBLE``.
-        reason: why (in the paper's terms) or a summary of the solution.
+        why: why (in the paper's terms), or a summary of the solution.
         kind: ``line``, ``waypoints`` or ``free``.
         solver: ``osqp``, ``ipopt`` or ``none``.
         path: ``ξ(σ)`` (``σ = 0`` at the singular end), or ``None``.
@@ -83,7 +85,7 @@ class TaskPathPlan:
     """
 
     status: Status
-    reason: str
+    why: Why
     kind: str
     solver: str = "none"
     path: Path | None = None
@@ -99,14 +101,14 @@ class TaskPathPlan:
         """True when a path was found."""
         return self.status is Status.OK
 
+    @property
+    def message(self) -> str:
+        """:attr:`why` in one sentence (an exit's words)."""
+        return self.why.message
 
-def _infeasible(kind: str, reason: str) -> TaskPathPlan:
-    return TaskPathPlan(Status.INFEASIBLE, reason, kind)
 
-
-def _prop32_reason(s: Singularity) -> str:
-    return (f"a = 0 (Proposition 3.2, case {s.case}): no exit from rest with non-zero acceleration "
-            f"along u_n = {fmt_vec(s.u_n)}")
+def _infeasible(kind: str, why: Why) -> TaskPathPlan:
+    return TaskPathPlan(Status.INFEASIBLE, why, kind)
 
 
 def _finish(kind: str, solver: str, s: Singularity, path: Path, objective: float, t0: float,
@@ -115,16 +117,13 @@ def _finish(kind: str, solver: str, s: Singularity, path: Path, objective: float
     _, d1, d2 = path.evaluate(0.0)
     verdict = s.check(d1, d2)
     if not verdict.feasible:
-        return _infeasible(kind, f"the optimised path fails Section 3 at the singularity: {verdict.reason}")
-    return TaskPathPlan(Status.OK, f"{kind} path ({solver}); {verdict.reason}", kind, solver, path,
+        return _infeasible(kind, Why(Reason.PATH_FAILS_SECTION_3, {"cause": verdict.why}))
+    return TaskPathPlan(Status.OK, Why(Reason.PATH_PLANNED, {"kind": kind, "solver": solver, "section3": verdict.why}),
+                        kind, solver, path,
                         joint_path, branch, d1, float(s.u_n @ d2) if s.is_singular else 0.0, objective,
                         time.perf_counter() - t0)
 
 
-def _direction_reason(s: Singularity, dn: float) -> str:
-    side = fmt_vec(np.sign(dn) * s.u_n)
-    return (f"the goal needs acceleration along {side} (its component along u_n), but at this "
-            f"singularity only sign(a)·u_n = {fmt_vec(s.feasible_acceleration_direction)} is feasible")
 
 
 def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
@@ -134,7 +133,7 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
     d = np.asarray(x_goal, float) - x_s
     length = float(np.linalg.norm(d))
     if length == 0:
-        return _infeasible("line", "the goal is the singular pose itself: nothing to plan")
+        return _infeasible("line", Why(Reason.GOAL_IS_SINGULAR_POSE))
     dn = float(s.u_n @ d) if s.is_singular else 0.0  # a regular start has no lost direction
     deg = LINE_DEGREE
     D1, D2 = derivative_operator(deg, 1), derivative_operator(deg, 2)
@@ -153,22 +152,23 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
     along_un = abs(dn) > 1e-9 * length
     if along_un:
         if s.case is not Case.A_NONZERO:
-            return _infeasible("line", _prop32_reason(s) + "; the line has a component "
-                               f"{dn:.3g} along it")
+            return _infeasible("line", Why(Reason.LINE_ALONG_LOST_DIRECTION, {"case": s.case.value,
+                                                                             "u_n": fmt_vec(s.u_n), "along": dn}))
         if np.sign(s.a[0]) * dn <= 0:
-            return _infeasible("line", _direction_reason(s, dn))
+            return _infeasible("line", Why(Reason.GOAL_NEEDS_OTHER_SIDE, {
+                "side": fmt_vec(np.sign(dn) * s.u_n), "feasible": fmt_vec(s.feasible_acceleration_direction)}))
         add(D1[0], 0.0, 0.0)  # φ'(0) = 0
         add(D2[0], ACCEL_MARGIN, np.inf)  # sign(a)·u_nᵀξ''(0) = |dn|·φ''(0) ≥ ACCEL_MARGIN·|dn|
     else:
         verdict = s.check(d, np.zeros_like(d)) if s.is_singular else None
         if verdict is not None and not verdict.feasible:
-            return _infeasible("line", f"the line leaves along {fmt_vec(d / length)} inside Im J with "
-                                       f"no acceleration along u_n: {verdict.reason}")
+            return _infeasible("line", Why(Reason.LINE_IN_IMAGE_INFEASIBLE, {"direction": fmt_vec(d / length),
+                                                                            "cause": verdict.why}))
         add(D1[0], 0.1, np.inf)  # leave with φ'(0) > 0
     P = 2 * (gram(deg, 2) + SMOOTHING * gram(deg, 1))
     sol = solve_qp(P, np.zeros(deg + 1), np.array(rows), np.array(lo), np.array(hi))
     if not sol.found:
-        return _infeasible("line", f"the line QP has no solution (osqp: {sol.status})")
+        return _infeasible("line", Why(Reason.LINE_QP_FAILED, {"status": sol.status}))
     phi = sol.x
     path = BezierPath(x_s[None, :] + phi[:, None] * d[None, :])
     return _finish("line", "osqp", s, path, sol.objective, t0)
@@ -178,12 +178,13 @@ def plan_waypoints(s: Singularity, waypoints: np.ndarray, x_goal: np.ndarray) ->
     """A smooth Bézier path through ``waypoints`` (shape ``(K, m)``) to ``x_goal`` (osqp QP)."""
     t0 = time.perf_counter()
     if s.case is not Case.A_NONZERO:
-        return _infeasible("waypoints", _prop32_reason(s))
+        return _infeasible("waypoints", Why(Reason.A_ZERO_NO_EXIT_FROM_REST, {"case": s.case.value,
+                                                                             "u_n": fmt_vec(s.u_n)}))
     x_s = s.x
     pts = np.vstack([x_s, np.asarray(waypoints, float).reshape(-1, x_s.size), x_goal])
     chord = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     if np.any(chord == 0):
-        return _infeasible("waypoints", "two consecutive points of the path coincide")
+        return _infeasible("waypoints", Why(Reason.WAYPOINTS_COINCIDE))
     sig = np.concatenate([[0.0], np.cumsum(chord)]) / chord.sum()
     K = pts.shape[0] - 2
     deg = K + 5
@@ -215,9 +216,8 @@ def plan_waypoints(s: Singularity, waypoints: np.ndarray, x_goal: np.ndarray) ->
     P = 2 * np.kron(np.eye(m), G)
     sol = solve_qp(P, np.zeros(nv), np.array(rows), np.array(lo), np.array(hi))
     if not sol.found:
-        return _infeasible("waypoints", f"no smooth path through the waypoints leaves on the feasible "
-                                        f"side sign(a)·u_n = {fmt_vec(s.feasible_acceleration_direction)}"
-                                        f" (osqp: {sol.status})")
+        return _infeasible("waypoints", Why(Reason.WAYPOINTS_QP_FAILED, {
+            "feasible": fmt_vec(s.feasible_acceleration_direction), "status": sol.status}))
     cp = sol.x.reshape(m, deg + 1).T
     return _finish("waypoints", "osqp", s, BezierPath(cp), sol.objective, t0)
 
@@ -279,8 +279,7 @@ def plan_free_approach(robot: Robot, s: Singularity, q_start: np.ndarray, branch
     sol = solve_qp(2 * _energy_matrix(deg, n, vmax), np.zeros(nv), np.array(rows), np.array(lo),
                    np.array(hi))
     if not sol.found:
-        return _infeasible("free", f"no joint path from q_start arrives on branch {branch:+d} "
-                                   f"(osqp: {sol.status})")
+        return _infeasible("free", Why(Reason.FREE_APPROACH_FAILED, {"branch": branch, "status": sol.status}))
     joint = BezierPath(sol.x.reshape(n, deg + 1).T)
     return _finish("free", "osqp", s, joint_image_path(robot, joint), sol.objective, t0, joint, branch)
 
@@ -321,10 +320,10 @@ def plan_free_exit(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int
         cp = np.asarray(sol.value(Q)).reshape(n, deg + 1).T
         obj = float(sol.value(opti.f))
     except RuntimeError as err:
-        return _infeasible("free", f"no joint path reaches the goal on branch {branch:+d} "
-                                   f"(ipopt: {opti.stats().get('return_status', err)})")
+        return _infeasible("free", Why(Reason.FREE_EXIT_FAILED, {
+            "branch": branch, "status": opti.stats().get("return_status", err)}))
     joint = BezierPath(cp)
     resid = float(np.linalg.norm(robot.fk(cp[-1]) - x_goal))
     if resid > 1e-8 * max(1.0, float(np.linalg.norm(x_goal))):
-        return _infeasible("free", f"ipopt stopped {resid:.2g} from the goal")
+        return _infeasible("free", Why(Reason.FREE_EXIT_MISSES_GOAL, {"residual": resid}))
     return _finish("free", "ipopt", s, joint_image_path(robot, joint), obj, t0, joint, branch)

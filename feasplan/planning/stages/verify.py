@@ -35,8 +35,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ...analysis.svd import NEAR_SINGULAR_RTOL, ON_SINGULAR_SET_RTOL, sigma_ratio
 from ...checks import LIMIT_SLACK, Check
 from ...control import ClosedLoop, Controller, JointTracking, OpenLoop, PhasedController
+from ...reasons import Reason, Why
 from ...request.base import Request
 from ...request.settings import Law
 from ...request.tasks import ApproachRequest
@@ -44,6 +46,7 @@ from ...robots.robot import Robot
 from ...simulation.simulator import SimulationResult, simulate
 from ...trajectory.samples import CHECK_RATE, planned_samples, sample_times
 from ...util.arrays import fmt_vec
+from ..options import DEFAULT_OPTIONS, PlanOptions
 from ..timeline import Phase, PhaseKind, Timeline
 
 __all__ = ["Verification", "verify", "controller_for", "task_unit", "CONTINUITY_RTOL",
@@ -62,21 +65,10 @@ JOINT_REFERENCE_TOLERANCE = 1e-5
 """Max ``‖q_sim(t) − q_plan(σ(t))‖`` [rad] between the simulated motion and the exported joint
 reference (near the fold a task error ε is a joint error ~√(ε/|a|), hence not 1e−9)."""
 
-JOINT_REFERENCE_MIN_RATIO = 1e-3
-"""The joint comparison skips the task-law samples with ``|σ_n|/σ₁`` below this (σ₁ at
-``q_s``): there the task fixes the joints only to ``ε/σ_n`` along ``v_n``. Measured: a
-jerk-limited 2R exit from the fold differs by 1.6e−5 rad where ``σ_n/σ₁ = 7e−5``, both
-motions on the task to 1e−9, and by 1e−7 once ``σ_n/σ₁ > 1e−2``. The singular end itself is
-the ``continuity`` check's; a motion on another branch differs by radians away from it.
-Self-motion samples are always compared (their joints are tracked, not solved for)."""
 
 ARRIVAL_TOLERANCE = 1e-6
 """An approach must end within this distance of ``q_s`` [rad]."""
 
-STALL_RATIO = 1e-6
-"""A failed task error is traced to a singular configuration when ``σ_n/σ₁`` is below this
-where the error first exceeds its bound (the law stalls there: its limit form holds the arm
-on the singular set while the reference moves on)."""
 
 OPEN_LOOP_HINT = " (the open loop keeps an initial error; closed_loop removes it)"
 """Added to a failed final-task-error check of the open loop."""
@@ -118,14 +110,20 @@ class Verification:
         raise KeyError(f"no check {name!r}; made: {', '.join(c.name for c in self.checks)}")
 
     @property
-    def message(self) -> str:
-        """``"verified"``, or ``"verification failed: <the first failed check>"``."""
+    def why(self) -> Why:
+        """``verified``, or ``verification_failed`` with the first failed check (and, for an
+        open loop that keeps an initial error, :data:`OPEN_LOOP_HINT`)."""
         failed = self.failed_check
         if failed is None:
-            return "verified"
+            return Why(Reason.VERIFIED)
         hint = OPEN_LOOP_HINT if (failed.name == "final_task_error"
                                   and self.simulation.controller == Law.OPEN_LOOP.value) else ""
-        return f"verification failed: {failed.describe()}{hint}"
+        return Why(Reason.VERIFICATION_FAILED, {"check": failed.describe(), "hint": hint, "name": failed.name})
+
+    @property
+    def message(self) -> str:
+        """``"verified"``, or ``"verification failed: <the first failed check>"``."""
+        return self.why.message
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready figures and every check."""
@@ -191,13 +189,15 @@ def _output_times(T: float) -> np.ndarray:
     return np.unique(np.concatenate([np.linspace(0, T, VERIFY_SAMPLES), graded, T - graded]))
 
 
-def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verification:
+def verify(request: Request, timeline: Timeline, *, path_size: float,
+           options: PlanOptions = DEFAULT_OPTIONS) -> Verification:
     """Simulate the request's control law on the plan's trajectory and check the motion.
 
     Args:
         request: what was planned (robot, start, limits, verification settings).
         timeline: the plan's phases (a track: its prescribed trajectory, one phase).
         path_size: ``max ‖ξ − ξ(0)‖`` over the path: the scale of the task-error tolerance.
+        options: whether the law's compiled stepper may take the regular interior.
 
     Returns:
         The :class:`Verification`.
@@ -207,14 +207,10 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
     trajectory, joint_path = timeline.trajectory, timeline.joint_path
     T = trajectory.duration
     limits = request.limits.velocity
-    singular_times = timeline.singular_times()
-    arrivals = [t for t, side in singular_times if side == "before"]
-    arrival = max(arrivals) if arrivals else None
-    interior = [(t, side) for t, side in singular_times if 0.0 < t < T]
+    contacts = timeline.singular_contacts()
     sim = simulate(robot, trajectory, _law(request, timeline), request.start, initial_error=v.initial_error,
-                   t_eval=_output_times(T), velocity_limits=limits, q_singular=request.q_singular,
-                   singular_end="end" if arrival == T else "start",
-                   arrival_time=arrival if arrival is not None and arrival < T else None, probes=interior)
+                   samples=_output_times(T), velocity_limits=limits, q_singular=request.q_singular,
+                   contacts=contacts, compiled=options.compiled_verification)
     unit = task_unit(robot)
     tol = v.tolerance * max(path_size, 1e-12)
     t_reached = float(sim.t[-1]) if sim.t.size else 0.0
@@ -232,8 +228,8 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
                                     f"joint {robot.joint_names[worst]}"))
     scale = float(np.max(limits)) if limits is not None else float(np.max(sim.max_joint_speed, initial=0.0))
     probed = dict(sim.velocity_jumps)
-    jumps = [sim.velocity_jump_at_start if t == 0.0 else sim.velocity_jump_at_end if t == T else probed.get(t, np.nan)
-             for t, _ in singular_times]
+    jumps = [sim.velocity_jump_at_start if c.t == 0.0 else sim.velocity_jump_at_end if c.t == T
+             else probed.get(c.t, np.nan) for c in contacts]
     checks.append(Check.at_most("continuity", max(jumps), CONTINUITY_RTOL * max(scale, 1e-12), "rad/s"))
     if len(timeline.pieces) > 1:
         checks.extend(_phase_checks(timeline, sim, request, tol, unit, CONTINUITY_RTOL * max(scale, 1e-12)))
@@ -249,14 +245,13 @@ def verify(request: Request, timeline: Timeline, *, path_size: float) -> Verific
 
 def _where_the_error_grows(robot: Robot, sim: SimulationResult, check: Check) -> Check:
     """A failed task-error check, with where the error first exceeds its bound when the arm is
-    at a singular configuration there (``σ_n/σ₁ < STALL_RATIO``): the reference runs into the
+    at a singular configuration there (``σ_n/σ₁ < ON_SINGULAR_SET_RTOL``): the reference runs into the
     singular set or out of the workspace, and no joint velocity follows it."""
     if check.passed or not sim.t.size:
         return check
     k = int(np.argmax(sim.task_error > check.bound))
-    s = np.linalg.svd(robot.jacobian(sim.q[k]), compute_uv=False)
-    ratio = float(s[-1] / s[0]) if s[0] > 0 else 0.0
-    if ratio >= STALL_RATIO:
+    ratio = sigma_ratio(robot.jacobian(sim.q[k]))
+    if ratio >= ON_SINGULAR_SET_RTOL:
         return check
     unit = f" {check.unit}" if check.unit else ""
     return replace(check, note=f"task error {check.value:.3g}{unit} exceeds the allowed {check.bound:.3g}{unit}; "
@@ -268,11 +263,18 @@ def _where_the_error_grows(robot: Robot, sim: SimulationResult, check: Check) ->
 def _joint_reference_check(request: Request, timeline: Timeline, trajectory, joint_path,
                            sim: SimulationResult) -> Check:
     """``max ‖q_sim(t) − q_plan(σ(t))‖`` over the samples clear of the singularity
-    (:data:`JOINT_REFERENCE_MIN_RATIO`) and every self-motion sample."""
+    (``|σ_n|/σ₁ ≥ NEAR_SINGULAR_RTOL``, σ₁ at ``q_s``) and every self-motion sample.
+
+    Nearer the singularity the task fixes the joints only to ``ε/σ_n`` along ``v_n``.
+    Measured: a jerk-limited 2R exit from the fold differs by 1.6e−5 rad where
+    ``σ_n/σ₁ = 7e−5``, both motions on the task to 1e−9, and by 1e−7 once ``σ_n/σ₁ > 1e−2``.
+    The singular end itself is the ``continuity`` check's; a motion on another branch
+    differs by radians away from it. Self-motion samples are always compared (their joints
+    are tracked, not solved for)."""
     law = trajectory.time_law.evaluate_many(sim.t)
     gap = np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)
     sigma_1 = float(request.analysis.singular_values[0])
-    compared = np.abs(sim.sigma_n) >= JOINT_REFERENCE_MIN_RATIO * sigma_1
+    compared = np.abs(sim.sigma_n) >= NEAR_SINGULAR_RTOL * sigma_1
     for start, phase in timeline.in_time_order():
         if phase.kind is PhaseKind.SELF_MOTION:
             compared |= (sim.t >= start) & (sim.t <= start + phase.duration)

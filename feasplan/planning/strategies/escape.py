@@ -28,12 +28,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...analysis.singularity import Case, Singularity
+from ...analysis.cases import Case
+from ...analysis.singularity import Singularity
 from ...analysis.svd import sigma_n_gradient
 from ...checks import Check
+from ...reasons import Reason, Why
 from ...request.goals import EscapeGoal
 from ...request.tasks import ExitRequest
 from ...status import Status
+from ...util.stopwatch import Stopwatch
+from ..motion import plan_motion
+from ..options import PlanOptions
 from ..result import PlanResult
 from ..stages.verify import Verification
 
@@ -53,7 +58,7 @@ PROBE_SAMPLES = 2001
 """Samples of the probe's motion searched for the first ``κ ≤ κ*``."""
 
 
-def escape_direction(request: ExitRequest, goal: EscapeGoal) -> np.ndarray | str:
+def escape_direction(request: ExitRequest, goal: EscapeGoal) -> np.ndarray | Why:
     """The unit task direction of the escape (see the module), or why there is none."""
     s: Singularity = request.analysis
     robot = request.robot
@@ -72,47 +77,47 @@ def escape_direction(request: ExitRequest, goal: EscapeGoal) -> np.ndarray | str
     if goal.hold_orientation:
         d = np.concatenate([d[:3], np.zeros(d.size - 3)])
         if np.linalg.norm(d) < 1e-9:
-            return ("the escape direction is a pure rotation here, so it cannot hold the orientation; allowed: "
-                    "hold_orientation: false, or a direction with a position part")
+            return Why(Reason.ESCAPE_CANNOT_HOLD_ORIENTATION)
     size = float(np.linalg.norm(d))
     if size == 0 or not np.isfinite(size):
-        return "no escape direction: the direction is zero"
+        return Why(Reason.ESCAPE_NO_DIRECTION)
     return d / size
 
 
-def plan_escape(request: ExitRequest, plan) -> PlanResult:
-    """Plan the escape of ``request`` (its goal an :class:`EscapeGoal`) with ``plan``
-    (:func:`feasplan.plan`, passed in to avoid an import cycle)."""
+def plan_escape(request: ExitRequest, options: PlanOptions, clock: Stopwatch) -> PlanResult:
+    """Plan the escape of ``request`` (its goal an :class:`~feasplan.request.goals.EscapeGoal`):
+    probe exits along the escape direction (:func:`~feasplan.planning.motion.plan_motion`),
+    then the exit to where the probe's motion first escapes."""
     goal = request.escape
     target_kappa = goal.condition_number
     robot = request.robot
     start_kappa = robot.condition_number(request.q_singular)
     if start_kappa <= target_kappa:
-        return PlanResult(request, Status.INFEASIBLE, f"nothing to escape: the start already has κ = "
-                          f"{start_kappa:.3g} ≤ {target_kappa:g}")
+        return PlanResult(request, Status.INFEASIBLE, Why(Reason.NOTHING_TO_ESCAPE, {"kappa": start_kappa,
+                                                                                    "target": target_kappa}),
+                          timings=clock.timings())
     d = escape_direction(request, goal)
-    if isinstance(d, str):
-        return PlanResult(request, Status.INFEASIBLE, d)
+    if isinstance(d, Why):
+        return PlanResult(request, Status.INFEASIBLE, d, timings=clock.timings())
     x0 = robot.fk(request.q_singular)
     reach = FIRST_REACH * float(request.analysis.singular_values[0])
     last = None
     for _ in range(REACH_DOUBLINGS + 1):
-        probe = plan(_with_goal(request, x0 + reach * d, request.branch))
+        probe = plan_motion(request.with_goal(x0 + reach * d, request.branch), options, Stopwatch())
         last = probe
         if not probe.ok:
             break
         found = _first_escaped(probe, target_kappa * (1.0 - ESCAPE_MARGIN))
         if found is not None:
-            final = plan(_with_goal(request, robot.fk(found), probe.branch))
+            final = plan_motion(request.with_goal(robot.fk(found), probe.branch), options, clock)
             return _with_escape_check(final, request, target_kappa, start_kappa)
         reach *= 2.0
-    why = (f"the line along {np.round(d, 4).tolist()} does not reach κ ≤ {target_kappa:g}"
-           + (f": {last.message}" if last is not None and not last.ok else f" within {reach:.3g}"))
-    return PlanResult(request, Status.INFEASIBLE, f"escape: {why}; try another goal.escape.direction")
-
-
-def _with_goal(request: ExitRequest, goal: np.ndarray, branch: int | None) -> ExitRequest:
-    return replace(request, goal=goal, branch=branch, robot=request.robot)
+    direction = np.round(d, 4).tolist()
+    if last is not None and not last.ok:
+        why = Why(Reason.ESCAPE_PROBE_FAILED, {"direction": direction, "target": target_kappa, "cause": last.why})
+    else:
+        why = Why(Reason.ESCAPE_NOT_REACHED, {"direction": direction, "target": target_kappa, "reach": reach})
+    return PlanResult(request, Status.INFEASIBLE, why, timings=clock.timings())
 
 
 def _first_escaped(result: PlanResult, kappa: float) -> np.ndarray | None:
@@ -138,6 +143,6 @@ def _with_escape_check(result: PlanResult, original: ExitRequest, target: float,
     check = Check.at_most("escape_condition_number", end, target, "")
     verification = Verification((*result.verification.checks, check), sim)
     status = result.status if check.passed or result.status is not Status.OK else Status.FAILED
-    message = (f"escape from κ = {start_kappa:.3g} to κ = {end:.3g} (≤ {target:g}): {result.message}"
-               if check.passed else f"verification failed: {check.describe()}")
-    return replace(result, request=original, status=status, message=message, verification=verification)
+    why = (result.why.within(prefix=f"escape from κ = {start_kappa:.3g} to κ = {end:.3g} (≤ {target:g}): ")
+           if check.passed else Why(Reason.VERIFICATION_FAILED, {"check": check.describe(), "hint": ""}))
+    return replace(result, request=original, status=status, why=why, verification=verification)

@@ -9,8 +9,8 @@ then two or three phases on one time axis:
 
 1. a **joint move** ``q → q*``: the straight joint line, timed rest to rest (toppra), its task
    path the image ``f(q(σ))`` (the pose moves by ``J·(q* − q)``, a few µm here);
-2. the plan from ``q*`` (a self-motion and an exit, or an exit), as :func:`~.planner.plan`
-   makes it.
+2. the plan from ``q*`` (a self-motion and an exit, or an exit), as
+   :func:`~feasplan.planning.motion.plan_motion` makes it (and hands over here).
 
 The whole motion is verified from the measured ``q`` like any plan: joint tracking during
 the joint move and the self-motion, the task law in the exit.
@@ -18,23 +18,23 @@ the joint move and the self-motion, the task law in the exit.
 
 from __future__ import annotations
 
-import time
-from dataclasses import replace
-
 import numpy as np
 
-from ...request.goals import EscapeGoal
+from ...reasons import Reason, Why
 from ...request.tasks import ExitRequest
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath
 from ...trajectory.paths import Path
 from ...util.arrays import fmt_vec
-from ..choice import choose, verify_shortest_first
+from ...util.stopwatch import Stopwatch
+from ..choice import choose_verified
+from ..options import PlanOptions
 from ..result import PlanResult
-from ..stages.branch import Candidate, retime
+from ..stages.branch import Candidate
 from ..stages.lift import path_grid
 from ..timeline import Phase, PhaseKind, Timeline
+from ..timing.retime import retime
 
 __all__ = ["ImagePath", "plan_via_nearest"]
 
@@ -60,56 +60,41 @@ class ImagePath(Path):
         return np.asarray(x, float), jac @ dq, jac @ ddq + np.einsum("rck,c,k->r", djac, dq, dq)
 
 
-def plan_via_nearest(request: ExitRequest, direct: PlanResult, plan, started: float) -> PlanResult:
-    """``request`` (an exit from a near-singular start) planned through ``q*``, or ``direct``
-    (the failed plan from the measured start) when that fails too.
+def plan_via_nearest(request: ExitRequest, at_star: ExitRequest, direct: PlanResult, from_star: PlanResult,
+                     options: PlanOptions, clock: Stopwatch) -> PlanResult:
+    """``request`` (an exit from a near-singular start) through ``q*``: the joint move to
+    it, then ``from_star``, verified from the measured start; or ``direct`` (the failed plan
+    from the measured start), with why this did not help either.
 
     Args:
         request: the exit; ``request.start_state.nearest`` is ``q*``.
+        at_star: the same exit from ``q*`` (:meth:`~feasplan.request.tasks.ExitRequest.from_nearest_singular`).
         direct: the plan from the measured start, not ``ok``.
-        plan: :func:`~.planner.plan` (passed in: the planner calls this module).
-        started: ``time.perf_counter()`` when planning began.
+        from_star: the plan of ``at_star``.
+        options: the fast paths to use.
+        clock: the plan's stopwatch.
     """
-    start = request.start_state
-    if isinstance(request.goal, EscapeGoal) or start.nearest is None:
-        return direct
-    q, q_star = np.asarray(start.q, float), np.asarray(start.nearest, float)
-    at_star = ExitRequest(robot=request.robot, q_singular=q_star, goal=request.goal, path=request.path,
-                          limits=request.limits, verify=request.verify, branch=request.branch, name=request.name)
-    from_star = plan(at_star)
+    q, q_star = np.asarray(request.start_state.q, float), np.asarray(at_star.q_singular, float)
     tried = f"from the nearest singular configuration q* = {_fmt(q_star)}"
     if from_star.status is not Status.OK or from_star.timeline is None:
-        return replace(direct, message=f"{direct.message}; {tried} too: {from_star.message}")
-    t0 = time.perf_counter()
-    line = BezierPath(np.vstack([q, q_star]))
-    timing = retime(line, request.limits, path_grid())
+        return direct.within(suffix=f"; {tried} too: {from_star.why.render()}")
+    with clock.stage("joint_move"):
+        line = BezierPath(np.vstack([q, q_star]))
+        timing = retime(line, request.limits, path_grid())
     if not timing.ok:
-        return replace(direct, message=f"{direct.message}; {tried}: the joint move to it: {timing.reason}")
+        return direct.within(suffix=f"; {tried}: the joint move to it: {timing.message}")
     # every task path in the chart centred at q* (the plan from q* is written in it)
     move = Phase(PhaseKind.JOINT_MOVE, ImagePath(at_star.robot, line), line, timing.time_law, q_star)
     timeline = Timeline((move, *from_star.timeline.pieces), False)
-    timings = {**direct.timings, "joint_move": time.perf_counter() - t0}
-    then = from_star.message.removesuffix(", verified")
-    message = (f"a joint move of {np.linalg.norm(q_star - q):.3g} rad to the singular configuration "
-               f"q* = {_fmt(q_star)} ({timing.duration:.4g} s), then {then}")
-    candidate = Candidate(from_star.branch if from_star.branch is not None else 1, Status.OK, message,
-                          from_star.path_plan, from_star.joint_plan, from_star.timing, timeline, timings)
-    verdicts = verify_shortest_first(_MeasuredStart(at_star, q), [candidate], timings)
-    result = choose(request, [candidate], verdicts, timings, started)
+    motion = (f"a joint move of {np.linalg.norm(q_star - q):.3g} rad to the singular configuration "
+              f"q* = {_fmt(q_star)} ({timing.duration:.4g} s), then {from_star.why.details['motion']}")
+    candidate = Candidate(from_star.branch if from_star.branch is not None else 1, Status.OK,
+                          Why(Reason.PLANNED, {"motion": motion}), from_star.path_plan, from_star.joint_plan,
+                          from_star.timing, timeline)
+    result = choose_verified(request, [candidate], clock, options, verified_as=at_star.starting_at(q))
     if result.status is not Status.OK:
-        return replace(direct, message=f"{direct.message}; through q* = {_fmt(q_star)}: {result.message}")
+        return direct.within(suffix=f"; through q* = {_fmt(q_star)}: {result.why.render()}")
     return result
-
-
-class _MeasuredStart:
-    """The request from ``q*`` as the verification sees the whole motion: its robot (chart
-    centred at ``q*``), analysis and settings, but starting at the measured ``q``."""
-
-    def __init__(self, request: ExitRequest, start: np.ndarray) -> None:
-        self._request, self.start = request, start
-
-    def __getattr__(self, name: str):
-        return getattr(self._request, name)
 
 
 def _fmt(q: np.ndarray) -> str:

@@ -38,8 +38,10 @@ import casadi as ca
 import numpy as np
 
 from ...checks import LIMIT_SLACK
+from ...reasons import Reason, Why
 from ...status import Status
-from ...trajectory.paths import Path, TimeLaw
+from ...trajectory.paths import Path
+from ...trajectory.time_laws import TimeLaw
 from .toppra import Timing, limit_ratios, retime_toppra
 
 __all__ = ["NodeTime", "RuckigTime", "retime_jerk", "transcribe", "JERK_NODES", "JERK_NLP_TOL", "LINE_RTOL"]
@@ -318,19 +320,19 @@ def retime_jerk(path: Path, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
         if law is not None:
             ratios = limit_ratios(path, law, vmax, amax, jmax)
             if max(ratios.values()) <= 1 + LIMIT_SLACK:
-                return Timing(Status.OK, "ruckig on a straight joint line (exact)", "ruckig", law, law.duration,
+                return Timing(Status.OK, Why(Reason.TIMED_RUCKIG), "ruckig", law, law.duration,
                               ratios, time.perf_counter() - t0)
     guess = retime_toppra(path, vmax, amax, grid)
     if not guess.ok:
-        return Timing(Status.FAILED, f"no jerk-free timing to start from: {guess.reason}", "ipopt", None,
+        return Timing(Status.FAILED, Why(Reason.JERK_NO_START, {"cause": guess.why}), "ipopt", None,
                       float("nan"), {}, time.perf_counter() - t0)
     ratios: dict[str, float] = {}
     for nodes in NODE_COUNTS:
         law, ratios = transcribe(path, vmax, amax, jmax, guess.time_law, nodes)
         if law is not None:
-            return Timing(Status.OK, f"jerk-limited, time-optimal on {nodes + 1} nodes (ipopt)", "ipopt", law,
+            return Timing(Status.OK, Why(Reason.TIMED_JERK, {"nodes": nodes + 1}), "ipopt", law,
                           law.duration, ratios, time.perf_counter() - t0)
-    why = (f"the limits are exceeded between nodes (×{max(ratios.values()):.4f})" if ratios
-           else "ipopt found no jerk-limited timing")
-    return Timing(Status.FAILED, f"no jerk-limited timing: {why}", "ipopt", None, float("nan"), ratios,
+    why = (Why(Reason.JERK_EXCEEDS_LIMITS, {"ratio": max(ratios.values())}) if ratios
+           else Why(Reason.JERK_FAILED))
+    return Timing(Status.FAILED, why, "ipopt", None, float("nan"), ratios,
                   time.perf_counter() - t0)

@@ -34,8 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...checks import LIMIT_SLACK
+from ...reasons import Reason, Why
 from ...status import Status
-from ...trajectory.paths import Path, TabulatedTime, TimeLaw
+from ...trajectory.paths import Path
+from ...trajectory.time_laws import TabulatedTime, TimeLaw
 
 __all__ = ["Timing", "retime_toppra", "import_toppra", "limit_ratios", "DENSE_SAMPLES"]
 
@@ -82,7 +84,7 @@ class Timing:
 
     Attributes:
         status: ``OK`` or ``FAILED``.
-        reason: why, or a summary.
+        why: why, or a summary (:class:`~feasplan.reasons.Why`).
         backend: ``"toppra"``, ``"ipopt"`` (the jerk-limited transcription) or ``"ruckig"``
             (a straight joint line with jerk limits).
         time_law: ``σ(t)``, or ``None``.
@@ -92,7 +94,7 @@ class Timing:
     """
 
     status: Status
-    reason: str
+    why: Why
     backend: str
     time_law: TimeLaw | None
     duration: float
@@ -102,6 +104,11 @@ class Timing:
     @property
     def ok(self) -> bool:
         return self.status is Status.OK
+
+    @property
+    def message(self) -> str:
+        """:attr:`why` in one sentence."""
+        return self.why.message
 
 
 def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | None = None,
@@ -204,7 +211,7 @@ def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarr
         sdd, sd_u, _ = algo.compute_parameterization(sd_start * c, sd_end * c)
         if sd_u is None:
             code = algo.problem_data.return_code
-            return Timing(Status.FAILED, f"toppra found no parameterisation ({code})", "toppra", None,
+            return Timing(Status.FAILED, Why(Reason.TOPPRA_FAILED, {"code": code}), "toppra", None,
                           float("nan"), {}, time.perf_counter() - t0)
         sd_u = np.maximum(np.asarray(sd_u, float), 0.0)
         sd = sd_u / c
@@ -213,13 +220,13 @@ def retime_toppra(path: Path, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarr
         law = TabulatedTime(ts, grid, sd)
         check = ParametrizeConstAccel(tpath, ugrid, sd_u).duration
         if abs(check - law.duration) > 1e-9 * max(law.duration, 1.0):
-            return Timing(Status.FAILED, f"time law mismatch with toppra ({law.duration} vs {check})",
+            return Timing(Status.FAILED, Why(Reason.TOPPRA_MISMATCH, {"ours": law.duration, "theirs": check}),
                           "toppra", None, float("nan"), {}, time.perf_counter() - t0)
         ratios = limit_ratios(path, law, vmax, amax)
         worst = max(ratios.values())
         if worst <= 1 + LIMIT_SLACK:
-            return Timing(Status.OK, f"toppra on {len(grid)} grid points", "toppra", law, law.duration,
+            return Timing(Status.OK, Why(Reason.TIMED_TOPPRA, {"points": len(grid)}), "toppra", law, law.duration,
                           ratios, time.perf_counter() - t0)
         scale *= 0.999 / worst
-    return Timing(Status.FAILED, f"toppra's timing exceeds the limits between grid points (×{worst:.4f})",
+    return Timing(Status.FAILED, Why(Reason.TOPPRA_EXCEEDS_LIMITS, {"ratio": worst}),
                   "toppra", None, float("nan"), ratios, time.perf_counter() - t0)

@@ -1,7 +1,8 @@
 r"""The open-loop law stepped by DOP853 in one compiled casadi call.
 
 Verifying a plan integrates ``q̇ = σ̇·J(q)⁻¹ξ'(σ(t))`` with DOP853's fixed 8th-order steps
-(:mod:`feasplan.simulation.simulator`): twelve evaluations of the law a step, a few thousand a plan.
+(:mod:`feasplan.simulation.simulator`, which asks the law for it: :meth:`OpenLoop.compiled_steps
+<feasplan.control.open_loop.OpenLoop.compiled_steps>`): twelve evaluations of the law a step, a few thousand a plan.
 From Python each costs ~20 µs (a casadi call, a solve, the glue); here one casadi Function
 takes a whole step — the twelve stages with ``J`` from the robot's expression and the solve
 by Householder QR (casadi's default symbolic solve loses all accuracy on the UR5 near its
@@ -29,17 +30,9 @@ CACHE_SIZE = 32
 _CACHE: dict[object, tuple[ca.Function, dict[int, ca.Function]]] = {}
 
 
-def robot_key(robot: Robot) -> object:
-    """What identifies a robot's task map across rebuilds: its spec and parameters (the
-    chart's centre among them); a hand-built robot (no spec) only itself."""
-    if robot.spec is None:
-        return ("object", id(robot))
-    return (repr(sorted(robot.spec.items())), repr(sorted(robot.params.items())), robot.n_joints)
-
-
 def _chain(robot: Robot, A: np.ndarray, B: np.ndarray, count: int) -> ca.Function:
     """The stepper of ``robot`` chained over ``count`` steps (built once, then cached)."""
-    key = robot_key(robot)
+    key = robot.task_map_key
     if key not in _CACHE:
         if len(_CACHE) >= CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
