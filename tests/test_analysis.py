@@ -213,7 +213,7 @@ def test_a_plan_names_the_side_it_leaves_to():
     item = next(p for p in load_problems(["problems/ur5-elbow.yaml"]) if p.name == "ur5-elbow-exit")
     sides = {}
     for branch in (1, -1):
-        res = plan(dataclasses.replace(item.request, branch=branch))
+        res = plan(item.request.replace(branch=branch))
         assert res.status == "ok", res.message
         found = re.search(r"\(the q3 ([<>]) 0 side\)", res.message)
         assert found, res.message

@@ -18,7 +18,8 @@ from feasplan.io.loader import LoadedProblem, load_problems
 from feasplan.io.problem import problem_from_mapping
 from feasplan.io.schema import field_help, json_schema, problem_keys
 from feasplan.request.base import Request
-from feasplan.request.settings import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE, Law, PathKind
+from feasplan.request.defaults import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE
+from feasplan.request.settings import Law, PathKind
 from feasplan.request.tasks import ApproachRequest, ExitRequest, TrackRequest
 
 DATA = Path(__file__).parent / "data"

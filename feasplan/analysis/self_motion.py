@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..reasons import Reason, Why
+from ..robots.limits import JointLimits
 from ..robots.robot import Robot
 from ..trajectory.paths import SplinePath
 from ..util.arrays import fmt_vec
@@ -119,10 +120,11 @@ def _project(robot: Robot, q: np.ndarray, x0: np.ndarray, tol: float) -> tuple[n
     return q, bool(np.linalg.norm(x - x0) <= tol)
 
 
-def _trace(robot: Robot, s: Singularity, direction: int, step: float, max_arc: float) -> SelfMotionTrace:
+def _trace(robot: Robot, s: Singularity, direction: int, step: float, max_arc: float,
+           limits: JointLimits) -> SelfMotionTrace:
     q0, x0 = s.q, s.x
     tol = POSE_RTOL * max(1.0, float(np.linalg.norm(x0)))
-    lo, hi = robot.limits.position_lower, robot.limits.position_upper
+    lo, hi = limits.position_lower, limits.position_upper
     tangent = direction * s.v_n
     u_prev = s.u_n
     qs, us, arcs = [q0.copy()], [u_prev.copy()], [0.0]
@@ -277,7 +279,7 @@ class SelfMotion:
 
 
 def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
-                      max_arc: float = MAX_ARC) -> SelfMotion:
+                      max_arc: float = MAX_ARC, limits: JointLimits | None = None) -> SelfMotion:
     """Trace the self-motion through ``q_singular`` both ways (see the module docstring).
 
     Args:
@@ -285,6 +287,7 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
         q_singular: a singular configuration of rank ``n − 1``, shape ``(n,)`` or a name.
         step: arc-length step [rad].
         max_arc: traced length each way [rad].
+        limits: the joint position limits the trace stops at (``None``: the robot's).
 
     Returns:
         The :class:`SelfMotion`; ``exists`` is False (with the reason) at a configuration
@@ -297,7 +300,7 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
         return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION_AT_RANK, {"rank": s.rank, "case": s.case.value}), {})
     if s.case is Case.A_NONZERO:
         return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION_A_NONZERO), {})
-    traces = {d: _trace(robot, s, d, step, max_arc) for d in (1, -1)}
+    traces = {d: _trace(robot, s, d, step, max_arc, limits or robot.limits) for d in (1, -1)}
     short = [t for t in traces.values() if t.arc.size <= MIN_STEPS]
     if short:
         return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION, {"stop": short[0].stop}), traces)

@@ -38,7 +38,7 @@ from ..planning.stages.lift import path_size
 from ..planning.stages.verify import ARRIVAL_TOLERANCE
 from ..planning.timeline import SingularContact
 from ..request.base import Request
-from ..request.settings import DEFAULT_TOLERANCE
+from ..request.defaults import DEFAULT_TOLERANCE
 from ..request.tasks import ApproachRequest, TrackRequest
 from ..robots.robot import Robot
 from ..simulation.simulator import SimulationResult, simulate

@@ -26,7 +26,6 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import replace
 
 import numpy as np
 import yaml
@@ -94,7 +93,7 @@ def dof_scaling(requests: Sequence[tuple[str, Request]], repeat: int = 3,
     rows = []
     for name, given in requests:
         progress(f"  dof: {name}")
-        request = replace(given, branch=None)
+        request = given.replace(branch=None)
         runs = [plan(request) for _ in range(repeat)]
         res = runs[-1]
         robot = request.robot

@@ -31,6 +31,8 @@ from pydantic import ValidationError
 
 from ..errors import FeasplanError, InvalidFormula, InvalidInput, InvalidProblem
 from ..request.base import Request
+from ..request.goals import EscapeGoal, GoalChart
+from ..request.pose_goals import PoseGoal
 from ..request.settings import Gains, VerifySettings, limits_from
 from ..request.tasks import ApproachRequest, ExitRequest, TrackRequest
 from ..robots.catalog import make_robot
@@ -161,17 +163,13 @@ def _request(model: TrackProblem | ExitProblem | ApproachProblem, base_dir: str,
         return TrackRequest(trajectory=trajectory, **common)
     path = model.path if isinstance(model.path, str) else {"waypoints": model.path.waypoints}
     if isinstance(model, ExitProblem):
-        goal = model.goal
+        goal = model.goal  # the validated model becomes its typed goal: no second parse of the mapping
         if isinstance(goal, EscapeGoalModel):
-            goal = {"escape": goal.escape.model_dump()}
+            goal = EscapeGoal.from_model(goal.escape)
         elif isinstance(goal, PoseGoalModel):
-            goal = goal.model_dump(exclude_none=True)
-            for key in ("rpy", "rotvec"):
-                if key in goal:
-                    goal[key] = _scaled(goal[key], deg)
+            goal = PoseGoal.from_model(goal, angle_scale=deg)
         # chart goals in a file are written in the chart centred at q_singular
-        common["robot"] = robot.centred_at(robot.configuration(q_singular, "q_singular"))
-        return ExitRequest(goal=goal, path=path, **common)
+        return ExitRequest(goal=goal, goal_chart=GoalChart.Q_SINGULAR, path=path, **common)
     return ApproachRequest(q_start=_configuration(model.q_start, "q_start", deg), path=path, **common)
 
 

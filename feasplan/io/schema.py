@@ -1,6 +1,8 @@
 """The schema of a problem file: one pydantic model per section, one per task.
 
-The models are the one place the file format is written down: its keys, their types, the
+The sections a Python caller may also pass as mappings (gains, waypoints, escape and
+pose goals) are defined once in :mod:`feasplan.request.sections` and used here. The models
+are the one place the file format is written down: its keys, their types, the
 task each belongs to, the defaults and one line of help each. ``feasplan schema`` prints
 them as JSON Schema (:func:`json_schema`), which editors use for completion and checking
 while typing (see the README). They check the *shape* of a problem (which keys, of which
@@ -17,16 +19,22 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    StrictBool,
-    StrictFloat,
-    StrictInt,
     StrictStr,
     TypeAdapter,
     field_validator,
 )
 
-from ..request.goals import SERVO_CONDITION_NUMBER
-from ..request.settings import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE
+from ..request.defaults import DEFAULT_TOLERANCE
+from ..request.sections import (
+    EscapeGoalModel,
+    EscapeModel,
+    GainsModel,
+    Number,
+    PoseGoalModel,
+    Section,
+    Vector,
+    WaypointsModel,
+)
 
 __all__ = ["TrackProblem", "ExitProblem", "ApproachProblem", "ProblemModel", "ProblemFile", "PROBLEM", "TASK_MODELS",
            "SECTIONS", "POSE_KEYS", "EXPECTATIONS", "json_schema", "field_help", "problem_keys", "usable_name"]
@@ -34,12 +42,6 @@ __all__ = ["TrackProblem", "ExitProblem", "ApproachProblem", "ProblemModel", "Pr
 
 EXPECTATIONS = ("ok", "infeasible", "failed")
 """``expect`` values: the outcome a problem is shipped to show (default ``ok``)."""
-
-
-Number = Annotated[Union[StrictInt, StrictFloat], Field(description="a number")]
-
-
-Vector = list[Number]
 
 
 Formula = Annotated[StrictStr, Field(description="a constant formula, e.g. '-pi/4'")]
@@ -51,11 +53,7 @@ Configuration = Union[list[Union[Number, Formula]], StrictStr]
 _NAME_RE = re.compile(r"^[^\x00-\x1f\x7f/\\]{1,100}$")
 
 
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class PositionLimitsModel(_Section):
+class PositionLimitsModel(Section):
     """``limits.joint_position:`` — joint position bounds."""
 
     lower: Number | Vector | None = Field(None, description="n numbers or one for all [rad] (default: the "
@@ -64,7 +62,7 @@ class PositionLimitsModel(_Section):
                                                             "robot's)")
 
 
-class LimitsModel(_Section):
+class LimitsModel(Section):
     """``limits:`` — symmetric joint limits, one number per joint, or one number for all."""
 
     joint_velocity: Number | Vector | None = Field(None, description="n positive numbers or one for all "
@@ -78,18 +76,7 @@ class LimitsModel(_Section):
                                                                          "robot's)")
 
 
-class GainsModel(_Section):
-    """``verify.gains:`` — the Section 5 gains."""
-
-    k: Number | Vector = Field(DEFAULT_GAIN_K, description=f"gain(s) k_i ≥ 0 [1/s]: one number or n "
-                                                           f"numbers (default {DEFAULT_GAIN_K:g})")
-    c: Number = Field(DEFAULT_GAIN_C, description=f"slope of k_n(t) = c·t ≥ 0 [1/s²] (default "
-                                                  f"{DEFAULT_GAIN_C:g})")
-    T: Number = Field(DEFAULT_GAIN_T, description=f"time at which k_n stops growing [s], > 0 (default "
-                                                  f"{DEFAULT_GAIN_T:g})")
-
-
-class VerifyModel(_Section):
+class VerifyModel(Section):
     """``verify:`` — how the plan is checked in simulation."""
 
     controller: Literal["open_loop", "closed_loop"] = Field("open_loop", description="open_loop | "
@@ -101,7 +88,7 @@ class VerifyModel(_Section):
                                                              f"size, > 0 (default {DEFAULT_TOLERANCE:g})")
 
 
-class TrajectoryModel(_Section):
+class TrajectoryModel(Section):
     """``trajectory:`` — a track's prescribed ``ξ(t)``."""
 
     x: list[StrictStr | Number] = Field(description="one formula in t [s] per task coordinate, e.g. "
@@ -109,16 +96,10 @@ class TrajectoryModel(_Section):
     duration: Number = Field(description="length of the trajectory [s], > 0")
 
 
-class WaypointsModel(_Section):
-    """``path: {waypoints: …}``."""
-
-    waypoints: list[Vector] = Field(description="intermediate task points, K lists of m numbers")
-
-
 Path = Union[Literal["line", "free"], WaypointsModel]
 
 
-class _ProblemBase(_Section):
+class _ProblemBase(Section):
     name: StrictStr | None = Field(None, description="unique name in a batch (default: the file stem, "
                                                      "with -1, -2… in lists)")
     robot: StrictStr | dict[str, Any] = Field(description="robot spec: a model name, 'name:k=v,…' or "
@@ -155,39 +136,6 @@ class TrackProblem(_ProblemBase):
 
     task: Literal["track"] = Field(description="track | exit | approach (required)")
     trajectory: TrajectoryModel = Field(description="track only: the prescribed task-space trajectory")
-
-
-class EscapeModel(_Section):
-    """``goal: {escape: …}`` — leave the singular region for ``κ ≤ condition_number``."""
-
-    condition_number: Number = Field(SERVO_CONDITION_NUMBER, description="the largest condition number "
-                                     "σ₁/σ_min of the geometric Jacobian at the end, > 1 (default "
-                                     f"{SERVO_CONDITION_NUMBER:g}: MoveIt Servo's slow-down threshold)")
-    direction: Vector | None = Field(None, description="task direction to move in (m numbers; default: "
-                                                       "sign(a)·u_n, or u_n through the self-motion)")
-    hold_orientation: StrictBool = Field(False, description="6-DOF: keep the tool orientation (default "
-                                                            "false)")
-
-
-class EscapeGoalModel(_Section):
-    """``goal: {escape: {condition_number: 17}}``."""
-
-    escape: EscapeModel = Field(description="leave the singular region by the fastest exact motion that ends "
-                                            "at rest where κ ≤ condition_number")
-
-
-class PoseGoalModel(_Section):
-    """``goal: {position: …, rpy | quaternion | rotvec: …}`` — a pose as people write it."""
-
-    position: Vector | None = Field(None, description="tip position [m] in the base frame (3 numbers); with "
-                                                      "relative: the displacement (default: keep the start's)")
-    rpy: Vector | None = Field(None, description="roll, pitch, yaw [rad] (R = Rz(y) Ry(p) Rx(r), URDF/ROS)")
-    quaternion: Vector | None = Field(None, description="unit quaternion [w, x, y, z] (scalar first)")
-    rotvec: Vector | None = Field(None, description="rotation vector [rx, ry, rz] = angle·axis [rad] "
-                                                    "(Universal Robots)")
-    relative: StrictBool = Field(False, description="relative to the start pose (default false: absolute, "
-                                                    "in the base frame)")
-    frame: Literal["base", "tool"] = Field("base", description="relative goals: base | tool (default base)")
 
 
 class ExitProblem(_ProblemBase):

@@ -15,7 +15,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from ..request.base import Request
-from ..request.settings import DEFAULT_TOLERANCE, Gains, VerifySettings, limits_from
+from ..request.defaults import DEFAULT_TOLERANCE
+from ..request.settings import Gains, VerifySettings, limits_from
 from ..request.tasks import ApproachRequest, ExitRequest, TrackRequest
 from ..robots.robot import Robot
 from ..trajectory.reference import Trajectory
@@ -59,8 +60,6 @@ def plan(request: Request, options: PlanOptions = DEFAULT_OPTIONS) -> PlanResult
 
 def _verify_settings(controller: str, gains: Mapping[str, object] | Gains | None, initial_error: object,
                      tolerance: float) -> VerifySettings:
-    if isinstance(gains, Mapping):
-        gains = Gains(**dict(gains))
     return VerifySettings(controller, initial_error, gains, tolerance)
 
 

@@ -3,9 +3,8 @@ the verification settings, the branch; validated once, against the robot."""
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
@@ -15,7 +14,8 @@ from ..analysis.start_state import StartKind, StartState, classify_start
 from ..errors import InvalidInput, NotSingular
 from ..robots.limits import JointLimits
 from ..robots.robot import Robot
-from ..util.arrays import as_vector, fmt_vec, is_number, short_repr
+from ..util.arrays import fmt_vec, is_number, short_repr
+from ..util.values import set_fields
 from .settings import Law, Task, VerifySettings, joint_words
 
 __all__ = ["Request", "checked_configuration", "describe_configuration"]
@@ -32,24 +32,36 @@ def checked_configuration(robot: Robot, value: object, field: str) -> np.ndarray
     return q
 
 
+def _checked_branch(branch: object) -> int | None:
+    if branch is None:
+        return None
+    if not is_number(branch) or float(branch) not in (1.0, -1.0):
+        raise InvalidInput(f"branch: must be +1, -1 or null, got {short_repr(branch)}; allowed: 1, -1 or "
+                           "null (the planner picks)", field="branch")
+    return int(branch)
+
+
 def describe_configuration(value: object, q: np.ndarray) -> str:
     return f"{value!r} = {fmt_vec(q)}" if isinstance(value, str) else fmt_vec(q)
 
 
-@dataclass(frozen=True, eq=False, kw_only=True)
+@dataclass(frozen=True, eq=False, init=False)
 class Request:
     """What every request holds (use :class:`TrackRequest`, :class:`ExitRequest` or
     :class:`ApproachRequest`).
 
     Attributes:
-        robot: the robot; stored centred at ``q_singular`` (``robot.centred_at(q_singular)``).
+        robot: the robot; stored centred at ``q_singular`` (``robot.centred_at(q_singular)``),
+            with its own (model) limits.
         q_singular: the singular configuration, ``n`` numbers [rad] or the name of a named
             configuration; stored as ``(n,)``. It starts a track and an exit and ends an
             approach.
-        limits: :class:`~feasplan.robots.JointLimits` (``None``: the robot's, without a
-            speed or jerk limit). Exits and approaches need ``velocity``; a jerk limit
-            selects the ruckig timing.
-        verify: :class:`VerifySettings`.
+        limits: the :class:`~feasplan.robots.JointLimits` this request is planned and
+            verified under — position, velocity, acceleration and jerk, the one place they
+            are kept (given ``None``: the robot's, without a speed limit for a track, without
+            a jerk limit). Exits and approaches need ``velocity``; a jerk limit selects the
+            jerk-limited timing.
+        verify: :class:`VerifySettings` (also given as a mapping of its arguments).
         branch: ``+1`` / ``−1`` (the root of eq. 7 to leave or arrive on, docs/method.md
             §2) or ``None``: both are tried, the shorter verified plan wins.
         name: a label for reports.
@@ -69,17 +81,24 @@ class Request:
 
     robot: Robot
     q_singular: np.ndarray
-    limits: JointLimits | None = None
-    verify: VerifySettings = field(default_factory=VerifySettings)
-    branch: int | None = None
-    name: str = ""
-    analysis: Singularity = field(init=False, repr=False)
-    start_state: StartState = field(init=False, repr=False)
+    limits: JointLimits
+    verify: VerifySettings
+    branch: int | None
+    name: str
+    analysis: Singularity = field(repr=False)
+    start_state: StartState = field(repr=False)
 
-    def __post_init__(self) -> None:
+    def __init__(self, *, robot: Robot, q_singular: object, limits: JointLimits | None = None,
+                 verify: VerifySettings | Mapping[str, object] | None = None, branch: int | None = None,
+                 name: str = "") -> None:
+        self._store_common(robot, q_singular, limits, verify, branch, name)
+
+    def _store_common(self, base: Robot, given: object, limits: JointLimits | None,
+                      verify: VerifySettings | Mapping[str, object] | None, branch: int | None,
+                      name: str) -> None:
+        """Check and store what every request holds (the robot as given is ``base``)."""
         if type(self) is Request:
             raise TypeError("Request is the common part; build a TrackRequest, ExitRequest or ApproachRequest")
-        base = self.robot
         if not isinstance(base, Robot):
             raise InvalidInput(f"robot: must be a Robot (see feasplan.make_robot), got {short_repr(base)}",
                                field="robot")
@@ -87,7 +106,6 @@ class Request:
             raise InvalidInput(f"robot: {base.name} has {base.n_joints} joints but {base.n_task} task "
                                "coordinates; allowed: a non-redundant robot (as many task coordinates "
                                "as joints)", field="robot")
-        given = self.q_singular
         q0 = checked_configuration(base, given, "q_singular")
         robot = base.centred_at(q0)
         start = classify_start(robot, q0)
@@ -104,28 +122,15 @@ class Request:
                               f"it {what}, so it must be singular; allowed: a singular configuration of "
                               f"{robot.name} (named: {named}); an exit may start near one or anywhere",
                               field="q_singular")
-        object.__setattr__(self, "_given_robot", base)  # for goals written in its own chart
-        object.__setattr__(self, "robot", robot)
-        object.__setattr__(self, "q_singular", q0)
-        object.__setattr__(self, "analysis", s)
-        object.__setattr__(self, "start_state", start)
-        limits = self._checked_limits(robot)
-        object.__setattr__(self, "limits", limits)
-        if not (np.array_equal(limits.position_lower, robot.limits.position_lower)
-                and np.array_equal(limits.position_upper, robot.limits.position_upper)):
-            robot = copy.copy(robot)  # the planner checks positions against robot.limits
-            robot.limits = robot.limits.replace(position_lower=limits.position_lower,
-                                                position_upper=limits.position_upper)
-            object.__setattr__(self, "robot", robot)
-        object.__setattr__(self, "verify", self._checked_verify(robot))
-        object.__setattr__(self, "branch", self._checked_branch())
-        if not isinstance(self.name, str):
-            raise InvalidInput(f"name: must be a string, got {short_repr(self.name)}", field="name")
+        if not isinstance(name, str):
+            raise InvalidInput(f"name: must be a string, got {short_repr(name)}", field="name")
+        set_fields(self, robot=robot, q_singular=q0, limits=self._checked_limits(robot, limits),
+                   verify=VerifySettings.parse(verify).checked(robot), branch=_checked_branch(branch), name=name,
+                   analysis=s, start_state=start)
 
     # -- the shared fields ------------------------------------------------------------
-    def _checked_limits(self, robot: Robot) -> JointLimits:
+    def _checked_limits(self, robot: Robot, limits: JointLimits | None) -> JointLimits:
         n = robot.n_joints
-        limits = self.limits
         if limits is None:  # the robot's, with its speed limit for a motion that needs one
             limits = robot.limits.replace(velocity=None if self.task is Task.TRACK else robot.limits.velocity,
                                           jerk=None)
@@ -141,29 +146,15 @@ class Request:
                                field="limits.joint_velocity")
         return limits
 
-    def _checked_verify(self, robot: Robot) -> VerifySettings:
-        v = self.verify
-        if isinstance(v, Mapping):
-            v = VerifySettings(**dict(v))
-        if not isinstance(v, VerifySettings):
-            raise InvalidInput(f"verify: must be VerifySettings, got {short_repr(v)}", field="verify")
-        n = robot.n_joints
-        if v.initial_error is not None:
-            error = as_vector(v.initial_error, n, "verify.initial_error",
-                              allowed=f"{n} finite numbers ({joint_words(robot)}) [rad]")
-            v = replace(v, initial_error=error)
-        if v.gains is not None:
-            v.gains.k_vector(robot)  # the length of k
-        return v
+    def _arguments(self) -> dict[str, object]:
+        """The constructor arguments that rebuild this request."""
+        return dict(robot=self.robot, q_singular=self.q_singular, limits=self.limits, verify=self.verify,
+                    branch=self.branch, name=self.name)
 
-    def _checked_branch(self) -> int | None:
-        b = self.branch
-        if b is None:
-            return None
-        if not is_number(b) or float(b) not in (1.0, -1.0):
-            raise InvalidInput(f"branch: must be +1, -1 or null, got {short_repr(b)}; allowed: 1, -1 or "
-                               "null (the planner picks)", field="branch")
-        return int(b)
+    def replace(self, **changes: object) -> Request:
+        """This request with some constructor arguments changed, checked again
+        (``request.replace(branch=-1)``)."""
+        return type(self)(**{**self._arguments(), **changes})
 
     # -- derived --------------------------------------------------------------------
     @property

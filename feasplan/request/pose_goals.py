@@ -24,7 +24,7 @@ keeps ``p_s``.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +41,7 @@ from ..robots.rotations import (
     unit_quaternion,
 )
 from ..util.arrays import as_vector, fmt_vec, short_repr
+from ..util.values import set_fields
 
 __all__ = ["FRAMES", "ORIENTATIONS", "KEYS", "MAX_ANGLE", "HALF_TURN_MARGIN", "PoseGoal", "chart_goal",
            "check_chart_goal", "pose_of_chart"]
@@ -89,7 +90,7 @@ def _rotvec(value: object, field: str) -> tuple[float, ...]:
     return tuple(float(v) for v in r)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class PoseGoal:
     """A tip pose goal as a person writes it; every field is checked here.
 
@@ -117,47 +118,51 @@ class PoseGoal:
             what is allowed; ``err.field`` is that field.
     """
 
-    position: tuple[float, float, float] | None = None
-    rpy: tuple[float, float, float] | None = None
-    quaternion: tuple[float, float, float, float] | None = None
-    rotvec: tuple[float, float, float] | None = None
-    relative: bool = False
-    frame: str = "base"
+    position: tuple[float, float, float] | None
+    rpy: tuple[float, float, float] | None
+    quaternion: tuple[float, float, float, float] | None
+    rotvec: tuple[float, float, float] | None
+    relative: bool
+    frame: str
 
-    def __post_init__(self) -> None:
-        given = [name for name in ORIENTATIONS if getattr(self, name) is not None]
+    def __init__(self, position: Sequence[float] | None = None, rpy: Sequence[float] | None = None,
+                 quaternion: Sequence[float] | None = None, rotvec: Sequence[float] | None = None,
+                 relative: bool = False, frame: str = "base") -> None:
+        orientations = {"rpy": rpy, "quaternion": quaternion, "rotvec": rotvec}
+        given = [name for name in ORIENTATIONS if orientations[name] is not None]
         if len(given) > 1:
             raise InvalidInput(f"goal.{given[1]}: given together with goal.{given[0]}; allowed: at most one "
                                f"orientation (rpy, quaternion or rotvec)", field=f"goal.{given[1]}")
-        if self.position is not None:
-            p = np.array(as_vector(self.position, 3, "goal.position", allowed="3 finite numbers (x, y, z) [m]"))
-            object.__setattr__(self, "position", tuple(float(v) for v in p))
-        if self.rpy is not None:
-            object.__setattr__(self, "rpy", _angles(self.rpy, "goal.rpy"))
-        if self.quaternion is not None:
-            q = unit_quaternion(self.quaternion, "goal.quaternion")
-            object.__setattr__(self, "quaternion", tuple(float(v) for v in q))
-        if self.rotvec is not None:
-            object.__setattr__(self, "rotvec", _rotvec(self.rotvec, "goal.rotvec"))
-        if not isinstance(self.relative, (bool, np.bool_)):
-            raise InvalidInput(f"goal.relative: must be true or false, got {short_repr(self.relative)}; "
+        if position is not None:
+            p = np.array(as_vector(position, 3, "goal.position", allowed="3 finite numbers (x, y, z) [m]"))
+            position = tuple(float(v) for v in p)
+        if rpy is not None:
+            rpy = _angles(rpy, "goal.rpy")
+        if quaternion is not None:
+            quaternion = tuple(float(v) for v in unit_quaternion(quaternion, "goal.quaternion"))
+        if rotvec is not None:
+            rotvec = _rotvec(rotvec, "goal.rotvec")
+        if not isinstance(relative, (bool, np.bool_)):
+            raise InvalidInput(f"goal.relative: must be true or false, got {short_repr(relative)}; "
                                f"allowed: true (from the start pose) or false (in the base frame)",
                                field="goal.relative")
-        object.__setattr__(self, "relative", bool(self.relative))
-        if not isinstance(self.frame, str) or self.frame not in FRAMES:
-            hint = did_you_mean(self.frame, FRAMES) if isinstance(self.frame, str) else ""
-            raise InvalidInput(f"goal.frame: unknown frame {short_repr(self.frame)}{hint}; allowed: "
+        if not isinstance(frame, str) or frame not in FRAMES:
+            hint = did_you_mean(frame, FRAMES) if isinstance(frame, str) else ""
+            raise InvalidInput(f"goal.frame: unknown frame {short_repr(frame)}{hint}; allowed: "
                                f"{', '.join(FRAMES)}", field="goal.frame")
-        if self.frame == "tool" and not self.relative:
+        if frame == "tool" and not relative:
             raise InvalidInput("goal.frame: 'tool' needs relative: true (an absolute goal is in the base "
                                "frame), got 'tool'; allowed: base, or tool with relative: true", field="goal.frame")
-        if self.position is None and not given:
+        if position is None and not given:
             raise InvalidInput("goal: gives neither a position nor an orientation; allowed: a position "
                                "and/or one of rpy, quaternion, rotvec", field="goal")
+        set_fields(self, position=position, rpy=rpy, quaternion=quaternion, rotvec=rotvec, relative=bool(relative),
+                   frame=frame)
 
     @classmethod
     def from_mapping(cls, data: object, *, field: str = "goal") -> PoseGoal:
-        """A goal from a mapping with the keys :data:`KEYS` (as in a problem file).
+        """A goal from a mapping with the keys :data:`KEYS` (as in a problem file; its shape
+        is :class:`~feasplan.request.sections.PoseGoalModel`'s).
 
         Args:
             data: e.g. ``{"position": [0.4, 0.1, 0.3], "rpy": [0, 3.1416, 0]}``; ``null``
@@ -167,16 +172,11 @@ class PoseGoal:
         Raises:
             InvalidInput: not a mapping, an unknown key, or any rejection of the constructor.
         """
-        allowed = f"a mapping with the keys {', '.join(KEYS)}"
-        if not isinstance(data, Mapping):
-            raise InvalidInput(f"{field}: must be a mapping, got {short_repr(data)}; allowed: {allowed}", field=field)
-        for key in data:
-            if key not in KEYS:
-                raise InvalidInput(f"{field}: unknown key {short_repr(key)}{did_you_mean(str(key), KEYS)}; "
-                                   f"allowed: {', '.join(KEYS)}", field=f"{field}.{key}")
-        kwargs = {k: v for k, v in data.items() if v is not None}
+        from .sections import PoseGoalModel, parse_section
+
+        model = parse_section(PoseGoalModel, data, field)
         try:
-            return cls(**kwargs)
+            return cls.from_model(model)
         except InvalidInput as err:
             if field == "goal":
                 raise
@@ -185,6 +185,16 @@ class PoseGoal:
             if err.field and text.startswith(err.field):
                 text = where + text[len(err.field):]
             raise InvalidInput(text, field=where) from None
+
+    @classmethod
+    def from_model(cls, model, *, angle_scale: float = 1.0) -> PoseGoal:
+        """A goal from a validated :class:`~feasplan.request.sections.PoseGoalModel`; ``rpy``
+        and ``rotvec`` multiplied by ``angle_scale`` (π/180 for a problem in degrees)."""
+        def scaled(v):
+            return None if v is None else [angle_scale * float(x) for x in v]
+
+        return cls(model.position, scaled(model.rpy), model.quaternion, scaled(model.rotvec), model.relative,
+                   model.frame)
 
     def to_mapping(self) -> dict[str, object]:
         """The goal as a JSON-ready mapping (the keys that are set, and ``relative``, ``frame``)."""

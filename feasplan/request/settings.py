@@ -1,9 +1,9 @@
 """The settings of a request: the task and path words, the control law, its gains, how a
-plan is verified, and joint limits from plain numbers; the defaults live here, once."""
+plan is verified, and joint limits from plain numbers (the defaults: :mod:`.defaults`)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
@@ -13,24 +13,10 @@ from ..errors import InvalidInput, did_you_mean
 from ..robots.limits import LIMIT_FIELDS, JointLimits
 from ..robots.robot import Robot
 from ..util.arrays import as_scalar, as_vector, is_number, short_repr
+from ..util.values import set_fields
+from .defaults import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE
 
-__all__ = ["Task", "PathKind", "Law", "Choice", "Gains", "VerifySettings", "limits_from", "joint_words", "task_words",
-           "DEFAULT_TOLERANCE", "DEFAULT_GAIN_K", "DEFAULT_GAIN_C", "DEFAULT_GAIN_T"]
-
-DEFAULT_TOLERANCE = 1e-6
-"""Default task-error tolerance of the verification, relative to the path size."""
-
-
-DEFAULT_GAIN_K = 10.0
-"""Default closed-loop gains ``k_1 … k_{n−1}`` [1/s] (docs/method.md §4)."""
-
-
-DEFAULT_GAIN_C = 50.0
-"""Default slope ``c`` of ``k_n(t) = c·min(t, T)`` [1/s²]."""
-
-
-DEFAULT_GAIN_T = 0.2
-"""Default time ``T`` after which ``k_n`` stays at ``c·T`` [s]."""
+__all__ = ["Task", "PathKind", "Law", "Choice", "Gains", "VerifySettings", "limits_from", "joint_words", "task_words"]
 
 
 class Choice(str, Enum):
@@ -85,34 +71,43 @@ def task_words(robot: Robot) -> str:
     return ", ".join(robot.task_names)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Gains:
     """The gains of the Section 5 law ``K(t) = U(0) diag(k_1, …, k_{n−1}, c·min(t, T)) U(0)ᵀ``.
 
     Attributes:
         k: ``k_i ≥ 0`` [1/s]: one number for every joint, or ``n`` numbers (the last is
-            replaced by ``k_n(t)``); a tuple once validated.
+            replaced by ``k_n(t)``).
         c: slope of ``k_n(t) = c·t`` [1/s²], ≥ 0.
         T: time after which ``k_n = c·T`` [s], > 0.
     """
 
-    k: float | tuple[float, ...] = DEFAULT_GAIN_K
-    c: float = DEFAULT_GAIN_C
-    T: float = DEFAULT_GAIN_T
+    k: float | tuple[float, ...]
+    c: float
+    T: float
 
-    def __post_init__(self) -> None:
-        if is_number(self.k):
-            k: float | tuple[float, ...] = as_scalar(self.k, "verify.gains.k", nonnegative=True,
-                                                     allowed="one number ≥ 0 or n numbers ≥ 0 [1/s]")
+    def __init__(self, k: float | Sequence[float] = DEFAULT_GAIN_K, c: float = DEFAULT_GAIN_C,
+                 T: float = DEFAULT_GAIN_T) -> None:
+        allowed = "one number ≥ 0 or n numbers ≥ 0 [1/s]"
+        if is_number(k):
+            gains: float | tuple[float, ...] = as_scalar(k, "verify.gains.k", nonnegative=True, allowed=allowed)
         else:
-            size = len(self.k) if isinstance(self.k, (list, tuple, np.ndarray)) else 0
-            k = tuple(as_vector(self.k, size, "verify.gains.k", nonnegative=True,
-                                allowed="one number ≥ 0 or n numbers ≥ 0 [1/s]").tolist())
-        object.__setattr__(self, "k", k)
-        object.__setattr__(self, "c", as_scalar(self.c, "verify.gains.c", nonnegative=True,
-                                                allowed="a number ≥ 0 [1/s²]"))
-        object.__setattr__(self, "T", as_scalar(self.T, "verify.gains.T", positive=True,
-                                                allowed="a positive number [s]"))
+            size = len(k) if isinstance(k, (list, tuple, np.ndarray)) else 0
+            gains = tuple(as_vector(k, size, "verify.gains.k", nonnegative=True, allowed=allowed).tolist())
+        set_fields(self, k=gains,
+                   c=as_scalar(c, "verify.gains.c", nonnegative=True, allowed="a number ≥ 0 [1/s²]"),
+                   T=as_scalar(T, "verify.gains.T", positive=True, allowed="a positive number [s]"))
+
+    @classmethod
+    def parse(cls, value: object) -> Gains:
+        """``value`` as gains: a :class:`Gains`, or ``{k, c, T}`` (the shape of
+        :class:`~feasplan.request.sections.GainsModel`)."""
+        if isinstance(value, Gains):
+            return value
+        from .sections import GainsModel, parse_section
+
+        model = parse_section(GainsModel, value, "verify.gains")
+        return cls(model.k, model.c, model.T)
 
     def k_vector(self, robot: Robot) -> np.ndarray:
         """``k`` as ``n`` numbers (a single number broadcast), checked against the robot."""
@@ -123,12 +118,12 @@ class Gains:
         return np.full(n, float(self.k))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class VerifySettings:
     """How a plan is verified: the control law simulated on it (docs/method.md §8).
 
     Attributes:
-        controller: :class:`Law` (``"open_loop"`` or ``"closed_loop"``).
+        controller: the :class:`Law`.
         initial_error: joint offset added to the start [rad], ``(n,)``, or ``None``. With
             it the *final* task error is checked (the open loop keeps an initial error).
         gains: the closed-loop :class:`Gains` (``None``: the defaults); only for
@@ -136,26 +131,51 @@ class VerifySettings:
         tolerance: task-error tolerance relative to the path size, > 0.
     """
 
-    controller: Law | str = Law.OPEN_LOOP
-    initial_error: np.ndarray | None = None
-    gains: Gains | None = None
-    tolerance: float = DEFAULT_TOLERANCE
+    controller: Law
+    initial_error: np.ndarray | None
+    gains: Gains | None
+    tolerance: float
 
-    def __post_init__(self) -> None:
-        law = Law.parse(self.controller, "verify.controller", "controller")
-        object.__setattr__(self, "controller", law)
-        if self.gains is not None:
+    def __init__(self, controller: Law | str = Law.OPEN_LOOP, initial_error: Sequence[float] | None = None,
+                 gains: Gains | Mapping[str, object] | None = None, tolerance: float = DEFAULT_TOLERANCE) -> None:
+        law = Law.parse(controller, "verify.controller", "controller")
+        if gains is not None:
             if law is not Law.CLOSED_LOOP:
                 raise InvalidInput(f"verify.gains: is only used by controller closed_loop (this "
                                    f"problem's controller is {law})", field="verify.gains")
-            if isinstance(self.gains, Mapping):
-                object.__setattr__(self, "gains", Gains(**dict(self.gains)))
-            elif not isinstance(self.gains, Gains):
-                raise InvalidInput(f"verify.gains: must be {{k, c, T}}, got {short_repr(self.gains)}",
+            if not isinstance(gains, (Gains, Mapping)):
+                raise InvalidInput(f"verify.gains: must be {{k, c, T}}, got {short_repr(gains)}",
                                    field="verify.gains")
-        object.__setattr__(self, "tolerance", as_scalar(
-            self.tolerance, "verify.tolerance", positive=True,
-            allowed="a positive number (relative to the path size)"))
+            gains = Gains.parse(gains)
+        error = None
+        if initial_error is not None:
+            size = len(initial_error) if isinstance(initial_error, (list, tuple, np.ndarray)) else 0
+            error = as_vector(initial_error, size, "verify.initial_error", allowed="n finite numbers [rad]")
+        set_fields(self, controller=law, initial_error=error, gains=gains,
+                   tolerance=as_scalar(tolerance, "verify.tolerance", positive=True,
+                                       allowed="a positive number (relative to the path size)"))
+
+    @classmethod
+    def parse(cls, value: object) -> VerifySettings:
+        """``value`` as settings: a :class:`VerifySettings`, ``None`` (the defaults) or a
+        mapping of its arguments."""
+        if value is None:
+            return cls()
+        if isinstance(value, VerifySettings):
+            return value
+        if isinstance(value, Mapping):
+            return cls(**dict(value))
+        raise InvalidInput(f"verify: must be VerifySettings, got {short_repr(value)}", field="verify")
+
+    def checked(self, robot: Robot) -> VerifySettings:
+        """These settings, their lengths checked against ``robot`` (raises InvalidInput)."""
+        n = robot.n_joints
+        if self.initial_error is not None:
+            as_vector(self.initial_error, n, "verify.initial_error",
+                      allowed=f"{n} finite numbers ({joint_words(robot)}) [rad]")
+        if self.gains is not None:
+            self.gains.k_vector(robot)  # the length of k
+        return self
 
     @property
     def effective_gains(self) -> Gains:
@@ -202,3 +222,5 @@ def _per_joint(value: object, n: int, field_name: str, **kw) -> np.ndarray:
     if is_number(value):
         value = [float(value)] * n
     return as_vector(value, n, field_name, **kw)
+
+

@@ -28,7 +28,7 @@ pose (docs/method.md §1), and ``f(q_singular)`` has orientation coordinates 0.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -36,13 +36,16 @@ import numpy as np
 from ..analysis.singularity import analyze_in_chart
 from ..analysis.start_state import StartKind
 from ..errors import InvalidInput
+from ..robots.limits import JointLimits
+from ..robots.robot import Robot
 from ..trajectory.paths import FormulaPath
 from ..trajectory.reference import Trajectory
 from ..util.arrays import entries, fmt_vec, short_repr
+from ..util.values import set_fields
 from .base import Request, checked_configuration, describe_configuration
-from .goals import START_RTOL, EscapeGoal, goal_in_chart
+from .goals import START_RTOL, EscapeGoal, GoalChart, goal_in_chart, is_escape_mapping
 from .path_spec import PathSpec
-from .settings import PathKind, Task, task_words
+from .settings import PathKind, Task, VerifySettings, task_words
 
 __all__ = ["TrackRequest", "ExitRequest", "ApproachRequest", "TRAJECTORY_CHECK_SAMPLES"]
 
@@ -52,7 +55,7 @@ TRAJECTORY_CHECK_SAMPLES = 201
 must be finite."""
 
 
-@dataclass(frozen=True, eq=False, kw_only=True)
+@dataclass(frozen=True, eq=False, init=False)
 class TrackRequest(Request):
     """Follow a prescribed task trajectory ``ξ(t)`` from ``q_singular``.
 
@@ -65,9 +68,11 @@ class TrackRequest(Request):
     task: ClassVar[Task] = Task.TRACK
     trajectory: Trajectory
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        traj, robot = self.trajectory, self.robot
+    def __init__(self, *, robot: Robot, q_singular: object, trajectory: Trajectory, limits: JointLimits | None = None,
+                 verify: VerifySettings | Mapping[str, object] | None = None, branch: int | None = None,
+                 name: str = "") -> None:
+        self._store_common(robot, q_singular, limits, verify, branch, name)
+        traj, robot = trajectory, self.robot
         m = robot.n_task
         if isinstance(traj, Trajectory) and isinstance(traj.path, FormulaPath) and traj.dim != m:
             raise InvalidInput(f"trajectory.x: has {entries(traj.dim)}, needs {m}, got "
@@ -93,6 +98,10 @@ class TrackRequest(Request):
             raise InvalidInput(f"trajectory.x: starts at {fmt_vec(x0)} (t = 0), not at the singular pose "
                                f"f(q_singular) = {fmt_vec(f0)}; allowed: a trajectory that starts at "
                                "f(q_singular)", field="trajectory.x")
+        set_fields(self, trajectory=traj)
+
+    def _arguments(self) -> dict[str, object]:
+        return {**super()._arguments(), "trajectory": self.trajectory}
 
     def _task_fields(self) -> dict[str, object]:
         path = self.trajectory.path
@@ -103,7 +112,7 @@ class TrackRequest(Request):
         return {"trajectory": traj}
 
 
-@dataclass(frozen=True, eq=False, kw_only=True)
+@dataclass(frozen=True, eq=False, init=False)
 class ExitRequest(Request):
     """Leave ``q_singular`` for a task-space goal, as fast as the joint limits allow.
 
@@ -111,57 +120,70 @@ class ExitRequest(Request):
     (:mod:`feasplan.analysis.start_state`): the exit then starts there, exactly, along a line shaped
     by the nearest singular configuration's analysis.
 
-    Attributes:
-        goal: the task-space goal ``x_g``, shape ``(m,)``, in the task coordinates of the
-            robot given (what its ``fk`` returns; 6-DOF: position [m] and the orientation
-            chart of that robot), stored in the chart centred at ``q_singular``; or a pose
-            goal (:class:`~feasplan.request.pose_goals.PoseGoal`, or ``{"position": …, "rpy" |
+    Args:
+        goal: the task-space goal ``x_g``, ``m`` numbers (6-DOF: position [m] and the
+            orientation chart ``φ``, written in ``goal_chart``); or a pose goal
+            (:class:`~feasplan.request.pose_goals.PoseGoal`, or ``{"position": …, "rpy" |
             "quaternion" | "rotvec": …, "relative": …, "frame": …}``); or an
-            :class:`EscapeGoal` (also as ``{"escape": {"condition_number": 17, …}}``).
+            :class:`~feasplan.request.goals.EscapeGoal` (also ``{"escape": {"condition_number":
+            17, …}}``).
+        goal_chart: the chart of a goal given as numbers
+            (:class:`~feasplan.request.goals.GoalChart`): ``"robot"`` (default: what the
+            ``robot`` given returns from ``fk``) or ``"q_singular"`` (the chart centred at the
+            pose of ``q_singular``, as problem files write goals).
         path: ``"line"`` (default), ``"free"``, ``{"waypoints": [[…], …]}`` or a
-            :class:`PathSpec`; stored as a PathSpec.
+            :class:`~feasplan.request.path_spec.PathSpec`.
         measured_start: where the robot is when the motion starts, when that is not
-            ``q_singular`` (``None``): the exit from a near-singular start planned through
-            its nearest singular configuration ``q_singular = q*`` starts at the measured
-            ``q`` (:meth:`from_nearest_singular`, :meth:`starting_at`), shape ``(n,)``.
+            ``q_singular`` (``None``): the exit from a near-singular start planned through its
+            nearest singular configuration ``q_singular = q*`` starts at the measured ``q``
+            (:meth:`from_nearest_singular`, :meth:`starting_at`), ``n`` numbers [rad].
+        robot, q_singular, limits, verify, branch, name: as for :class:`~feasplan.request.base.Request`.
+
+    Attributes:
+        goal: the chart goal ``x_g`` in the chart centred at ``q_singular``, shape ``(m,)``;
+            ``None`` for an escape.
+        escape: the :class:`~feasplan.request.goals.EscapeGoal`, or ``None``.
+        path: the :class:`~feasplan.request.path_spec.PathSpec`.
+        measured_start: shape ``(n,)``, or ``None``.
     """
 
     task: ClassVar[Task] = Task.EXIT
-    goal: np.ndarray
-    path: PathSpec | str | Mapping = PathKind.LINE.value
-    measured_start: np.ndarray | None = None
+    goal: np.ndarray | None
+    escape: EscapeGoal | None
+    path: PathSpec
+    measured_start: np.ndarray | None
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        goal = self.goal
-        if isinstance(goal, Mapping) and "escape" in goal:
-            if set(goal) != {"escape"}:
-                raise InvalidInput(f"goal: an escape goal has only the key escape, got {sorted(goal)}",
-                                   field="goal")
-            spec = goal["escape"] or {}
-            if not isinstance(spec, Mapping):
-                raise InvalidInput(f"goal.escape: must be a mapping, got {short_repr(spec)}", field="goal.escape")
-            goal = EscapeGoal(**dict(spec))
-        if isinstance(goal, EscapeGoal):
-            object.__setattr__(self, "goal", goal.checked(self.robot))
+    def __init__(self, *, robot: Robot, q_singular: object, goal: object, goal_chart: GoalChart | str = "robot",
+                 path: PathSpec | str | Mapping[str, object] = PathKind.LINE.value,
+                 measured_start: object | None = None, limits: JointLimits | None = None,
+                 verify: VerifySettings | Mapping[str, object] | None = None, branch: int | None = None,
+                 name: str = "") -> None:
+        self._store_common(robot, q_singular, limits, verify, branch, name)
+        chart = GoalChart.parse(goal_chart, "goal_chart", "goal chart")
+        escape = EscapeGoal.from_mapping(goal) if is_escape_mapping(goal) else goal
+        if isinstance(escape, EscapeGoal):
+            escape, chart_goal = escape.checked(self.robot), None
         else:
-            object.__setattr__(self, "goal", goal_in_chart(self._given_robot, self.robot, goal, self.q_singular))
-        object.__setattr__(self, "path", PathSpec.parse(self.path, self.robot))
-        if self.start_state.kind is not StartKind.SINGULAR and self.path.kind is not PathKind.LINE:
-            raise InvalidInput(f"path: {self.path.to_value()!r} is planned from a singular start only; this is a "
+            escape, chart_goal = None, goal_in_chart(robot, self.robot, goal, self.q_singular, chart)
+        spec = PathSpec.parse(path, self.robot)
+        if self.start_state.kind is not StartKind.SINGULAR and spec.kind is not PathKind.LINE:
+            raise InvalidInput(f"path: {spec.to_value()!r} is planned from a singular start only; this is a "
                                f"{self.start_state.describe()}; allowed: line", field="path")
-        if self.measured_start is not None:
-            object.__setattr__(self, "measured_start", checked_configuration(self.robot, self.measured_start,
-                                                                             "measured_start"))
+        start = None if measured_start is None else checked_configuration(self.robot, measured_start, "measured_start")
+        set_fields(self, goal=chart_goal, escape=escape, path=spec, measured_start=start)
 
     @property
     def start(self) -> np.ndarray:
         """Where the motion starts: :attr:`measured_start`, else ``q_singular``."""
         return self.q_singular if self.measured_start is None else self.measured_start
 
+    def _arguments(self) -> dict[str, object]:
+        return {**super()._arguments(), "goal": self.escape if self.escape is not None else self.goal,
+                "goal_chart": GoalChart.Q_SINGULAR, "path": self.path, "measured_start": self.measured_start}
+
     def with_goal(self, goal: np.ndarray, branch: int | None) -> ExitRequest:
         """The same exit to another goal (task coordinates in this request's chart), on ``branch``."""
-        return replace(self, goal=goal, branch=branch)
+        return self.replace(goal=goal, branch=branch)
 
     def from_nearest_singular(self) -> ExitRequest:
         """The same exit from the nearest singular configuration ``q*`` of a near-singular
@@ -169,23 +191,18 @@ class ExitRequest(Request):
         q_star = self.start_state.nearest
         if q_star is None:
             raise InvalidInput("q_singular: no singular configuration is near this start", field="q_singular")
-        return replace(self, q_singular=q_star)
+        return self.replace(q_singular=q_star, goal_chart=GoalChart.ROBOT, measured_start=None)
 
     def starting_at(self, q: np.ndarray) -> ExitRequest:
         """The same exit (from ``q_singular``) with the robot at ``q`` when it starts."""
-        return replace(self, measured_start=q)
-
-    @property
-    def escape(self) -> EscapeGoal | None:
-        """The escape goal, or ``None`` for a goal pose."""
-        return self.goal if isinstance(self.goal, EscapeGoal) else None
+        return self.replace(measured_start=q)
 
     def _task_fields(self) -> dict[str, object]:
-        goal = self.goal.to_dict() if isinstance(self.goal, EscapeGoal) else self.goal.tolist()
+        goal = self.escape.to_dict() if self.escape is not None else self.goal.tolist()
         return {"goal": goal, "path": self.path.to_value()}
 
 
-@dataclass(frozen=True, eq=False, kw_only=True)
+@dataclass(frozen=True, eq=False, init=False)
 class ApproachRequest(Request):
     """Arrive at ``q_singular`` exactly and at rest, from the regular ``q_start``.
 
@@ -198,26 +215,28 @@ class ApproachRequest(Request):
 
     task: ClassVar[Task] = Task.APPROACH
     q_start: np.ndarray
-    path: PathSpec | str | Mapping = PathKind.LINE.value
+    path: PathSpec
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        given = self.q_start
-        q_start = checked_configuration(self.robot, given, "q_start")
-        regular = analyze_in_chart(self.robot, q_start)
+    def __init__(self, *, robot: Robot, q_singular: object, q_start: object,
+                 path: PathSpec | str | Mapping[str, object] = PathKind.LINE.value, limits: JointLimits | None = None,
+                 verify: VerifySettings | Mapping[str, object] | None = None, branch: int | None = None,
+                 name: str = "") -> None:
+        self._store_common(robot, q_singular, limits, verify, branch, name)
+        start = checked_configuration(self.robot, q_start, "q_start")
+        regular = analyze_in_chart(self.robot, start)
         if regular.is_singular:
-            raise InvalidInput(f"q_start: {describe_configuration(given, q_start)} is singular: σ_min = "
+            raise InvalidInput(f"q_start: {describe_configuration(q_start, start)} is singular: σ_min = "
                                f"{regular.sigma_min:.3g} ≤ tolerance {regular.tolerance:.3g}; allowed: a "
                                "regular configuration (an approach starts away from the singularity)",
                                field="q_start")
-        object.__setattr__(self, "q_start", q_start)
-        object.__setattr__(self, "path", PathSpec.parse(self.path, self.robot))
+        set_fields(self, q_start=start, path=PathSpec.parse(path, self.robot))
 
     @property
     def start(self) -> np.ndarray:
         return self.q_start
 
+    def _arguments(self) -> dict[str, object]:
+        return {**super()._arguments(), "q_start": self.q_start, "path": self.path}
+
     def _task_fields(self) -> dict[str, object]:
         return {"q_start": self.q_start.tolist(), "path": self.path.to_value()}
-
-

@@ -117,19 +117,19 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
                 if q_goal is None:
                     return Candidate(branch, Status.INFEASIBLE, Why(Reason.GOAL_OUT_OF_REACH_ON_BRANCH,
                                                                     {"goal": fmt_vec(target), "branch": branch}))
-                pplan = plan_free_exit(robot, s, target, branch, limits.velocity, q_goal)
+                pplan = plan_free_exit(robot, s, target, branch, limits, q_goal)
             else:
-                pplan = plan_free_approach(robot, s, request.q_start, branch, limits.velocity)
+                pplan = plan_free_approach(robot, s, request.q_start, branch, limits)
     if not pplan.ok:
         return Candidate(branch, Status.INFEASIBLE, pplan.why, pplan, timings=clock.stages())
     # -- stage 2: the joint path
     with clock.stage("lift"):
         if pplan.joint_path is not None:
             jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
-                                          s.branch_side(branch))
+                                          s.branch_side(branch), limits=limits)
         else:
             jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch),
-                              compiled=options.compiled_lift and not near_singular_end)
+                              compiled=options.compiled_lift and not near_singular_end, limits=limits)
     if not jplan.ok:
         return Candidate(branch, jplan.status, jplan.why.within(prefix=f"branch {branch:+d}: "), pplan, jplan,
                          timings=clock.stages())

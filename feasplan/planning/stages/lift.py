@@ -23,6 +23,7 @@ from ...analysis.singularity import analyze_in_chart
 from ...analysis.svd import NEAR_SINGULAR_RTOL, ON_SINGULAR_SET_RTOL, signed_sigma_n_many
 from ...control.open_loop import OpenLoop
 from ...reasons import Reason, Why
+from ...robots.limits import JointLimits
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath
@@ -144,16 +145,18 @@ class JointPathPlan:
 
 def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, sign_ref: float,
                      scale: float, expected_sign: float = 0.0,
-                     allow_crossing: bool = False) -> tuple[Status, str, float, np.ndarray, tuple[float, ...]]:
+                     allow_crossing: bool = False, limits: JointLimits | None = None
+                     ) -> tuple[Status, Why, float, np.ndarray, tuple[float, ...]]:
     """Check the joint path ``q(σ)`` at the parameters ``s`` (sorted, shape ``(N,)``).
 
     Checks ``‖f(q(σ)) − ξ(σ)‖ ≤ LIFT_TOLERANCE·scale``; that the signed ``σ_n`` starts with
     the sign ``expected_sign`` of the requested branch (when given); and the joint position
-    limits. Where the signed ``σ_n`` changes sign or comes within ``ON_SINGULAR_SET_RTOL·σ₁`` of zero
-    away from the singular end, the path meets another singular configuration: refused for
-    a joint-space curve (its task image may stall there), allowed with ``allow_crossing`` —
-    a lifted task path that still meets ``ξ(σ)`` to the tolerance passes through it smoothly
-    (docs/method.md §7), and the crossings are returned.
+    limits (``limits``: the request's; ``None``: the robot's). Where the signed ``σ_n``
+    changes sign or comes within ``ON_SINGULAR_SET_RTOL·σ₁`` of zero away from the singular
+    end, the path meets another singular configuration: refused for a joint-space curve (its
+    task image may stall there), allowed with ``allow_crossing`` — a lifted task path that
+    still meets ``ξ(σ)`` to the tolerance passes through it smoothly (docs/method.md §7),
+    and the crossings are returned.
 
     Returns:
         ``(status, why, residual, signed σ_n at s, σ of the crossings)``.
@@ -184,7 +187,7 @@ def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, s
                     residual, sig, ())
         at = np.nonzero(moving)[0][flips + 1] if flips.size else np.nonzero(near_zero)[0][:1]
         crossings = tuple(float(s[i]) for i in at)
-    lo, hi = robot.limits.position_lower, robot.limits.position_upper
+    lo, hi = (limits or robot.limits).position_lower, (limits or robot.limits).position_upper
     bad = np.nonzero(np.any((q < lo - 1e-9) | (q > hi + 1e-9), axis=1))[0]
     if bad.size:
         k = int(bad[0])
@@ -227,7 +230,8 @@ def _with_midpoints(s: np.ndarray) -> np.ndarray:
 
 def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int,
               grid: np.ndarray | None = None, sign_ref: float = 1.0,
-              expected_sign: float = 0.0, compiled: bool = True) -> JointPathPlan:
+              expected_sign: float = 0.0, compiled: bool = True,
+              limits: JointLimits | None = None) -> JointPathPlan:
     """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result.
 
     The samples of the integration are refined (midpoints added where the quintic spline
@@ -253,7 +257,8 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         w0 = law.path_velocity(np.asarray(q_singular, float), ReferenceSample(0.0, 0.0, x, x_s, x_ss, 1.0, 0.0))
         dense = lift_samples(robot, task_path, np.asarray(q_singular, float), w0, grid, REFINE_LEVELS)
         if dense is not None:
-            plan = _refined(robot, task_path, dense, grid, sign_ref, scale, expected_sign, branch, t0, REFINE_LEVELS)
+            plan = _refined(robot, task_path, dense, grid, sign_ref, scale, expected_sign, branch, t0, REFINE_LEVELS,
+                            limits)
             if plan is not None and plan.status is Status.OK and not plan.crossings:
                 return plan
 
@@ -289,11 +294,12 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
                                                              sol.message), branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
     return _refined(robot, task_path, lambda pts: sol.sol(pts).T, grid, sign_ref, scale, expected_sign, branch,
-                    t0, REFINE_ROUNDS)
+                    t0, REFINE_ROUNDS, limits)
 
 
 def _refined(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: float, scale: float,
-             expected_sign: float, branch: int, t0: float, rounds: int) -> JointPathPlan | None:
+             expected_sign: float, branch: int, t0: float, rounds: int,
+             limits: JointLimits | None = None) -> JointPathPlan | None:
     """The quintic spline through the integration's samples, refined and checked.
 
     ``dense(σ)`` gives ``q`` at sorted parameters (``None`` where it has none). Returns
@@ -319,7 +325,8 @@ def _refined(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: f
         return None
     spline = SplinePath(samples, q, k=5)
     status, why, residual, sig, crossings = check_joint_path(robot, task_path, spline, _with_midpoints(samples),
-                                                                sign_ref, scale, expected_sign, allow_crossing=True)
+                                                             sign_ref, scale, expected_sign, allow_crossing=True,
+                                                             limits=limits)
     if not converged:
         why = why.within(suffix=f"; the spline refinement stopped after {rounds} rounds ({samples.size} samples)")
     return JointPathPlan(status, why, branch, spline if status is Status.OK else None, samples, q, residual,
@@ -328,13 +335,14 @@ def _refined(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: f
 
 def joint_path_from_curve(robot: Robot, task_path: Path, curve: Path, branch: int,
                           grid: np.ndarray | None = None, sign_ref: float = 1.0,
-                          expected_sign: float = 0.0) -> JointPathPlan:
-    """Stage 2 for paths planned in joint space: sample and check ``q(σ)``."""
+                          expected_sign: float = 0.0, limits: JointLimits | None = None) -> JointPathPlan:
+    """Stage 2 for paths planned in joint space: sample and check ``q(σ)`` (within ``limits``,
+    the request's; ``None``: the robot's)."""
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else grid
     scale = path_size(task_path, grid)
     status, why, residual, sig, _ = check_joint_path(robot, task_path, curve, _with_midpoints(grid),
-                                                        sign_ref, scale, expected_sign)
+                                                     sign_ref, scale, expected_sign, limits=limits)
     q = curve.evaluate_many(grid)[0]
     return JointPathPlan(status, why, branch, curve if status is Status.OK else None, grid, q, residual,
                          sig, time.perf_counter() - t0)

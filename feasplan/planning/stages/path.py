@@ -42,6 +42,7 @@ import numpy as np
 from ...analysis.cases import Case
 from ...analysis.singularity import Singularity
 from ...reasons import Reason, Why
+from ...robots.limits import JointLimits
 from ...robots.robot import Robot
 from ...status import Status
 from ...trajectory.bezier import BezierPath, basis, casadi_bezier, derivative_operator, gram
@@ -252,7 +253,7 @@ def _rate_row(s: Singularity, deg: int, branch: int) -> np.ndarray:
 
 
 def plan_free_approach(robot: Robot, s: Singularity, q_start: np.ndarray, branch: int,
-                       vmax: np.ndarray) -> TaskPathPlan:
+                       limits: JointLimits) -> TaskPathPlan:
     """Joint-space Bézier ``q(σ)`` from ``q_s`` (σ = 0) to ``q_start`` (σ = 1), osqp QP."""
     t0 = time.perf_counter()
     n, deg = s.n, FREE_DEGREE
@@ -270,13 +271,13 @@ def plan_free_approach(robot: Robot, s: Singularity, q_start: np.ndarray, branch
             row = np.zeros(nv)
             row[i * (deg + 1) + k] = 1.0
             rows.append(row)
-            lo.append(robot.limits.position_lower[i])
-            hi.append(robot.limits.position_upper[i])
+            lo.append(limits.position_lower[i])
+            hi.append(limits.position_upper[i])
     dq = float(np.linalg.norm(q_start - s.q))
     rows.append(_rate_row(s, deg, branch))
     lo.append(SIGMA_RATE_MARGIN * float(np.linalg.norm(s.dL[0] @ s.v_n)) * dq)
     hi.append(np.inf)
-    sol = solve_qp(2 * _energy_matrix(deg, n, vmax), np.zeros(nv), np.array(rows), np.array(lo),
+    sol = solve_qp(2 * _energy_matrix(deg, n, limits.velocity), np.zeros(nv), np.array(rows), np.array(lo),
                    np.array(hi))
     if not sol.found:
         return _infeasible("free", Why(Reason.FREE_APPROACH_FAILED, {"branch": branch, "status": sol.status}))
@@ -285,7 +286,7 @@ def plan_free_approach(robot: Robot, s: Singularity, q_start: np.ndarray, branch
 
 
 def plan_free_exit(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int,
-                   vmax: np.ndarray, q_guess: np.ndarray) -> TaskPathPlan:
+                   limits: JointLimits, q_guess: np.ndarray) -> TaskPathPlan:
     """Joint-space Bézier from ``q_s`` with ``f(q(1)) = x_goal``: casadi/ipopt NLP.
 
     Args:
@@ -298,7 +299,7 @@ def plan_free_exit(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int
     Q = opti.variable(n, deg + 1)  # column k = control point k
     opti.subject_to(Q[:, 0] == s.q)
     opti.subject_to(f(Q[:, deg]) == x_goal)
-    lo, hi = robot.limits.position_lower, robot.limits.position_upper
+    lo, hi = limits.position_lower, limits.position_upper
     for i in range(n):
         if np.isfinite(lo[i]):
             opti.subject_to(Q[i, :] >= lo[i])
@@ -309,7 +310,7 @@ def plan_free_exit(robot: Robot, s: Singularity, x_goal: np.ndarray, branch: int
     dq = float(np.linalg.norm(q_guess - s.q))
     opti.subject_to(ca.mtimes(row[None, :], vecQ) >=
                     SIGMA_RATE_MARGIN * float(np.linalg.norm(s.dL[0] @ s.v_n)) * dq)
-    H = _energy_matrix(deg, n, vmax)
+    H = _energy_matrix(deg, n, limits.velocity)
     opti.minimize(ca.mtimes([vecQ.T, H, vecQ]))
     guess = s.q[:, None] + np.linspace(0, 1, deg + 1)[None, :] * (q_guess - s.q)[:, None]
     opti.set_initial(Q, guess)

@@ -61,7 +61,7 @@ def plan_through_self_motion(request: ExitRequest | ApproachRequest, target: np.
     """
     s, robot = request.analysis, request.robot
     with clock.stage("self_motion"):
-        motion = trace_self_motion(robot, s.q)
+        motion = trace_self_motion(robot, s.q, limits=request.limits)
 
     def refuse(cause: Why) -> PlanResult:
         return PlanResult(request, Status.INFEASIBLE, Why(Reason.SELF_MOTION_REFUSED, {"refused": refused.why,
