@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import subprocess
 import sys
@@ -36,16 +35,6 @@ def shipped_run(tmp_path_factory) -> ShippedRun:
     proc = subprocess.run([sys.executable, "-m", "feasplan", "plan", str(PROBLEMS), "--out", str(out),
                            "--workers", "2"], capture_output=True, text=True, timeout=600)
     return ShippedRun(out, proc.returncode, proc.stdout, proc.stderr)
-
-
-@pytest.fixture(scope="session")
-def shipped_documents(shipped_run) -> dict[str, dict]:
-    """Every shipped problem's result JSON, by problem name."""
-    docs = {}
-    for path in shipped_run.out.glob("*.json"):
-        doc = json.loads(path.read_text())
-        docs[doc["name"]] = doc
-    return docs
 
 
 @pytest.fixture(scope="session")

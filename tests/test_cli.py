@@ -12,10 +12,11 @@ import sys
 import textwrap
 
 import pytest
+from paths import ROOT as ROOT_DIR
 
 from feasplan.cli import main
 
-ROOT = os.path.join(os.path.dirname(__file__), "..")
+ROOT = str(ROOT_DIR)
 GOOD_EXIT = """
 name: good-exit
 robot: planar2r
@@ -160,7 +161,8 @@ def test_unwritable_out(run, tmp_path):
 
 
 def test_plan_outputs_and_workers_agree(run, tmp_path):
-    """JSON with the documented keys, CSV, PNG with --plots; --workers 2 == --workers 1."""
+    """JSON with the documented keys, CSV, PNG with --plots (drawn by a worker process);
+    --workers 2 == --workers 1."""
     probs = tmp_path / "probs"
     probs.mkdir()
     write(probs, "one.yaml", GOOD_EXIT)
@@ -183,7 +185,8 @@ def test_plan_outputs_and_workers_agree(run, tmp_path):
     for workers in ("1", "2"):
         out = tmp_path / f"out{workers}"
         plan = feasplan if workers == "2" else run  # worker processes: a real process
-        proc = plan("plan", str(probs), "--out", str(out), "--workers", workers, "--plots")
+        plots = ("--plots",) if workers == "2" else ()  # PNGs drawn in the worker processes
+        proc = plan("plan", str(probs), "--out", str(out), "--workers", workers, *plots)
         assert proc.returncode == 1, proc.stderr  # one problem is (unexpectedly) infeasible
         results[workers] = {p.stem: json.loads(p.read_text()) for p in out.glob("*.json")}
     one = results["1"]
@@ -197,7 +200,7 @@ def test_plan_outputs_and_workers_agree(run, tmp_path):
     for key in ("controller", "max_task_error", "final_task_error", "max_joint_velocity_ratio", "passed"):
         assert key in doc["verification"]
     assert one["infeasible"]["status"] == "infeasible" and "sign(a)·u_n" in one["infeasible"]["message"]
-    assert (tmp_path / "out1" / "good-exit.png").stat().st_size > 5000
+    assert (tmp_path / "out2" / "good-exit.png").stat().st_size > 5000
     for name, doc1 in one.items():
         doc2 = results["2"][name]
         assert doc1["status"] == doc2["status"]

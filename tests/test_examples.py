@@ -8,8 +8,9 @@ import subprocess
 import sys
 
 import pytest
+from paths import EXAMPLES as EXAMPLES_DIR
 
-EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "examples")
+EXAMPLES = str(EXAMPLES_DIR)
 
 
 def run_example(name: str, tmp_path) -> str:

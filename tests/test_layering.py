@@ -8,8 +8,8 @@ import re
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "feasplan"
 
 
@@ -128,11 +128,13 @@ def test_the_core_imports_no_plotting_and_no_yaml():
 
 
 def test_no_reference_outside_the_repository():
-    """The code, the README and docs/ cite docs/method.md, never a file outside the repository."""
-    files = [*PACKAGE.rglob("*.py"), ROOT / "README.md", *(ROOT / "docs").rglob("*.md")]
+    """The code, the tests, the examples, the README and docs/ cite docs/method.md, never a
+    file outside the repository."""
+    files = [*PACKAGE.rglob("*.py"), ROOT / "README.md", *(ROOT / "docs").rglob("*.md"),
+             *(ROOT / "tests").rglob("*.py"), *(ROOT / "examples").rglob("*.py")]
     for f in files:
         text = f.read_text(encoding="utf-8")
-        for pattern in (r"MATH\.md", r"\.\./shared", r"DEPENDENCIES\.md", r"ARCHITECTURE\.md", r"seeds/"):
+        for pattern in (r"MATH\.md", r"\.\./shared", r"DEPENDENCIES\.md", r"ARCHITECTURE\.md", r"seeds\/"):
             assert not re.search(pattern, text), f"{f.relative_to(ROOT)} cites {pattern}"
     assert (ROOT / "docs" / "method.md").is_file()
 

@@ -6,8 +6,9 @@ import subprocess
 import sys
 
 import pytest
+from paths import ROOT as ROOT_DIR
 
-ROOT = os.path.join(os.path.dirname(__file__), "..")
+ROOT = str(ROOT_DIR)
 
 
 def test_ruff_clean():

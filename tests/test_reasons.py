@@ -5,17 +5,15 @@ from __future__ import annotations
 import ast
 import json
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
+from paths import PACKAGE
 
 from feasplan import ApproachRequest, ExitRequest, PlanResult, Reason, Status, Why, plan_exit
 from feasplan.reasons import DEFAULT_APPROACH_HINT, DEFAULT_HINT
 from feasplan.request import limits_from
-
-PACKAGE = Path(__file__).resolve().parents[1] / "feasplan"
 
 
 def test_every_reason_renders_from_its_own_fields():
@@ -113,16 +111,24 @@ def test_stage_results_carry_a_why():
         assert "reason" not in hints and "message" not in hints, cls
 
 
+@pytest.fixture(scope="module")
+def documents(shipped_plans):
+    """The result document of every shipped problem (as the batch writes it), by name."""
+    from feasplan.report.summary import result_document
+
+    return {name: result_document(result, "problems", "ok") for name, (_, result) in shipped_plans.items()}
+
+
 @pytest.mark.parametrize("name", ["infeasible-outward", "exit-2r-radial", "paper-section6"])
-def test_result_documents_carry_the_reason_code(shipped_documents, name):
-    """The JSON of every shipped problem has a reason code from the one enum, beside the message."""
-    doc = shipped_documents[name]
-    assert Reason(doc["reason"]).value == doc["reason"]
-    assert doc["message"] and doc["summary"]["reason"] == doc["reason"]
+def test_result_documents_carry_the_reason_code(documents, shipped_plans, name):
+    """The JSON of a shipped problem has a reason code from the one enum, beside the message."""
+    doc = documents[name]
+    assert Reason(doc["reason"]) is shipped_plans[name][1].reason
+    assert doc["message"] == shipped_plans[name][1].message
 
 
-def test_every_shipped_document_has_a_reason(shipped_documents):
-    for name, doc in shipped_documents.items():
+def test_every_shipped_document_has_a_reason(documents):
+    for name, doc in documents.items():
         assert doc["reason"] in {r.value for r in Reason}, name
         assert json.dumps(doc["reason"])
 

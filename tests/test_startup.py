@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from paths import PROBLEMS
 
 from feasplan.batch.run import MAX_DEFAULT_WORKERS, MIN_PROBLEMS_PER_WORKER, default_workers
 from feasplan.io.loader import load_problems, rebuild
@@ -44,9 +45,8 @@ def test_default_workers(problems, cpus, expected):
 
 
 def test_origin_pickles_and_rebuilds_the_same_request(tmp_path):
-    from pathlib import Path
 
-    shipped = Path(__file__).resolve().parents[1] / "problems"
+    shipped = PROBLEMS
     for item in load_problems([shipped]):
         if not item.ok:
             continue

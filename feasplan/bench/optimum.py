@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-__all__ = ["radial_2r_optimum", "velocity_limited_2r_line_optimum", "ik_2r"]
+__all__ = ["radial_2r_optimum", "velocity_limited_2r_line_optimum", "ik_2r", "rest_to_rest_time"]
 
 X_SINGULAR = np.array([2.0, 0.0])
 """Tip of the unit-link planar 2R at full extension."""
@@ -43,6 +43,22 @@ def _jacobian_2r(q: np.ndarray) -> np.ndarray:
     return np.array([[-s1 - s12, -s12], [c1 + c12, c12]])
 
 
+def rest_to_rest_time(distance: float, vmax: float, amax: float, jmax: float | None = None) -> float:
+    """The time-optimal rest-to-rest duration of one axis over ``distance`` [s].
+
+    Without a jerk limit: bang-coast-bang, ``D/v + v/a`` when the speed limit is reached
+    (``D ≥ v²/a``), else the triangle ``2√(D/a)``. With one: the seven-segment profile
+    ``D/v + v/a + a/j``, valid when the acceleration limit and the cruise speed are reached
+    (``v/a ≥ a/j`` and ``D ≥ v(v/a + a/j)``; ``ValueError`` otherwise).
+    """
+    d = abs(float(distance))
+    if jmax is not None:
+        if vmax / amax < amax / jmax or d < vmax * (vmax / amax + amax / jmax):
+            raise ValueError("the closed form needs v/a ≥ a/j and room to cruise")
+        return d / vmax + vmax / amax + amax / jmax
+    return d / vmax + vmax / amax if d >= vmax**2 / amax else 2.0 * math.sqrt(d / amax)
+
+
 def radial_2r_optimum(rho: float = 1.0, vmax: float = 1.5, amax: float = 10.0,
                       jmax: float | None = None) -> dict[str, float]:
     """The time-optimal radial exit from ``(2, 0)`` to ``(rho, 0)`` [s], and its pieces.
@@ -57,12 +73,7 @@ def radial_2r_optimum(rho: float = 1.0, vmax: float = 1.5, amax: float = 10.0,
     if not (0.0 < rho < 2.0):
         raise ValueError(f"rho must lie in (0, 2), got {rho}")
     d = abs(ik_2r(np.array([rho, 0.0]), 1.0)[1])
-    if jmax is not None:
-        if vmax / amax < amax / jmax or d < vmax * (vmax / amax + amax / jmax):
-            raise ValueError("the closed form needs v/a ≥ a/j and room to cruise")
-        return {"T": d / vmax + vmax / amax + amax / jmax, "q2_travel": d, "binding_joint": 2}
-    t = d / vmax + vmax / amax if d >= vmax**2 / amax else 2.0 * math.sqrt(d / amax)
-    return {"T": t, "q2_travel": d, "binding_joint": 2}
+    return {"T": rest_to_rest_time(d, vmax, amax, jmax), "q2_travel": d, "binding_joint": 2}
 
 
 def velocity_limited_2r_line_optimum(goal: object, vmax: object,

@@ -92,8 +92,9 @@ __all__ = ["Suite", "SUITES", "BenchReport", "run_bench", "add_arguments", "run_
 
 log = logging.getLogger(__name__)
 
-PROBLEMS_DIR = Path(__file__).resolve().parents[2] / "problems"
-"""Where the bench reads its cases by default: the repository's ``problems/`` folder."""
+PROBLEMS_DIR = Path("problems")
+"""Where the bench reads its cases by default: ``problems/`` of the current folder (the
+repository's, where the README's commands run); ``--problems DIR`` names another."""
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,8 @@ SUITES = {
     "batch": Suite("batch", (), "exit-2r-line-up", (), (), 100, speedup_count=400, engine_count=1000,
                    memory_counts=(1000, 10000)),
     "smoke": Suite("smoke", ("exit-2r-radial", "paper-section6"), "exit-2r-line-up", ((50, 10), (100, 20)),
-                   ("exit-2r-line-up", "exit-3r-line"), 4, engine_count=4, engine_workers=(1,), memory_counts=(4,)),
+                   ("exit-2r-line-up", "exit-3r-line"), 4, batch_workers=(2,), engine_count=4, engine_workers=(1,),
+                   memory_counts=(4,)),
 }
 """The suites by name (cases are problem names in ``problems/``)."""
 
@@ -176,8 +178,9 @@ def load_cases(names: Sequence[str], problems: str | os.PathLike = PROBLEMS_DIR)
     """
     folder = Path(problems)
     if not folder.is_dir():
-        raise InvalidInput(f"--problems: {str(folder)!r} is not a folder of problem files; give the "
-                           "folder holding the shipped problems (problems/ in the repository)")
+        raise InvalidInput(f"--problems: {str(folder)!r} is not a folder of problem files; run from the "
+                           "repository's root, or give the folder holding the shipped problems "
+                           "(--problems path/to/problems)", field="problems")
     loaded = {item.name: item for item in load_problems([str(folder)])}
     out = {}
     for name in names:

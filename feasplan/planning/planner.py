@@ -80,7 +80,7 @@ def plan_exit(robot: Robot, q_singular: object, goal: object, *, path: object = 
         path: ``"line"``, ``"free"`` or ``{"waypoints": [[...], ...]}``.
         velocity: joint speed limits, shape ``(n,)`` [rad/s] (required).
         acceleration: joint acceleration limits [rad/s²] (default: the robot's).
-        jerk: joint jerk limits [rad/s³] (optional; selects the ruckig timing).
+        jerk: joint jerk limits [rad/s³] (optional; selects the jerk-limited timing).
         branch: ``+1``/``−1`` (the root of eq. 7) or ``None`` for the shorter.
         controller: ``"open_loop"`` or ``"closed_loop"`` for the verification.
         gains: closed-loop gains ``{"k": …, "c": …, "T": …}`` (closed loop only).

@@ -16,6 +16,7 @@ mid-batch loses no problem: the scheduler runs its chunks elsewhere.
 from __future__ import annotations
 
 import math
+import socket
 import threading
 from collections.abc import Iterator, Sequence
 
@@ -59,6 +60,18 @@ def plan_chunk(jobs: Sequence[Job], outputs: Outputs, timeout: float | None) -> 
         return list(_POOL.run(jobs, outputs))
 
 
+def _reachable(address: str) -> None:
+    """Fail at once where nothing listens at a ``tcp://HOST:PORT`` address (a refused
+    connection; ``OSError``) instead of after the client's :data:`CONNECT_TIMEOUT` of retries."""
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address)
+    if parts.scheme != "tcp" or parts.hostname is None or parts.port is None:
+        return
+    with socket.create_connection((parts.hostname, parts.port), timeout=CONNECT_TIMEOUT):
+        pass
+
+
 class DaskEngine:
     """Chunks of jobs on the cluster at ``address``.
 
@@ -75,6 +88,7 @@ class DaskEngine:
         self.timeout = timeout
         self.chunk = chunk
         try:
+            _reachable(address)
             self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as err:
             raise InvalidInput(f"--scheduler {address!r}: cannot reach a Dask scheduler there ({err}); "

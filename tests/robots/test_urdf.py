@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import DATA
 
 from feasplan.errors import InvalidRobotSpec
 from feasplan.robots import make_robot
 from feasplan.robots.urdf import ACCELERATION_PER_VELOCITY, DEFAULT_VELOCITY, load_urdf, parse_urdf
 
-DATA = Path(__file__).parent / "data"
 UR5_URDF = str(DATA / "ur5_dh.urdf")
 ELBOW_URDF = str(DATA / "elbow3.urdf")
 CYLINDRICAL_URDF = str(DATA / "cylindrical.urdf")

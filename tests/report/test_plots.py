@@ -1,24 +1,19 @@
 """PNG plots and the data behind them, on shipped problems."""
 
 import struct
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from feasplan.io.loader import load_problems
-from feasplan.planning import plan
 from feasplan.report.figures import figure_data
 from feasplan.report.png import draw, plot_png
 
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-
 
 @pytest.fixture(scope="module")
-def results():
+def results(shipped_plans):
     wanted = {"exit-2r-waypoints", "approach-2r-jerk-limited", "ur5-escape-wrist", "puma560-wrist-exit",
               "infeasible-outward", "exit-elbow3-line"}
-    return {p.name: plan(p.request) for p in load_problems([PROBLEMS]) if p.ok and p.name in wanted}
+    return {name: result for name, (_, result) in shipped_plans.items() if name in wanted}
 
 
 def _png_size(png: bytes) -> tuple[int, int]:
@@ -51,13 +46,12 @@ def test_figure_data_follows_the_kinematics(results):
 def test_pngs_fit_the_robot(results):
     """3-D task path for spatial arms, 2-D for planar ones; a jerk panel only with jerk
     limits; the title is the whole name; the PNG parses."""
+    width, height = _png_size(plot_png(results["ur5-escape-wrist"]))  # the whole path to bytes, once
+    assert width > 800 and height > 800
+    assert plot_png(results["infeasible-outward"]) is None
     for name, res in results.items():
-        png = plot_png(res)
         if res.status == "infeasible":
-            assert png is None
             continue
-        width, height = _png_size(png)
-        assert width > 800 and height > 800
         data = figure_data(res)
         fig = draw(data)
         kinds = {ax.name for ax in fig.axes}

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
+from solved_problems import section6_joints
 
 from feasplan import analyze
 from feasplan.control import ClosedLoop, DampedLeastSquares, OpenLoop, PseudoInverse, limit_velocity
@@ -26,7 +27,7 @@ def test_section6_exact(robot, branch):
     assert res.success
     assert res.max_task_error <= 1e-9
     np.testing.assert_allclose(res.qd[0], branch * np.array([-1.0, 2.0]), atol=1e-12)
-    exact = branch * np.c_[-2 * np.arcsin(res.t / 2), 4 * np.arcsin(res.t / 2)]
+    exact = section6_joints(res.t, branch)
     np.testing.assert_allclose(res.q, exact, atol=1e-8)
     assert res.velocity_jump_at_start < 1e-6  # continuous at the singularity
 
@@ -72,7 +73,7 @@ def test_curved_exit_with_velocity(robot, branch):
 @pytest.mark.parametrize("branch", [1, -1])
 def test_approach_arrives_with_bounded_continuous_velocity(robot, branch):
     """Section 6 run backwards from q(1) arrives at (0, 0) with w(T) = ∓(−1, 2)."""
-    q1 = branch * np.array([-2 * np.arcsin(0.5), 4 * np.arcsin(0.5)])
+    q1 = section6_joints([1.0], branch)[0]
     tr = formula_trajectory(SECTION6, 1.0).reversed()
     res = simulate(robot, tr, OpenLoop(robot), q1, samples=2001)
     assert res.success and res.max_task_error <= 1e-8
@@ -86,7 +87,7 @@ def test_limit_form_is_the_limit_of_the_ratio(robot):
     """At (0, 0) the eq. 7 root equals lim_{t→0} J(q(t))⁻¹ξ̇(t) along the exact motion."""
     w0 = limit_velocity(robot, np.zeros(2), np.zeros(2), np.array([-2.0, 0]), 1, None)
     for t in (1e-2, 1e-3, 1e-4):
-        q = np.array([-2 * np.arcsin(t / 2), 4 * np.arcsin(t / 2)])
+        q = section6_joints([t])[0]
         w = np.linalg.solve(robot.jacobian(q), [-2 * t, 0])
         assert np.linalg.norm(w - w0) < 3 * t
 

@@ -5,18 +5,18 @@ import json
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from paths import DATA
 
 from feasplan import analyze, make_robot
 from feasplan.io.loader import load_problems
 from feasplan.planning import plan, plan_exit
 from feasplan.robots.rotations import rotation_to_quaternion, rotation_to_rotvec, rpy_to_rotation
 
-PANDA = Path(__file__).resolve().parent / "data" / "panda.urdf"
+PANDA = DATA / "panda.urdf"
 
 
 def load_one(tmp_path, problem: dict):

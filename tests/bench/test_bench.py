@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from paths import PROBLEMS
 
 from feasplan.bench import SUITES, TABLE_COLUMNS, add_arguments, load_cases, run_bench, run_from_args
 from feasplan.bench.cases import ROW_KEYS
@@ -33,7 +34,7 @@ def smoke(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     parser = argparse.ArgumentParser()
     add_arguments(parser)
-    args = parser.parse_args(["--suite", "smoke", "--repeat", "1", "--out", str(out)])
+    args = parser.parse_args(["--suite", "smoke", "--repeat", "1", "--out", str(out), "--problems", str(PROBLEMS)])
     buf, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(err):
         code = run_from_args(args)
@@ -76,7 +77,8 @@ def test_smoke_json_has_every_figure(smoke):
         assert set(case["feasplan"]["stage_times_median"]) >= {"verify", "total"}
     assert doc["optimum"] and doc["optimum"][0]["T_optimum"] == pytest.approx(1.5462634, rel=1e-6)
     assert {"grid", "dof", "batch", "cold_start"} <= set(doc["scaling"])
-    assert [r["workers"] for r in doc["scaling"]["batch"]["runs"]] == ["1", "2", "default"]
+    assert [r["workers"] for r in doc["scaling"]["batch"]["runs"]] == [
+        "default" if w is None else str(w) for w in SUITES["smoke"].batch_workers]
     runs = doc["scaling"]["batch"]["runs"]
     # every problem of every run read back from its summary.csv, all planned ok
     assert all(r["statuses"] == {"ok": SUITES["smoke"].batch_count} for r in runs)
@@ -116,7 +118,7 @@ def test_every_suite_case_is_a_valid_shipped_problem():
     """The bench's cases are written once, as problems in problems/; every suite finds them."""
     for suite in SUITES.values():
         names = [*suite.cases, suite.grid_case, *suite.dof_cases]
-        cases = load_cases(names)
+        cases = load_cases(names, PROBLEMS)
         assert set(cases) == set(names)
         assert cases[suite.grid_case].task.value == "exit"
 

@@ -9,7 +9,8 @@ import json
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
+from solved_problems import section6_joints
 
 from feasplan import make_robot, plan_exit
 from feasplan.cli import main
@@ -116,5 +117,5 @@ def test_a_track_exports_its_simulated_motion():
 
     res = plan_track(robot, [0, 0], formula_trajectory(["2 - t^2", "0"], 1.0), branch=1)
     s = res.sample(rate=100)
-    exact = np.c_[-2 * np.arcsin(s.t / 2), 4 * np.arcsin(s.t / 2)]  # docs/method.md §5
+    exact = section6_joints(s.t)  # docs/method.md §5
     assert np.max(np.abs(s.q - exact)) < 1e-8 and s.t[-1] == 1.0

@@ -12,10 +12,10 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import DATA
 from scipy.spatial.transform import Rotation
 
 from feasplan.errors import InvalidInput
@@ -36,7 +36,7 @@ from feasplan.robots.rotations import (
 )
 
 CENTRES = ("elbow", "wrist")
-ELBOW_URDF = str(Path(__file__).parent / "data" / "elbow3.urdf")
+ELBOW_URDF = str(DATA / "elbow3.urdf")
 
 # -- independent oracles ---------------------------------------------------------------------
 

@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 import pytest
-from robots import planar2r, planar2r_fk_numpy
+from factories import planar2r, planar2r_fk_numpy
 
 from feasplan import analyze, make_robot, plan_approach, plan_exit
 from feasplan.analysis.self_motion import trace_self_motion

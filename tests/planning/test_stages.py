@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
+from solved_problems import RADIAL_JOINT_TRAVEL, rest_to_rest_time
 
 from feasplan import analyze
 from feasplan.planning.stages.lift import lift_path, path_grid
@@ -23,10 +24,9 @@ def straight_joint_path(dq: np.ndarray) -> BezierPath:
 def test_toppra_meets_bang_bang(v, a):
     """On a straight joint path toppra's duration matches the analytic bang-bang (or
     triangular) profile of the binding joint, and the dense check stays within limits."""
-    dq = np.array([-np.pi / 3, 2 * np.pi / 3])
+    dq = RADIAL_JOINT_TRAVEL
     timing = retime_toppra(straight_joint_path(dq), np.full(2, v), np.full(2, a), path_grid())
-    d = np.max(np.abs(dq))
-    T = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
+    T = rest_to_rest_time(np.max(np.abs(dq)), v, a)
     assert timing.ok and timing.duration == pytest.approx(T, rel=2e-3)
     assert max(timing.ratios.values()) <= 1.001
 

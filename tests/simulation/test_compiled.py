@@ -1,23 +1,23 @@
 """The compiled verification stepper against the Python law it replaces (the oracle).
 
-The compiled DOP853 stepper (:mod:`feasplan.simulation.compiled`) must take exactly the steps
-the Python loop takes: same nodes, same joint velocities, to round-off. Every shipped
-problem is planned twice, compiled and not, and every check and the simulated motion are
-compared.
+The compiled DOP853 stepper (:mod:`feasplan.control.compiled`) must take exactly the steps
+the Python loop takes: same nodes, same joint velocities, to round-off; the CVODES lift must
+give the Python lift's joint path. Every shipped problem an oracle applies to is planned
+with it (the default plan comes from the session's ``shipped_plans``), and every check, the
+simulated motion and the joint path are compared.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
+from paths import PROBLEMS
 
 from feasplan.analysis.svd import NEAR_SINGULAR_RTOL
-from feasplan.io.loader import load_problems
 from feasplan.planning import PlanOptions, plan
 from feasplan.request.tasks import ApproachRequest
 from feasplan.simulation import simulator as simulate_module
 
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 ROUND_OFF = 1e-9
 """Agreement required between the two steppers: both take the same fixed steps, so they
 differ by accumulated round-off only (~1e-14 measured); 1e-9 [rad] leaves room."""
@@ -29,14 +29,29 @@ JOINT_ERRORS = ("arrival", "final_joint_error", "joint_reference")
 """The checks measured in the joints, which carry that amplification on an approach."""
 
 
-def _requests():
-    loaded = [p for p in load_problems([PROBLEMS]) if p.ok]
-    return [pytest.param(p.request, id=p.name) for p in loaded]
+def _shipped(kind: str) -> list[str]:
+    """The shipped problems an oracle applies to, by name, read from the YAML alone (cheap
+    at collection): ``"verification"`` — exits and approaches verified by the open loop (the
+    closed loop and a track's formula reference never take compiled steps); ``"lift"`` —
+    exits and approaches along a line or waypoints (a free path is planned in joint space:
+    nothing is lifted)."""
+    names = []
+    for path in sorted(PROBLEMS.glob("*.yaml")):
+        data = yaml.safe_load(path.read_text())
+        for item in data.get("problems", [data]):
+            if item.get("task") not in ("exit", "approach"):
+                continue
+            if kind == "verification" and item.get("verify", {}).get("controller", "open_loop") != "open_loop":
+                continue
+            if kind == "lift" and item.get("path", "line") == "free":
+                continue
+            names.append(item["name"])
+    return names
 
 
-@pytest.mark.parametrize("request_", _requests())
-def test_compiled_verification_matches_python_law(request_):
-    fast = plan(request_)
+@pytest.mark.parametrize("name", _shipped("verification"))
+def test_compiled_verification_matches_python_law(name, shipped_plans):
+    request_, fast = shipped_plans[name]
     slow = plan(request_, PlanOptions(compiled_verification=False))
     assert fast.status == slow.status, (fast.message, slow.message)
     assert fast.message == slow.message
@@ -53,6 +68,12 @@ def test_compiled_verification_matches_python_law(request_):
     np.testing.assert_allclose(sa.q, sb.q, atol=ARRIVAL_ROUND_OFF, rtol=0)
 
 
+def test_the_oracles_are_tried_where_they_apply():
+    """The parametrisations above cover the shipped exits and approaches (a guard against
+    a filter that selects nothing)."""
+    assert len(_shipped("verification")) >= 20 and len(_shipped("lift")) >= 20
+
+
 def test_stepper_cache_reuses_per_robot_spec():
     from feasplan.robots import make_robot
 
@@ -66,9 +87,9 @@ LIFT_AGREEMENT = 1e-8
 relative tolerance, and the spline through either is refined to 1e-10; measured ~4e-11."""
 
 
-@pytest.mark.parametrize("request_", _requests())
-def test_compiled_lift_matches_python_lift(request_):
-    fast = plan(request_)
+@pytest.mark.parametrize("name", _shipped("lift"))
+def test_compiled_lift_matches_python_lift(name, shipped_plans):
+    request_, fast = shipped_plans[name]
     slow = plan(request_, PlanOptions(compiled_lift=False))
     assert fast.status == slow.status, (fast.message, slow.message)
     if slow.joint_plan is None or slow.joint_plan.path is None:

@@ -6,7 +6,8 @@ import json
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
+from solved_problems import section6_track
 
 from feasplan import (
     ApproachRequest,
@@ -16,12 +17,9 @@ from feasplan import (
     NotSingular,
     PlanResult,
     Status,
-    TrackRequest,
     VerifySettings,
-    formula_trajectory,
     plan,
     plan_exit,
-    plan_track,
 )
 from feasplan.io.problem import problem_from_mapping
 from feasplan.reasons import Reason, Why
@@ -87,13 +85,13 @@ def test_track_goes_through_the_same_verification(robot):
     """The paper's Section 6 as a TrackRequest: planned by plan() like an exit, checked by
     the same checks; the simulated joints follow the exact motion q2 = 4 asin(t/2),
     q1 = −2 asin(t/2) (docs/method.md §5)."""
-    traj = formula_trajectory(["2 - t^2", "0"], 1.0)
-    res = plan(TrackRequest(robot=robot, q_singular=[0, 0], trajectory=traj, branch=1))
+    solved = section6_track(1)
+    res = plan(solved.request)
     assert isinstance(res, PlanResult) and res.status is Status.OK, res.message
     assert [c.name for c in res.checks] == ["integration", "task_error", "continuity"]
     sim = res.verification.simulation
-    exact = np.c_[-2 * np.arcsin(sim.t / 2), 4 * np.arcsin(sim.t / 2)]
-    assert np.max(np.abs(sim.q - exact)) < 1e-9
+    assert np.max(np.abs(sim.q - solved.answer["joints"](sim.t))) < 1e-9
+    np.testing.assert_allclose(sim.qd[0], solved.answer["w0"], atol=1e-12)
     assert res.duration == 1.0 and res.path_plan is None and res.timing is None
     exit_res = plan_exit(robot, [0, 0], [1.2, 0.6], velocity=[2, 2], branch=1)
     assert exit_res.status is Status.OK
@@ -105,8 +103,7 @@ def test_track_goes_through_the_same_verification(robot):
 def test_track_checks_speed_only_when_limited(robot):
     """With a speed limit the track's joint speeds are checked too: the Section 6 motion
     peaks at |q̇2| = 2/√(1 − 1/4) ≈ 2.309 rad/s at t = 1, over a 2.2 limit."""
-    traj = formula_trajectory(["2 - t^2", "0"], 1.0)
-    res = plan_track(robot, [0, 0], traj, velocity=[2.2, 2.2], branch=1)
+    res = plan(section6_track(1, limits=limits_from(robot, [2.2, 2.2])).request)
     assert res.status is Status.FAILED
     check = res.verification.check("joint_velocity")
     assert not check.passed and check.value == pytest.approx(2 / np.sqrt(0.75) / 2.2, rel=1e-6)
@@ -116,8 +113,7 @@ def test_track_checks_speed_only_when_limited(robot):
 def test_open_loop_keeps_an_initial_error(robot):
     """The final task error is checked with an initial error, and the message says why the
     open loop fails it (docs/method.md §5)."""
-    traj = formula_trajectory(["2 - t^2", "0"], 1.0)
-    res = plan_track(robot, [0, 0], traj, initial_error=[0, 1e-3], branch=1)
+    res = plan(section6_track(1, verify={"initial_error": [0, 1e-3]}).request)
     assert res.status is Status.FAILED
     assert res.verification.failed_check.name == "final_task_error"
     assert "(the open loop keeps an initial error; closed_loop removes it)" in res.message

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 from feasplan import make_robot
 from feasplan.batch.jobs import Outputs, problem_digest
@@ -28,7 +29,6 @@ from feasplan.report.html import ARM_ID, DATA_ID, INDEX_NAME, PLOTLY_JS, index_p
 from feasplan.report.summary import Summary
 from feasplan.status import Status
 
-ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = [ROOT / "problems" / f for f in ("exit-2r-line.yaml", "ur5-elbow.yaml", "infeasible.yaml")]
 CHROMIUM = shutil.which("chromium")
 needs_browser = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not on PATH (.ci/run installs it)")
@@ -319,24 +319,31 @@ ARM_REGION = """
 def test_problem_page_shows_the_arm_moving(report, tmp_path, name, view):
     """No console error; the hash picks the frame (``#frame=-1``: the last; ``#t=``: the
     nearest) and moves the plots' cursor; the arm's plotting area of the screenshot is not
-    blank, and differs between the first and the last frame; the page fits a narrow window."""
+    blank, and differs between the first and the last frame; the page fits a narrow window
+    (the last two on the planar page)."""
     page = report / f"{name}.html"
     probe = with_probe(page, ARM_REGION)
     shots = [tmp_path / "first.png", tmp_path / "last.png"]
-    runs = in_parallel([(probe.as_uri() + "#frame=-1", {}), (probe.as_uri() + "#t=0.3", {"size": (500, 1400)}),
-                        (page.as_uri() + "#frame=0", {"screenshot": shots[0]}),
-                        (page.as_uri() + "#frame=-1", {"screenshot": shots[1]})])
+    loads = [(probe.as_uri() + "#frame=-1", {}), (page.as_uri() + "#frame=0", {"screenshot": shots[0]}),
+             (page.as_uri() + "#frame=-1", {"screenshot": shots[1]})]
+    narrow_too = view == "2-D"  # the layout and the #t= link once, on the cheaper page
+    if narrow_too:
+        loads.append((probe.as_uri() + "#t=0.3", {"size": (500, 1400)}))
+    runs = in_parallel(loads)
     for _, errors in runs:
         assert errors == [], errors
-    last, narrow = probed(runs[0][0]), probed(runs[1][0])
+    last = probed(runs[0][0])
     frames = last["frames"]
     assert last["frame"] == str(frames - 1)
     times = page_document(page)["frames"]["t"]
     assert last["cursor"] == pytest.approx(times[-1])
-    k = int(np.argmin(np.abs(np.array(times) - 0.3)))
-    assert narrow["frame"] == str(k) and narrow["cursor"] == pytest.approx(times[k])
-    assert narrow["label"].startswith("t = ") and "q = [" in narrow["label"]
-    assert narrow["overflow"][0] <= narrow["overflow"][1] and len(set(round(x) for x in narrow["plots"])) == 1, narrow
+    if narrow_too:
+        narrow = probed(runs[3][0])
+        k = int(np.argmin(np.abs(np.array(times) - 0.3)))
+        assert narrow["frame"] == str(k) and narrow["cursor"] == pytest.approx(times[k])
+        assert narrow["label"].startswith("t = ") and "q = [" in narrow["label"]
+        assert narrow["overflow"][0] <= narrow["overflow"][1] and len(set(round(x) for x in narrow["plots"])) == 1, \
+            narrow
     x, y, w, h = (int(round(v)) for v in last["region"])
     assert w > 300 and h > 250, last["region"]
     first_px, last_px = (load_png(s)[y:y + h, x:x + w] for s in shots)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import DATA
 
 from feasplan.analysis.singularity import analyze
 from feasplan.errors import InvalidProblem
@@ -21,8 +22,6 @@ from feasplan.request.base import Request
 from feasplan.request.defaults import DEFAULT_GAIN_C, DEFAULT_GAIN_K, DEFAULT_GAIN_T, DEFAULT_TOLERANCE
 from feasplan.request.settings import Law, PathKind
 from feasplan.request.tasks import ApproachRequest, ExitRequest, TrackRequest
-
-DATA = Path(__file__).parent / "data"
 
 TRACK = """\
 name: paper-section6

@@ -6,10 +6,11 @@ import re
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
 from scipy.integrate import quad
+from solved_problems import radial_2r_exit
 
-from feasplan import NotSingular
+from feasplan import NotSingular, plan
 from feasplan.planning import plan_approach, plan_exit
 from feasplan.planning.stages.lift import path_grid
 from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
@@ -49,16 +50,15 @@ def velocity_only_optimum(x0: np.ndarray, xg: np.ndarray, elbow: int, vmax: np.n
     return quad(integrand, 0, 1, limit=200, epsabs=1e-10)[0]
 
 
-def test_radial_exit_matches_bang_bang(robot):
-    """(0,0) → (1,0) under |q̇| ≤ 1.5, |q̈| ≤ 10: T* = (2π/3)/1.5 + 1.5/10 (MATH.md §6)."""
-    optimum = (2 * np.pi / 3) / 1.5 + 1.5 / 10
+def test_radial_exit_matches_bang_bang():
+    """(0,0) → (1,0) under |q̇| ≤ 1.5, |q̈| ≤ 10: T* = (2π/3)/1.5 + 1.5/10 (docs/method.md §6)."""
     for branch in (1, -1):
-        res = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, branch=branch)
+        solved = radial_2r_exit(branch)
+        res = plan(solved.request)
         assert res.ok, res.message
         assert res.path_plan.solver == "osqp"
-        assert abs(res.duration / optimum - 1) < 0.02
-        np.testing.assert_allclose(res.joint_plan.q[-1], branch * np.array([-np.pi / 3, 2 * np.pi / 3]),
-                                   atol=1e-8)
+        assert abs(res.duration / solved.answer["duration"] - 1) < 0.02
+        np.testing.assert_allclose(res.joint_plan.q[-1], solved.answer["q_end"], atol=1e-8)
         assert res.verification.simulation.max_task_error < 1e-9
 
 
@@ -161,11 +161,12 @@ def test_jerk_limited_timing(robot):
     within 1 % of the closed-form jerk-limited optimum of the radial exit, whose joint path
     is the straight line q1 = −q2/2 (q2 binds): D/v + v/a + a/j (docs/method.md §6)."""
     J = np.array([100.0, 100.0])
-    res = plan_exit(robot, [0, 0], [1.0, 0.0], velocity=V, acceleration=A, jerk=J, branch=1)
+    solved = radial_2r_exit(1, jerk=True)
+    res = plan(solved.request)
     assert res.ok and res.timing.backend == "ipopt"
     r = limit_ratios(res.joint_plan.path, res.timing.time_law, V, A, J, n=6000)
     assert max(r.values()) <= 1.0 + 1e-3
-    optimum = (2 * np.pi / 3) / 1.5 + 1.5 / 10 + 10 / 100
+    optimum = solved.answer["duration"]
     assert optimum * (1 - 1e-3) <= res.duration <= optimum * 1.01
 
 

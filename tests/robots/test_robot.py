@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from robots import fd_jacobian, planar2r_fk_numpy
+from factories import fd_jacobian, planar2r_fk_numpy
 
 from feasplan import InvalidInput, InvalidRobotSpec, make_robot
 from feasplan.robots import parse_robot_spec

@@ -7,17 +7,12 @@ import re
 
 import numpy as np
 import pytest
-from robots import fd_jacobian, fd_second_derivative, planar2r, planar2r_fk_numpy, squares_robot
+from factories import fd_jacobian, fd_second_derivative, planar2r, planar2r_fk_numpy, squares_robot
+from solved_problems import stretched_2r_a
 
 from feasplan import analyze, make_robot
 from feasplan.analysis.svd import RANK_RTOL
 from feasplan.reasons import Reason
-
-
-def a_stretched(l1: float, l2: float) -> float:
-    """Closed form of MATH.md §5 for l1 = 1, scaled: a = −l1·r(1+r)/((1+r)²+r²), r = l2/l1."""
-    r = l2 / l1
-    return -l1 * r * (1 + r) / ((1 + r) ** 2 + r**2)
 
 
 @pytest.mark.parametrize("l1,l2", [(1, 1), (1, 0.6), (1, 2.5), (0.7, 0.3), (2.0, 1.0)])
@@ -32,7 +27,7 @@ def test_stretched_2r_matches_closed_form(l1, l2, base):
     v = np.array([r, -(1 + r)]) / np.hypot(r, 1 + r)
     assert abs(abs(s.v_n @ v) - 1) < 1e-12
     # a's sign follows u_n; |a| and sign(a)·u_n are sign-free
-    assert abs(abs(s.a[0]) - abs(a_stretched(l1, l2))) < 1e-12
+    assert abs(abs(s.a[0]) - abs(stretched_2r_a(l1, l2))) < 1e-12
     np.testing.assert_allclose(s.feasible_acceleration_direction, -radial, atol=1e-12)
     assert s.singular_values[1] <= s.tolerance
 

@@ -4,16 +4,15 @@ every shipped problem and against shape errors the loader rejects."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import jsonschema
 import pytest
 import yaml
+from paths import ROOT
 
 from feasplan.cli import main
 from feasplan.io.loader import load_problems, parse_yaml
 
-ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "problems").glob("*.yaml"))
 
 

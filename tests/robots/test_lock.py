@@ -7,10 +7,10 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 from feasplan.errors import InvalidInput, InvalidRobotSpec
 from feasplan.io.loader import load_problems
@@ -23,8 +23,7 @@ from feasplan.robots.modifiers import Lock, chain_robot
 from feasplan.robots.orientation import chart_coordinates
 from feasplan.robots.robot import symbols
 
-ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT / "tests" / "data"
+DATA = ROOT / "tests" / "data"  # tests/data
 PANDA_URDF = str(DATA / "panda.urdf")
 UR5_URDF = str(DATA / "ur5_dh.urdf")
 PANDA_PROBLEM = ROOT / "problems" / "panda-lock.yaml"

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from robots import planar2r
+from factories import planar2r
+from solved_problems import RADIAL_JOINT_TRAVEL, rest_to_rest_time
 
 from feasplan import make_robot, plan_approach, plan_exit
 from feasplan.planning.stages.lift import path_grid
@@ -13,37 +14,29 @@ from feasplan.planning.timing.toppra import limit_ratios, retime_toppra
 from feasplan.trajectory.bezier import BezierPath
 
 
-def seven_segment(distance: float, v: float, a: float, j: float) -> float:
-    """Closed-form time-optimal rest-to-rest duration along one axis with cruise at v and
-    the acceleration limit reached: D/v + v/a + a/j (valid when v/a ≥ a/j and the distance
-    allows the cruise, checked here)."""
-    assert v / a >= a / j and distance >= v * (v / a + a / j)
-    return distance / v + v / a + a / j
-
-
 def straight(dq) -> BezierPath:
     return BezierPath(np.vstack([np.zeros(len(dq)), dq]))
 
 
 def test_straight_joint_line_is_exact_with_ruckig():
     """q(σ) = σ·Δq: the binding joint (q2, 2π/3 rad) sets the time, D/v + v/a + a/j."""
-    dq = np.array([-np.pi / 3, 2 * np.pi / 3])
+    dq = RADIAL_JOINT_TRAVEL
     v, a, j = np.full(2, 1.5), np.full(2, 10.0), np.full(2, 100.0)
     timing = retime_jerk(straight(dq), v, a, j, path_grid())
     assert timing.status == "ok" and timing.backend == "ruckig"
-    assert timing.duration == pytest.approx(seven_segment(2 * np.pi / 3, 1.5, 10.0, 100.0), rel=1e-9)
+    assert timing.duration == pytest.approx(rest_to_rest_time(2 * np.pi / 3, 1.5, 10.0, 100.0), rel=1e-9)
     assert max(limit_ratios(straight(dq), timing.time_law, v, a, j, n=20_000).values()) <= 1 + 1e-3
 
 
 def test_transcription_meets_the_closed_form():
     """The NLP itself (not the ruckig shortcut) on the straight line: within 0.2 % of the
     closed form, never below it (by more than the dense-check slack)."""
-    dq = np.array([-np.pi / 3, 2 * np.pi / 3])
+    dq = RADIAL_JOINT_TRAVEL
     v, a, j = np.full(2, 1.5), np.full(2, 10.0), np.full(2, 100.0)
     path = straight(dq)
     guess = retime_toppra(path, v, a, path_grid()).time_law
     law, _ = transcribe(path, v, a, j, guess, 60)
-    optimum = seven_segment(2 * np.pi / 3, 1.5, 10.0, 100.0)
+    optimum = rest_to_rest_time(2 * np.pi / 3, 1.5, 10.0, 100.0)
     assert law is not None and optimum * (1 - 1e-3) <= law.duration <= optimum * 1.002
 
 
