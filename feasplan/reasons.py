@@ -30,7 +30,9 @@ from types import MappingProxyType
 
 import numpy as np
 
-__all__ = ["Reason", "Why", "DEFAULT_HINT", "DEFAULT_APPROACH_HINT"]
+from .status import Status
+
+__all__ = ["Reason", "Why", "Outcome", "DEFAULT_HINT", "DEFAULT_APPROACH_HINT"]
 
 DEFAULT_HINT = "the other branch, path: free, or a nearer goal"
 """The next step of an infeasible result whose reasons give none."""
@@ -292,3 +294,26 @@ class Why:
         """The same reason for the same details (context aside)."""
         return (self.reason is other.reason and self.details.keys() == other.details.keys()
                 and all(_same(v, other.details[k]) for k, v in self.details.items()))
+
+
+class Outcome:
+    """What a stage result says of itself, from its ``status`` and ``why`` fields (a mixin of
+    the stage result dataclasses: the task path, the joint path, the timing)."""
+
+    status: Status
+    why: Why
+
+    @property
+    def ok(self) -> bool:
+        """The stage produced its result."""
+        return self.status is Status.OK
+
+    @property
+    def reason(self) -> Reason:
+        """The code of :attr:`why`."""
+        return self.why.reason
+
+    @property
+    def message(self) -> str:
+        """:attr:`why` in one sentence (an exit's words)."""
+        return self.why.message

@@ -42,6 +42,7 @@ from ..errors import BatchInterrupted, InvalidInput, OutputError
 from ..io.loader import LoadedProblem, iter_files, problem_files
 from ..report.summary import Summary, invalid_document, summary_csv
 from ..status import Status
+from .engines.base import Engine
 from .engines.local import DEFAULT_TIMEOUT, InProcess, LocalPool
 from .jobs import Job, JobResult, Outputs, document_bytes, problem_digest
 from .outdir import SUMMARY_NAME, OutputDir, file_stem
@@ -122,7 +123,7 @@ class _Signals:
     batch is; the second kills the engine's workers and ends the process (exit 130)."""
 
     def __init__(self) -> None:
-        self.engine = None
+        self.engine: Engine | None = None
         self.received: str | None = None
         self._previous: dict[int, object] = {}
 
@@ -311,7 +312,7 @@ def _resumable(out: OutputDir, job: Job) -> Summary | None:
 
 
 def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeout: float | None,
-            scheduler: str | None, loaded: dict[int, LoadedProblem]):
+            scheduler: str | None, loaded: dict[int, LoadedProblem]) -> Engine:
     if scheduler is not None:
         from .engines.dask import DaskEngine
 

@@ -82,7 +82,7 @@ class _Context:
     vmax: np.ndarray
     amax: np.ndarray
     size: float
-    singular_end: str
+    arrives: bool
     extra: dict = field(default_factory=dict)
 
 
@@ -91,9 +91,9 @@ def _median(values: Sequence[float]) -> float:
     return float(statistics.median(vals)) if vals else float("nan")
 
 
-def _t_eval(T: float, singular_end: str) -> np.ndarray:
+def _t_eval(T: float, arrives: bool) -> np.ndarray:
     graded = np.geomspace(1e-6 * T, 0.05 * T, 60)
-    near = graded if singular_end == "start" else T - graded
+    near = T - graded if arrives else graded
     return np.unique(np.clip(np.concatenate([np.linspace(0, T, 801), near]), 0.0, T))
 
 
@@ -113,7 +113,7 @@ def _first_time(t: np.ndarray, mask: np.ndarray) -> float | None:
 def escape_figures(ctx: _Context, t: np.ndarray, q: np.ndarray, x: np.ndarray) -> dict[str, object]:
     """When the motion gets out of the singularity (exit, track) or how close it ends (approach)."""
     a = ctx.analysis
-    if ctx.singular_end == "end":
+    if ctx.arrives:
         gap = float(np.linalg.norm(q[-1] - a.q)) if len(q) else float("nan")
         return {"t_kappa_below_lower": None, "t_left_1pct": None, "final_gap": gap}
     kap = _kappa(ctx.robot, q)
@@ -122,8 +122,8 @@ def escape_figures(ctx: _Context, t: np.ndarray, q: np.ndarray, x: np.ndarray) -
             "t_left_1pct": _first_time(t, dist >= LEFT_FRACTION * ctx.size), "final_gap": None}
 
 
-def _singular_end_text(row: dict, singular_end: str) -> str:
-    if singular_end == "end":
+def _singular_end_text(row: dict, arrives: bool) -> str:
+    if arrives:
         gap = row["final_gap"]
         return "" if gap is None or not np.isfinite(gap) else f"ends {gap:.2g} rad from q_s"
     tk, tl = row["t_kappa_below_lower"], row["t_left_1pct"]
@@ -148,10 +148,10 @@ def _classify(ctx: _Context, sim: SimulationResult, row: dict, halted: bool = Fa
         verdict = "diverges"
     elif halted:
         verdict = "halted"
-    elif ctx.singular_end == "start" and row["t_left_1pct"] is None:
+    elif not ctx.arrives and row["t_left_1pct"] is None:
         verdict = "stuck"
     elif sim.max_task_error <= tol:
-        if ctx.singular_end == "end" and not (row["final_gap"] <= ARRIVAL_TOLERANCE):
+        if ctx.arrives and not (row["final_gap"] <= ARRIVAL_TOLERANCE):
             verdict = "tracks, misses q_s"
         else:
             verdict = "tracks"
@@ -180,9 +180,9 @@ def _simulation_row(ctx: _Context, method: str, sim: SimulationResult,
 
 def _simulate(ctx: _Context, controller: Controller) -> SimulationResult:
     T = ctx.trajectory.duration
-    arrival = (SingularContact(T, True),) if ctx.singular_end == "end" else ()
+    arrival = (SingularContact(T, True),) if ctx.arrives else ()
     return simulate(ctx.robot, ctx.trajectory, controller, ctx.q0, velocity_limits=ctx.vmax,
-                    q_singular=ctx.analysis.q, samples=_t_eval(T, ctx.singular_end), contacts=arrival)
+                    q_singular=ctx.analysis.q, samples=_t_eval(T, ctx.arrives), contacts=arrival)
 
 
 def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dict[str, object]]:
@@ -202,7 +202,7 @@ def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dic
             twist = sim.xid + FEEDBACK_GAIN * (sim.xi - sim.x)
             scales = np.array([servo.scaling(q, w)[0] for q, w in zip(sim.q, twist)])
             zero = scales == 0.0
-            halted = bool(zero.size and zero[-1] and (zero.all() or ctx.singular_end == "end"))
+            halted = bool(zero.size and zero[-1] and (zero.all() or ctx.arrives))
             start = servo.scaling(sim.q[0], twist[0])[1] if sim.t.size else None
             extra.update({"thresholds": {"lower": servo.lower, "hard_stop": servo.hard_stop,
                                          "leaving_multiplier": servo.leaving_multiplier},
@@ -214,7 +214,7 @@ def _controller_rows(ctx: _Context, progress: Callable[[str], None]) -> list[dic
             extra["damping"] = law.damping
         row = _simulation_row(ctx, method, sim, **extra)
         row["verdict"] = _classify(ctx, sim, row, halted)
-        row["singular_end"] = _singular_end_text(row, ctx.singular_end)
+        row["singular_end"] = _singular_end_text(row, ctx.arrives)
         if law is servo and not halted and np.isfinite(extra["min_scale"]):
             row["singular_end"] += f"; Servo scale ≥ {extra['min_scale']:.2g}"
         rows.append(row)
@@ -225,7 +225,7 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
     progress("    IK + toppra")
     path = ctx.extra.get("task_path", ctx.trajectory.path)  # a plan with phases: its line alone
     res = ik_then_toppra(ctx.robot, path, ctx.q0, ctx.vmax, ctx.amax,
-                         reverse=ctx.singular_end == "end",
+                         reverse=ctx.arrives,
                          u_n=ctx.analysis.u_n)
     tol = DEFAULT_TOLERANCE * max(ctx.size, 1e-12)
     if res.status == "ik_failed":
@@ -238,7 +238,7 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
         if ratio > 1 + LIMIT_SLACK:
             verdict += f", |q̇| ×{ratio:.4g} over limit"
     q_end = res.q[-1]
-    if ctx.singular_end == "end":
+    if ctx.arrives:
         esc = {"t_kappa_below_lower": None, "t_left_1pct": None,
                "final_gap": float(np.linalg.norm(q_end - ctx.analysis.q)) if res.ok else None}
     else:
@@ -247,8 +247,8 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
                max_error_u_n=res.max_deviation_u_n, duration=res.duration,
                peak_velocity_ratio=res.ratios.get("velocity"), time_s=res.elapsed.get("total"),
                **esc)
-    if ctx.singular_end == "end":
-        row["singular_end"] = _singular_end_text(row, "end")
+    if ctx.arrives:
+        row["singular_end"] = _singular_end_text(row, True)
     else:
         n = res.ik_retries
         restarts = f"; {n} IK restart{'s' if n != 1 else ''}" if n else ""
@@ -282,7 +282,7 @@ def _feasplan(request: Request, repeat: int,
         row["details"] = {"message": res.message}
         return row, None, info, res
     a = res.analysis
-    end = "end" if isinstance(request, ApproachRequest) else "start"
+    arrives = isinstance(request, ApproachRequest)  # at the singular configuration, at its end
     if res.path_plan is not None:
         size = path_size(res.path_plan.path, res.joint_plan.s)
     else:
@@ -292,7 +292,7 @@ def _feasplan(request: Request, repeat: int,
     if res.timeline is not None and len(res.timeline.pieces) > 1:
         extra["task_path"] = res.path_plan.path  # IK + toppra: the line, from q_s (no self-motion)
     ctx = _Context(a.robot, a, res.trajectory, request.start, np.asarray(vmax, float),
-                   np.asarray(request.limits.acceleration, float), size, end, extra)
+                   np.asarray(request.limits.acceleration, float), size, arrives, extra)
     sim = res.verification.simulation
     row = _simulation_row(ctx, "feasplan", sim, status=res.status.value, message=res.message,
                           branch=res.branch, verification=res.verification.to_dict())
@@ -302,7 +302,7 @@ def _feasplan(request: Request, repeat: int,
     ratio = row["peak_velocity_ratio"]
     if request.limits.velocity is None and ratio is not None and ratio > 1 + LIMIT_SLACK:
         row["verdict"] += f", |q̇| ×{ratio:.4g} the robot's default limit (the problem sets none)"
-    row["singular_end"] = _singular_end_text(row, end)
+    row["singular_end"] = _singular_end_text(row, arrives)
     info["path_size"] = size
     if res.joint_plan is not None:
         info["joint_end"] = res.joint_plan.q[-1].tolist()

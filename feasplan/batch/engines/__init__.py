@@ -1,6 +1,7 @@
 """Where a batch's jobs run: this process, local worker processes, or a Dask cluster.
 
-Every engine takes :class:`~feasplan.batch.jobs.Job`\\ s and yields
+Every engine is an :class:`~feasplan.batch.engines.base.Engine`: it takes
+:class:`~feasplan.batch.jobs.Job`\\ s and yields
 :class:`~feasplan.batch.jobs.JobResult`\\ s as they finish (any order); the batch
 (:mod:`feasplan.batch.run`) writes the files. Timeouts, a dead worker's retry and stopping on
 an interrupt mean the same on each:

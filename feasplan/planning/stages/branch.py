@@ -9,7 +9,7 @@ import numpy as np
 
 from ...analysis.singularity import Singularity
 from ...analysis.svd import NEAR_SINGULAR_RTOL, sigma_ratio, signed_sigma_n
-from ...reasons import Reason, Why
+from ...reasons import Outcome, Reason, Why
 from ...request.tasks import ApproachRequest, ExitRequest
 from ...robots.robot import Robot
 from ...status import Status
@@ -28,7 +28,7 @@ __all__ = ["Candidate", "plan_branch", "inverse_kinematics", "side_text"]
 
 
 @dataclass(frozen=True)
-class Candidate:
+class Candidate(Outcome):
     """A motion planned through stage 3 (``status`` OK: not yet verified), or where it stopped.
 
     Attributes:

@@ -22,7 +22,7 @@ import numpy as np
 from ...analysis.singularity import analyze_in_chart
 from ...analysis.svd import NEAR_SINGULAR_RTOL, ON_SINGULAR_SET_RTOL, signed_sigma_n_many
 from ...control.open_loop import OpenLoop
-from ...reasons import Reason, Why
+from ...reasons import Outcome, Reason, Why
 from ...robots.limits import JointLimits
 from ...robots.robot import Robot
 from ...status import Status
@@ -102,7 +102,7 @@ def graded_at_both_ends(grid: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class JointPathPlan:
+class JointPathPlan(Outcome):
     """The result of stage 2.
 
     Attributes:
@@ -133,14 +133,7 @@ class JointPathPlan:
     elapsed: float = 0.0
     crossings: tuple[float, ...] = ()
 
-    @property
-    def ok(self) -> bool:
-        return self.status is Status.OK
 
-    @property
-    def message(self) -> str:
-        """:attr:`why` in one sentence."""
-        return self.why.message
 
 
 def check_joint_path(robot: Robot, task_path: Path, path: Path, s: np.ndarray, sign_ref: float,

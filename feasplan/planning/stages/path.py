@@ -41,7 +41,7 @@ import numpy as np
 
 from ...analysis.cases import Case
 from ...analysis.singularity import Singularity
-from ...reasons import Reason, Why
+from ...reasons import Outcome, Reason, Why
 from ...robots.limits import JointLimits
 from ...robots.robot import Robot
 from ...status import Status
@@ -68,7 +68,7 @@ LINE_DEGREE = 5
 
 
 @dataclass(frozen=True)
-class TaskPathPlan:
+class TaskPathPlan(Outcome):
     """The result of stage 1.
 
     Attributes:
@@ -97,15 +97,7 @@ class TaskPathPlan:
     objective: float = float("nan")
     solve_time: float = 0.0
 
-    @property
-    def ok(self) -> bool:
-        """True when a path was found."""
-        return self.status is Status.OK
 
-    @property
-    def message(self) -> str:
-        """:attr:`why` in one sentence (an exit's words)."""
-        return self.why.message
 
 
 def _infeasible(kind: str, why: Why) -> TaskPathPlan:

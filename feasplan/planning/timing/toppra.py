@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...checks import LIMIT_SLACK
-from ...reasons import Reason, Why
+from ...reasons import Outcome, Reason, Why
 from ...status import Status
 from ...trajectory.paths import Path
 from ...trajectory.time_laws import TabulatedTime, TimeLaw
@@ -79,7 +79,7 @@ DENSE_SAMPLES = 3000
 """Samples in time for the dense limit checks (plus both sides of every jerk switch)."""
 
 @dataclass(frozen=True)
-class Timing:
+class Timing(Outcome):
     """The result of stage 3.
 
     Attributes:
@@ -101,14 +101,7 @@ class Timing:
     ratios: dict[str, float]
     elapsed: float = 0.0
 
-    @property
-    def ok(self) -> bool:
-        return self.status is Status.OK
 
-    @property
-    def message(self) -> str:
-        """:attr:`why` in one sentence."""
-        return self.why.message
 
 
 def limit_ratios(path: Path, law: TimeLaw, vmax: np.ndarray, amax: np.ndarray | None = None,
