@@ -114,6 +114,26 @@ def test_escape_ends_at_rest_where_servo_takes_over(where):
     assert res.request.escape is not None and "escape from κ" in res.message
 
 
+def test_the_escape_is_the_fastest_of_the_lines_searched():
+    """PUMA 560 wrist (a = 0), v = 2, a = 15: the escape searches u_n (through the self-motion)
+    and ±J e5 (the joint that restores the rank) and keeps the fastest, which is no slower
+    than each line planned alone with its direction given, and within the issue's bound
+    (0.23 s; through the self-motion alone it takes 1.44 s). κ at the end is recomputed by
+    finite differences of the tip pose."""
+    robot = make_robot("puma560")
+    q = robot.named_configurations["wrist"]
+    limits = robot.limits.replace(velocity=np.full(6, 2.0), acceleration=np.full(6, 15.0))
+    res = plan(ExitRequest(robot=robot, q_singular="wrist", goal={"escape": {"condition_number": 17}},
+                           limits=limits))
+    assert res.status == "ok", res.message
+    assert "the fastest of 3 directions tried" in res.message and res.duration <= 0.23
+    centred = res.request.robot
+    for d in (centred.jacobian(q)[:, 4], -centred.jacobian(q)[:, 4]):
+        alone = plan(ExitRequest(robot=centred, q_singular=q, goal=EscapeGoal(17, direction=d), limits=limits))
+        assert alone.status == "ok" and res.duration <= alone.duration * (1 + 1e-9)
+    assert 16.0 < _fd_geometric_kappa(robot, res.verification.simulation.q[-1]) <= 17.0 + 1e-3
+
+
 def test_escape_goal_validation():
     ur5 = make_robot("ur5")
     limits = ur5.limits.replace(velocity=np.full(6, 2.0))

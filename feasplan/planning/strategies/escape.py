@@ -3,16 +3,19 @@ r"""Escape goals: leave the singular region for the point where Servo can take o
 An :class:`~feasplan.request.tasks.EscapeGoal` asks for the fastest exact motion that ends at rest
 where the condition number ``κ(q) = σ₁/σ_min`` of the geometric Jacobian
 (:meth:`~feasplan.robots.Robot.geometric_jacobian`) is at most ``κ*`` (MoveIt Servo slows
-down from 17 and stops at 30). The motion is a straight task-space line from the start
-along a direction ``d``:
+down from 17 and stops at 30). The motion is the fastest of straight task-space lines from
+the start, one per candidate direction ``d``:
 
-- given by the user, or else
+- the direction the user gives, alone; or else
 - ``sign(a)·u_n``, the one direction an exit from rest may take at an ``a ≠ 0`` singularity
-  (Proposition 3.1), which is also the direction in which ``σ_n`` grows fastest;
-- ``u_n`` at an ``a = 0`` singularity, reached through the self-motion (docs/method.md §7);
+  (Proposition 3.1), or ``u_n`` at an ``a = 0`` singularity, reached through the
+  self-motion (docs/method.md §7);
+- ``±J e_k``, the task image of each joint ``k`` that restores the rank: the joints that
+  carry at least :data:`RESTORING_SHARE` of ``∇σ_n`` (at the PUMA wrist, joint 5 alone:
+  0.209 s along ``J e5`` against 1.438 s through the self-motion, v = 2, a = 15);
 - from a regular or near-singular start without a singular analysis, the task image
   ``J ∇σ_n`` of the joint direction in which ``σ_n`` grows fastest;
-- with ``hold_orientation``, the position part of that direction only.
+- with ``hold_orientation``, the position part of each (those without one are dropped).
 
 How far to go along ``d`` is found by planning: a probe exit to ``x_s + Λ d`` (``Λ`` doubled
 from :data:`FIRST_REACH` until the probe's motion passes ``κ ≤ κ*``), whose verified joint
@@ -24,7 +27,7 @@ at rest at that configuration. The result carries the check ``escape_condition_n
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,7 +45,8 @@ from ..options import PlanOptions
 from ..result import PlanResult
 from ..stages.verify import Verification
 
-__all__ = ["plan_escape", "escape_direction", "FIRST_REACH", "ESCAPE_MARGIN", "REACH_DOUBLINGS"]
+__all__ = ["plan_escape", "escape_directions", "Direction", "FIRST_REACH", "ESCAPE_MARGIN", "REACH_DOUBLINGS",
+           "RESTORING_SHARE"]
 
 FIRST_REACH = 0.05
 """The first probe goes this far along ``d``, as a fraction of ``σ₁`` at the start (≈ the
@@ -58,36 +62,74 @@ PROBE_SAMPLES = 2001
 """Samples of the probe's motion searched for the first ``κ ≤ κ*``."""
 
 
-def escape_direction(request: ExitRequest, goal: EscapeGoal) -> np.ndarray | Why:
-    """The unit task direction of the escape (see the module), or why there is none."""
+RESTORING_SHARE = 0.1
+"""A joint restores the rank when it carries at least this share of ``‖∇σ_n‖`` at the start
+(``|g_k| ≥ RESTORING_SHARE·‖g‖``, ``g_k = u_nᵀ(∂J/∂q_k)v_n``): the line along its column
+``J e_k`` is a candidate direction."""
+
+
+@dataclass(frozen=True)
+class Direction:
+    """A candidate direction of the escape line.
+
+    Attributes:
+        words: what it is, for the message (``"J e5"``, ``"sign(a)·u_n"``).
+        d: the unit task direction, shape ``(m,)``.
+    """
+
+    words: str
+    d: np.ndarray
+
+
+def escape_directions(request: ExitRequest, goal: EscapeGoal) -> list[Direction] | Why:
+    """The candidate directions of the escape (see the module), duplicates dropped, or why
+    there is none."""
     s: Singularity = request.analysis
     robot = request.robot
+    q = request.q_singular
+    candidates: list[tuple[str, np.ndarray]] = []
     if goal.direction is not None:
-        d = np.asarray(goal.direction, float)
-    elif s.is_singular and s.rank == s.n - 1:
-        d = s.feasible_acceleration_direction if s.case is Case.A_NONZERO else s.u_n
-    else:  # regular or near-singular without a shaping analysis: grow σ_n fastest
-        q = request.q_singular
+        candidates.append(("the direction given", np.asarray(goal.direction, float)))
+    else:
         _, jac, djac = robot.kinematics(q)
-        U, _, Vt = np.linalg.svd(jac)
-        grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
-        d = jac @ grad
-        if float(U[:, -1] @ jac @ Vt[-1]) < 0:
-            d = -d
-    if goal.hold_orientation:
-        d = np.concatenate([d[:3], np.zeros(d.size - 3)])
-        if np.linalg.norm(d) < 1e-9:
-            return Why(Reason.ESCAPE_CANNOT_HOLD_ORIENTATION)
-    size = float(np.linalg.norm(d))
-    if size == 0 or not np.isfinite(size):
-        return Why(Reason.ESCAPE_NO_DIRECTION)
-    return d / size
+        if s.is_singular and s.rank == s.n - 1:
+            if s.case is Case.A_NONZERO:
+                candidates.append(("sign(a)·u_n", s.feasible_acceleration_direction))
+            else:
+                candidates.append(("u_n through the self-motion", s.u_n))
+            g = sigma_n_gradient(djac, s.U[:, -1], s.V[:, -1])
+            size = float(np.linalg.norm(g))
+            for k in np.argsort(-np.abs(g)):
+                if size > 0 and abs(g[k]) >= RESTORING_SHARE * size:
+                    for sign in (1.0, -1.0):
+                        candidates.append((f"{'' if sign > 0 else '−'}J e{k + 1} (joint {robot.joint_names[k]})",
+                                           sign * jac[:, k]))
+        else:  # regular or near-singular without a shaping analysis: grow σ_n fastest
+            U, _, Vt = np.linalg.svd(jac)
+            grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
+            d = jac @ grad
+            if float(U[:, -1] @ jac @ Vt[-1]) < 0:
+                d = -d
+            candidates.append(("J ∇σ_n", d))
+    out: list[Direction] = []
+    for words, d in candidates:
+        if goal.hold_orientation:
+            d = np.concatenate([d[:3], np.zeros(d.size - 3)])
+        size = float(np.linalg.norm(d))
+        if size < 1e-9 or not np.isfinite(size):
+            continue
+        unit = d / size
+        if not any(np.allclose(unit, other.d, atol=1e-9) for other in out):
+            out.append(Direction(words, unit))
+    if not out:
+        return Why(Reason.ESCAPE_CANNOT_HOLD_ORIENTATION if goal.hold_orientation else Reason.ESCAPE_NO_DIRECTION)
+    return out
 
 
 def plan_escape(request: ExitRequest, options: PlanOptions, clock: Stopwatch) -> PlanResult:
     """Plan the escape of ``request`` (its goal an :class:`~feasplan.request.goals.EscapeGoal`):
-    probe exits along the escape direction (:func:`~feasplan.planning.motion.plan_motion`),
-    then the exit to where the probe's motion first escapes."""
+    along each candidate direction, probe exits (:func:`~feasplan.planning.motion.plan_motion`),
+    then the exit to where the probe's motion first escapes; the fastest verified one wins."""
     goal = request.escape
     target_kappa = goal.condition_number
     robot = request.robot
@@ -96,9 +138,36 @@ def plan_escape(request: ExitRequest, options: PlanOptions, clock: Stopwatch) ->
         return PlanResult(request, Status.INFEASIBLE, Why(Reason.NOTHING_TO_ESCAPE, {"kappa": start_kappa,
                                                                                     "target": target_kappa}),
                           timings=clock.timings())
-    d = escape_direction(request, goal)
-    if isinstance(d, Why):
-        return PlanResult(request, Status.INFEASIBLE, d, timings=clock.timings())
+    directions = escape_directions(request, goal)
+    if isinstance(directions, Why):
+        return PlanResult(request, Status.INFEASIBLE, directions, timings=clock.timings())
+    found: list[tuple[Direction, PlanResult]] = []
+    refusals: list[Why] = []
+    for direction in directions:
+        outcome = _escape_along(request, direction.d, target_kappa, options, clock)
+        if isinstance(outcome, Why):
+            refusals.append(outcome)
+        else:
+            found.append((direction, outcome))
+    verified = [(dr, r) for dr, r in found if r.ok]
+    if not found:
+        first = refusals[0]
+        extra = f" (and {len(refusals) - 1} other direction{'s' if len(refusals) > 2 else ''})" \
+            if len(refusals) > 1 else ""
+        return PlanResult(request, Status.INFEASIBLE, first.within(suffix=extra), timings=clock.timings())
+    direction, best = min(verified or found, key=lambda item: item[1].duration)
+    tried = len(directions)
+    along = (f"along {direction.words}" if tried == 1 else
+             f"along {direction.words}, the fastest of {tried} directions tried")
+    return _with_escape_check(best, request, target_kappa, start_kappa, along)
+
+
+def _escape_along(request: ExitRequest, d: np.ndarray, target_kappa: float, options: PlanOptions,
+                  clock: Stopwatch) -> PlanResult | Why:
+    """The escape along the line ``x_s + Λ d``: probes with ``Λ`` doubled from
+    :data:`FIRST_REACH`, then the exit to the first configuration with ``κ ≤ κ*`` on the
+    probe's motion; or why the line does not escape."""
+    robot = request.robot
     x0 = robot.fk(request.q_singular)
     reach = FIRST_REACH * float(request.analysis.singular_values[0])
     last = None
@@ -109,15 +178,12 @@ def plan_escape(request: ExitRequest, options: PlanOptions, clock: Stopwatch) ->
             break
         found = _first_escaped(probe, target_kappa * (1.0 - ESCAPE_MARGIN))
         if found is not None:
-            final = plan_motion(request.with_goal(robot.fk(found), probe.branch), options, clock)
-            return _with_escape_check(final, request, target_kappa, start_kappa)
+            return plan_motion(request.with_goal(robot.fk(found), probe.branch), options, clock)
         reach *= 2.0
     direction = np.round(d, 4).tolist()
     if last is not None and not last.ok:
-        why = Why(Reason.ESCAPE_PROBE_FAILED, {"direction": direction, "target": target_kappa, "cause": last.why})
-    else:
-        why = Why(Reason.ESCAPE_NOT_REACHED, {"direction": direction, "target": target_kappa, "reach": reach})
-    return PlanResult(request, Status.INFEASIBLE, why, timings=clock.timings())
+        return Why(Reason.ESCAPE_PROBE_FAILED, {"direction": direction, "target": target_kappa, "cause": last.why})
+    return Why(Reason.ESCAPE_NOT_REACHED, {"direction": direction, "target": target_kappa, "reach": reach})
 
 
 def _first_escaped(result: PlanResult, kappa: float) -> np.ndarray | None:
@@ -132,7 +198,8 @@ def _first_escaped(result: PlanResult, kappa: float) -> np.ndarray | None:
     return None
 
 
-def _with_escape_check(result: PlanResult, original: ExitRequest, target: float, start_kappa: float) -> PlanResult:
+def _with_escape_check(result: PlanResult, original: ExitRequest, target: float, start_kappa: float,
+                       along: str) -> PlanResult:
     """``result`` (of the exit to the escape pose) as the result of the ``original`` escape
     request, with the check that its simulated motion ends at ``κ ≤ target``."""
     request = result.request
@@ -143,6 +210,6 @@ def _with_escape_check(result: PlanResult, original: ExitRequest, target: float,
     check = Check.at_most("escape_condition_number", end, target, "")
     verification = Verification((*result.verification.checks, check), sim)
     status = result.status if check.passed or result.status is not Status.OK else Status.FAILED
-    why = (result.why.within(prefix=f"escape from κ = {start_kappa:.3g} to κ = {end:.3g} (≤ {target:g}): ")
+    why = (result.why.within(prefix=f"escape from κ = {start_kappa:.3g} to κ = {end:.3g} (≤ {target:g}) {along}: ")
            if check.passed else Why(Reason.VERIFICATION_FAILED, {"check": check.describe(), "hint": ""}))
     return replace(result, request=original, status=status, why=why, verification=verification)
