@@ -113,8 +113,10 @@ class Reason(str, Enum):
     A_ZERO_IMPOSED = ("a_zero_imposed", "a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.6g} is imposed, "
                       "requested {ydd:.6g}", _PROP_32_HINT)
     THIRD_ORDER_DECIDES = ("third_order_decides", "a = 0 and ẋᵀB = 0 (Proposition 3.2): ÿ_n(0) = ẋᵀCẋ = {c:.3g} is "
-                           "met but z is not determined at second order; the third derivative decides (not handled)",
+                           "met but z is not determined at second order; the third derivative decides",
                            _PROP_32_HINT)
+    ALONG_SINGULAR_SET = ("along_singular_set", "along the singular set: ẋ(0) lies in Im J, a = ẋᵀB = 0 and the third "
+                          "derivative is met for every z, so q̇ = J⁺ẋ (z = 0) keeps the arm singular all the way")
     THIRD_ORDER_VERDICT = "third_order_verdict", "{second}; at third order: {third}"
     THIRD_ORDER_ANY_Z = "third_order_any_z", "the third derivative is met for every z (a higher order decides)"
     THIRD_ORDER_NO_REAL_Z = ("third_order_no_real_z", "a = ẋᵀB = 0: the third derivative decides, and u_nᵀξ⃛(0) = "

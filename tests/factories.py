@@ -39,3 +39,40 @@ def fd_jacobian(fun, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
 def fd_second_derivative(fun, h: float = 1e-4) -> float:
     """Central second difference of a scalar function of ``t`` at ``t = 0``."""
     return (fun(h) - 2 * fun(0.0) + fun(-h)) / h**2
+
+
+# -- independent kinematics (plain numpy, not feasplan's) ----------------------------------
+
+PI = np.pi
+
+UR5_TABLE = dict(d=[0.089159, 0, 0, 0.10915, 0.09465, 0.0823],
+                 a=[0, -0.425, -0.39225, 0, 0, 0],
+                 alpha=[np.pi / 2, 0, 0, np.pi / 2, -np.pi / 2, 0])
+PUMA_TABLE = dict(d=[0.672, 0, 0.15005, 0.4318, 0, 0],
+                  a=[0, 0.4318, 0.0203, 0, 0, 0],
+                  alpha=[np.pi / 2, 0, -np.pi / 2, np.pi / 2, -np.pi / 2, 0])
+
+def dh_frames(q, d, a, alpha, offset=None, kinds=None):
+    """Plain-numpy standard DH: the frames T_0 = I, T_1, …, T_n, each (4, 4)."""
+    n = len(d)
+    offset = np.zeros(n) if offset is None else offset
+    kinds = "R" * n if kinds is None else kinds
+    T = np.eye(4)
+    frames = [T]
+    for i in range(n):
+        theta = offset[i] + (q[i] if kinds[i] == "R" else 0.0)
+        di = d[i] + (q[i] if kinds[i] == "P" else 0.0)
+        ct, st_, ca_, sa = np.cos(theta), np.sin(theta), np.cos(alpha[i]), np.sin(alpha[i])
+        A = np.array([[ct, -st_ * ca_, st_ * sa, a[i] * ct],
+                      [st_, ct * ca_, -ct * sa, a[i] * st_],
+                      [0.0, sa, ca_, di],
+                      [0.0, 0.0, 0.0, 1.0]])
+        T = T @ A
+        frames.append(T)
+    return frames
+
+
+def ur5_pose_numpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The UR5's tip position [m] and rotation (UR's DH, plain numpy), at ``q`` (6,)."""
+    T = dh_frames(np.asarray(q, float), **UR5_TABLE)[-1]
+    return T[:3, 3].copy(), T[:3, :3].copy()

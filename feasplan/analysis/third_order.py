@@ -10,7 +10,7 @@ from ..reasons import Reason, Why
 from ..util.arrays import as_vector
 from .singularity import COEFF_RTOL, Feasibility, Singularity
 
-__all__ = ["third_order", "third_order_rate"]
+__all__ = ["third_order", "third_order_rate", "moves_along_singular_set"]
 
 
 def third_order_rate(s: Singularity, xd0: object, xdd0: object, z: float) -> float:
@@ -75,3 +75,19 @@ def third_order(s: Singularity, xd0: object, xdd0: object, xddd0: object) -> Fea
     return Feasibility(True, Why(Reason.THIRD_ORDER_ROOTS, {"target": target,
                                                            "roots": ", ".join(f"{z:.4g}" for z in real)}),
                        roots=roots_by, joint_velocities=s.joint_velocities_of_roots(as_vector(xd0, m, "xd0"), roots_by))
+
+
+def moves_along_singular_set(s: Singularity, xd0: object) -> bool:
+    """A motion that starts with velocity ``ẋ(0)`` (no acceleration along ``u_n``) can stay on
+    the singular set: ``ẋ(0) ∈ Im J0``, ``a = ẋᵀB = 0`` and ``ÿ_n(0) = ẋᵀCẋ = 0`` (the
+    second order fixes no ``z``) and the third-order cubic vanishes for every ``z``
+    (:data:`~feasplan.reasons.Reason.THIRD_ORDER_ANY_Z`). Then ``q̇ = J⁺ẋ + z v_n`` with any
+    smooth ``z`` follows the task; ``z = 0`` (the minimum norm) keeps the arm on the set (the
+    UR wrist translating its tool, or spinning it by joints 4 and 6, at ``q5 = 0``)."""
+    m = s.x.shape[0]
+    xd = as_vector(xd0, m, "xd0")
+    if not s.is_singular or s.rank != s.n - 1 or float(np.linalg.norm(xd)) == 0.0:
+        return False
+    if s.check(xd, np.zeros(m)).reason is not Reason.THIRD_ORDER_DECIDES:
+        return False
+    return third_order(s, xd, np.zeros(m), np.zeros(m)).reason is Reason.THIRD_ORDER_ANY_Z

@@ -29,13 +29,16 @@ class OpenLoop(Controller):
     Args:
         robot: the robot.
         branch: ``+1`` or ``−1``, the root of eq. 7 to leave on (canonical signs).
+        along_singular_set: the reference stays on the singular set: the limit form at every
+            step, and no compiled stepper (its regular solve has nothing to solve there).
     """
 
     name = "open_loop"
 
-    def __init__(self, robot: Robot, branch: int = 1) -> None:
+    def __init__(self, robot: Robot, branch: int = 1, along_singular_set: bool = False) -> None:
         super().__init__(robot)
         self.branch = 1 if branch >= 0 else -1
+        self.along_singular_set = bool(along_singular_set)
         self.used_limit = False  # whether the last path_velocity took the limit form
 
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
@@ -50,9 +53,10 @@ class OpenLoop(Controller):
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
         return V @ ((U.T @ ref.x_s) / s)
 
-    def compiled_steps(self) -> CompiledSteps:
-        """The law stepped in one casadi call (:func:`~feasplan.control.compiled.dop853_open_loop_steps`)."""
-        return partial(dop853_open_loop_steps, self.robot)
+    def compiled_steps(self) -> CompiledSteps | None:
+        """The law stepped in one casadi call (:func:`~feasplan.control.compiled.dop853_open_loop_steps`);
+        none along the singular set."""
+        return None if self.along_singular_set else partial(dop853_open_loop_steps, self.robot)
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         w_s = self.path_velocity(q, ref)

@@ -73,6 +73,8 @@ class Phase:
         q_singular: the singular configuration the phase leaves (in path order), ``(n,)``.
         branch: the branch a task-law phase leaves on; the direction along the
             self-motion for a self-motion (``+1``: along the canonical ``v_n`` of ``q_s``).
+        along_singular_set: a task-law phase that stays on the singular set (the law takes its
+            limit form, ``z = 0``, all the way).
     """
 
     kind: PhaseKind
@@ -81,6 +83,7 @@ class Phase:
     time_law: TimeLaw
     q_singular: np.ndarray
     branch: int | None = None
+    along_singular_set: bool = False
 
     @property
     def duration(self) -> float:

@@ -31,18 +31,24 @@ def plan_track_request(request: TrackRequest, options: PlanOptions, clock: Stopw
         verdict = s.check(ref.xd, ref.xdd)
 
     def timeline(branch: int | None) -> Timeline:
-        return Timeline((Phase(PhaseKind.TRACK, traj.path, None, traj.time_law, request.q_singular, branch),))
+        return Timeline((Phase(PhaseKind.TRACK, traj.path, None, traj.time_law, request.q_singular, branch,
+                               along),))
 
+    section3 = verdict.why
+    along = False
     if not verdict.feasible:
         cause = verdict.why
         if verdict.reason is Reason.THIRD_ORDER_DECIDES and hasattr(traj.path, "derivatives"):
             xddd = traj.path.derivatives(0.0)[3]  # s = t: the third derivative of the formulas
-            cause = Why(Reason.THIRD_ORDER_VERDICT, {"second": cause,
-                                                     "third": third_order(s, ref.xd, ref.xdd, xddd).why})
-        return PlanResult(request, Status.INFEASIBLE, Why(Reason.TRACK_FAILS_SECTION_3, {"cause": cause}),
-                          timeline=timeline(None), timings=clock.timings())
+            third = third_order(s, ref.xd, ref.xdd, xddd)
+            along = third.reason is Reason.THIRD_ORDER_ANY_Z  # along the singular set: z = 0
+            cause = Why(Reason.THIRD_ORDER_VERDICT, {"second": cause, "third": third.why})
+        if not along:
+            return PlanResult(request, Status.INFEASIBLE, Why(Reason.TRACK_FAILS_SECTION_3, {"cause": cause}),
+                              timeline=timeline(None), timings=clock.timings())
+        section3 = Why(Reason.ALONG_SINGULAR_SET)
     branches = [request.branch] if request.branch is not None else [1, -1]
-    if len(verdict.roots) == 1:  # eq. 7 is linear (a = 0): one branch
+    if along or len(verdict.roots) == 1:  # eq. 7 is linear (a = 0), or nothing decides z: one branch
         branches = branches[:1]
     x = traj.sample_many(np.linspace(0.0, traj.duration, TRAJECTORY_CHECK_SAMPLES))[0]
     size = float(np.max(np.linalg.norm(x - x[0], axis=1)))
@@ -54,7 +60,7 @@ def plan_track_request(request: TrackRequest, options: PlanOptions, clock: Stopw
     if ver.passed:
         why = Why(Reason.TRACK_VERIFIED, {"controller": sim.controller, "branch": b,
                                           "max_task_error": sim.max_task_error,
-                                          "final_task_error": sim.final_task_error, "section3": verdict.why})
+                                          "final_task_error": sim.final_task_error, "section3": section3})
         return PlanResult(request, Status.OK, why, b, timeline=timeline(b), verification=ver,
                           timings=clock.timings(), alternatives=others)
     return PlanResult(request, Status.FAILED, ver.why.within(prefix=f"branch {b:+d}: "), b, timeline=timeline(b),

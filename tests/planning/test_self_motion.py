@@ -193,8 +193,7 @@ def test_the_branch_chooses_the_way_along_the_self_motion():
 
 
 def test_refusals_that_remain_say_why():
-    """Joint limits that stop the self-motion before u_n turns far enough; a direction in
-    Im J all along the UR5's self-motion whose second-order terms all vanish."""
+    """Joint limits that stop the self-motion before u_n turns far enough."""
     robot = planar2r()
     tight = dataclasses.replace(robot, limits=robot.limits.replace(
         position_lower=[-0.5, -2 * np.pi], position_upper=[0.5, 2 * np.pi]))
@@ -203,10 +202,17 @@ def test_refusals_that_remain_say_why():
     assert "a = 0 (Proposition 3.2" in res.message
     assert "reaches no configuration where the direction [1, 0] can be produced" in res.message
     assert "joint position limits" in res.message
+
+
+def test_a_direction_whose_every_order_vanishes_moves_along_the_singular_set():
+    """The UR5 at its wrist singularity translating its tool along x: ẋ ∈ Im J, a = ẋᵀB = 0
+    and the third order is met for every z (once refused as "the third derivative decides").
+    It is planned along the singular set: the simulated wrist joint q5 stays at 0."""
     ur5, q0, s = _centred("ur5", "wrist")
     res = plan_exit(ur5, q0, s.x + np.r_[0.1, 0, 0, 0, 0, 0], velocity=[3.14] * 6)
-    assert res.status == "infeasible"
-    assert "the third derivative decides" in res.message and "lies in Im J all along the self-motion" in res.message
+    assert res.status == "ok", res.message
+    assert "along the singular set" in res.message
+    assert np.max(np.abs(res.verification.simulation.q[:, 4] - q0[4])) < 1e-9
 
 
 def test_phases_in_the_json_document():
@@ -299,7 +305,8 @@ def test_third_order_rate_against_finite_differences(z):
 def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
     """UR5 at q5 = 0, the tool moving along +x: a = ẋᵀB = ẋᵀCẋ = 0 (the second order says
     nothing) and the third order holds for every z; asking for a third derivative along u_n
-    is reached by no z. A track along +x is refused with that verdict."""
+    is reached by no z. A track along +x stays on the singular set (z = 0) and is followed
+    exactly, q5 = 0 all the way."""
     from feasplan import formula_trajectory, plan_track
 
     robot, q0, s = _centred("ur5", "wrist")
@@ -311,7 +318,10 @@ def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
     x0 = s.x
     formulas = [f"{float(x0[0])!r} + t"] + [repr(float(v)) for v in x0[1:]]
     res = plan_track(robot, q0, formula_trajectory(formulas, 0.2))
-    assert res.status == "infeasible" and "at third order: the third derivative is met for every z" in res.message
+    assert res.status == "ok", res.message
+    assert "along the singular set" in res.message and res.alternatives == ()
+    sim = res.verification.simulation
+    assert sim.max_task_error < 1e-9 and np.max(np.abs(sim.q[:, 4])) < 1e-9
 
 
 def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularity():

@@ -39,7 +39,7 @@ def test_figure_data_follows_the_kinematics(results):
         np.testing.assert_allclose(data.skeletons[-1][-1], data.tip[-1], atol=1e-9)
         if data.task == "approach":
             assert data.joint_distance[-1] < 1e-6 and data.joint_distance[0] > 0.1
-    assert [p[0] for p in figure_data(results["ur5-escape-wrist"]).phases] == ["self_motion", "exit"]
+    assert [p[0] for p in figure_data(results["puma560-wrist-exit"]).phases] == ["self_motion", "exit"]
     assert "waypoints" in figure_data(results["exit-2r-waypoints"]).marks
 
 

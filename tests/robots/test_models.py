@@ -13,6 +13,7 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from factories import PUMA_TABLE, UR5_TABLE, dh_frames
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -28,12 +29,6 @@ from feasplan.robots.robot import symbols
 FAST = settings(max_examples=25, deadline=None)
 PI = math.pi
 
-UR5_TABLE = dict(d=[0.089159, 0, 0, 0.10915, 0.09465, 0.0823],
-                 a=[0, -0.425, -0.39225, 0, 0, 0],
-                 alpha=[PI / 2, 0, 0, PI / 2, -PI / 2, 0])
-PUMA_TABLE = dict(d=[0.672, 0, 0.15005, 0.4318, 0, 0],
-                  a=[0, 0.4318, 0.0203, 0, 0, 0],
-                  alpha=[PI / 2, 0, -PI / 2, PI / 2, -PI / 2, 0])
 TABLES = {"ur5": UR5_TABLE, "puma560": PUMA_TABLE}
 MODELS = ("planar3r", "elbow3", "puma560", "ur5")
 
@@ -50,26 +45,6 @@ def joint_vectors(n: int, bound: float = PI):
 
 
 # -- independent references ------------------------------------------------------------------
-
-def dh_frames(q, d, a, alpha, offset=None, kinds=None):
-    """Plain-numpy standard DH: the frames T_0 = I, T_1, …, T_n, each (4, 4)."""
-    n = len(d)
-    offset = np.zeros(n) if offset is None else offset
-    kinds = "R" * n if kinds is None else kinds
-    T = np.eye(4)
-    frames = [T]
-    for i in range(n):
-        theta = offset[i] + (q[i] if kinds[i] == "R" else 0.0)
-        di = d[i] + (q[i] if kinds[i] == "P" else 0.0)
-        ct, st_, ca_, sa = np.cos(theta), np.sin(theta), np.cos(alpha[i]), np.sin(alpha[i])
-        A = np.array([[ct, -st_ * ca_, st_ * sa, a[i] * ct],
-                      [st_, ct * ca_, -ct * sa, a[i] * st_],
-                      [0.0, sa, ca_, di],
-                      [0.0, 0.0, 0.0, 1.0]])
-        T = T @ A
-        frames.append(T)
-    return frames
-
 
 def rotvec_chart(R, R0):
     """Quaternion chart via scipy's rotation vector θk of R0ᵀR: φ = 2 sin(θ/2) k."""

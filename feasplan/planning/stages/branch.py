@@ -129,7 +129,8 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
                                           s.branch_side(branch), limits=limits)
         else:
             jplan = lift_path(robot, pplan.path, s.q, branch, grid, s.sign_reference, s.branch_side(branch),
-                              compiled=options.compiled_lift and not near_singular_end, limits=limits)
+                              compiled=options.compiled_lift and not near_singular_end, limits=limits,
+                              along_singular_set=pplan.along_singular_set)
     if not jplan.ok:
         return Candidate(branch, jplan.status, jplan.why.within(prefix=f"branch {branch:+d}: "), pplan, jplan,
                          timings=clock.stages())
@@ -146,13 +147,17 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
     if not timing.ok:
         return Candidate(branch, Status.FAILED, timing.why, pplan, jplan, timing, timings=clock.stages())
     phase = Phase(PhaseKind.APPROACH if approach else PhaseKind.EXIT, pplan.path, jplan.path, timing.time_law,
-                  s.q, branch)
+                  s.q, branch, pplan.along_singular_set)
     through = ""
     if jplan.crossings:
         at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
         through = f" (through a singular configuration at σ = {at})"
-    side = side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)
-    motion = f"{request.task} along a {kind} path on branch {branch:+d}{side}{through}: {timing.duration:.4g} s"
+    if pplan.along_singular_set:
+        motion = f"{request.task} along a {kind} path along the singular set (σ_n = 0 all the way): " \
+                 f"{timing.duration:.4g} s"
+    else:
+        side = side_text(s, jplan.path, request.start_state.nearest if s is request.analysis else None)
+        motion = f"{request.task} along a {kind} path on branch {branch:+d}{side}{through}: {timing.duration:.4g} s"
     return Candidate(branch, Status.OK, Why(Reason.PLANNED, {"motion": motion}), pplan, jplan, timing,
                      Timeline((phase,), approach), clock.stages())
 

@@ -224,7 +224,7 @@ def _with_midpoints(s: np.ndarray) -> np.ndarray:
 def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int,
               grid: np.ndarray | None = None, sign_ref: float = 1.0,
               expected_sign: float = 0.0, compiled: bool = True,
-              limits: JointLimits | None = None) -> JointPathPlan:
+              limits: JointLimits | None = None, along_singular_set: bool = False) -> JointPathPlan:
     """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result.
 
     The samples of the integration are refined (midpoints added where the quintic spline
@@ -240,12 +240,17 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     oracle of the compiled lift). ``compiled=False`` goes to DOP853 at once: a path that
     ends next to the singular set is stiff there for CVODES's Adams steps (366 694 steps,
     3.6 s, on a UR5 approach from q5 = 0.001, against 0.07 s for DOP853).
+
+    ``along_singular_set``: the task path stays on the singular set (:class:`TaskPathPlan`'s
+    flag): the law takes its limit form (``z = 0``) at every step, so neither the compiled
+    lift (its limit form is switched in at ``σ = 0`` only) nor the hovering guard
+    (:data:`MAX_SINGULAR_EVALUATIONS`) applies.
     """
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else np.asarray(grid, float)
     scale = path_size(task_path, grid)
     law = OpenLoop(robot, branch)
-    if compiled and isinstance(task_path, BezierPath):
+    if compiled and not along_singular_set and isinstance(task_path, BezierPath):
         x, x_s, x_ss = task_path.evaluate(0.0)
         w0 = law.path_velocity(np.asarray(q_singular, float), ReferenceSample(0.0, 0.0, x, x_s, x_ss, 1.0, 0.0))
         dense = lift_samples(robot, task_path, np.asarray(q_singular, float), w0, grid, REFINE_LEVELS)
@@ -263,7 +268,8 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         law._remember(w, 1.0)
         calls["law"] += 1
         calls["limit"] += law.used_limit
-        if calls["limit"] > MAX_SINGULAR_EVALUATIONS or calls["law"] > MAX_LIFT_EVALUATIONS:
+        hovering = calls["limit"] > MAX_SINGULAR_EVALUATIONS and not along_singular_set
+        if hovering or calls["law"] > MAX_LIFT_EVALUATIONS:
             raise _Hovering(s, np.array(q, float), calls["law"], calls["limit"])
         return w
 

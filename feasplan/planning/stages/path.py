@@ -41,6 +41,7 @@ import numpy as np
 
 from ...analysis.cases import Case
 from ...analysis.singularity import Singularity
+from ...analysis.third_order import moves_along_singular_set
 from ...reasons import Outcome, Reason, Why
 from ...robots.limits import JointLimits
 from ...robots.robot import Robot
@@ -81,6 +82,9 @@ class TaskPathPlan(Outcome):
         branch: the branch a ``free`` path leaves on, else ``None`` (decided by the lift).
         start_velocity: ``ξ'(0)``, shape ``(m,)``.
         start_acceleration_n: ``u_nᵀξ''(0)``.
+        along_singular_set: the path stays on the singular set of ``q_s`` (its velocity in
+            ``Im J`` with every order of eq. 7 met, :func:`~feasplan.analysis.third_order.
+            moves_along_singular_set`): lifted and verified with ``z = 0`` all the way.
         objective: the optimal objective value.
         solve_time: seconds spent in the solver.
     """
@@ -96,6 +100,7 @@ class TaskPathPlan(Outcome):
     start_acceleration_n: float = float("nan")
     objective: float = float("nan")
     solve_time: float = 0.0
+    along_singular_set: bool = False
 
 
 
@@ -105,16 +110,21 @@ def _infeasible(kind: str, why: Why) -> TaskPathPlan:
 
 
 def _finish(kind: str, solver: str, s: Singularity, path: Path, objective: float, t0: float,
-            joint_path: BezierPath | None = None, branch: int | None = None) -> TaskPathPlan:
-    """Check the Section 3 conditions on the solution itself: never a wrong plan."""
+            joint_path: BezierPath | None = None, branch: int | None = None, along: bool = False) -> TaskPathPlan:
+    """Check the Section 3 conditions on the solution itself: never a wrong plan (``along``:
+    the path stays on the singular set, checked here again from its own start)."""
     _, d1, d2 = path.evaluate(0.0)
     verdict = s.check(d1, d2)
-    if not verdict.feasible:
+    if along and moves_along_singular_set(s, d1):
+        why = Why(Reason.ALONG_SINGULAR_SET)
+    elif not verdict.feasible:
         return _infeasible(kind, Why(Reason.PATH_FAILS_SECTION_3, {"cause": verdict.why}))
-    return TaskPathPlan(Status.OK, Why(Reason.PATH_PLANNED, {"kind": kind, "solver": solver, "section3": verdict.why}),
+    else:
+        why = verdict.why
+    return TaskPathPlan(Status.OK, Why(Reason.PATH_PLANNED, {"kind": kind, "solver": solver, "section3": why}),
                         kind, solver, path,
                         joint_path, branch, d1, float(s.u_n @ d2) if s.is_singular else 0.0, objective,
-                        time.perf_counter() - t0)
+                        time.perf_counter() - t0, along)
 
 
 
@@ -154,7 +164,8 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
         add(D2[0], ACCEL_MARGIN, np.inf)  # sign(a)·u_nᵀξ''(0) = |dn|·φ''(0) ≥ ACCEL_MARGIN·|dn|
     else:
         verdict = s.check(d, np.zeros_like(d)) if s.is_singular else None
-        if verdict is not None and not verdict.feasible:
+        along = verdict is not None and not verdict.feasible and moves_along_singular_set(s, d)
+        if verdict is not None and not verdict.feasible and not along:
             return _infeasible("line", Why(Reason.LINE_IN_IMAGE_INFEASIBLE, {"direction": fmt_vec(d / length),
                                                                             "cause": verdict.why}))
         add(D1[0], 0.1, np.inf)  # leave with φ'(0) > 0
@@ -164,7 +175,7 @@ def plan_line(s: Singularity, x_goal: np.ndarray) -> TaskPathPlan:
         return _infeasible("line", Why(Reason.LINE_QP_FAILED, {"status": sol.status}))
     phi = sol.x
     path = BezierPath(x_s[None, :] + phi[:, None] * d[None, :])
-    return _finish("line", "osqp", s, path, sol.objective, t0)
+    return _finish("line", "osqp", s, path, sol.objective, t0, along=not along_un and along)
 
 
 def plan_waypoints(s: Singularity, waypoints: np.ndarray, x_goal: np.ndarray) -> TaskPathPlan:

@@ -159,7 +159,7 @@ def controller_for(request: Request, piece: Phase, start: float, duration: float
     v = request.verify
     branch = piece.branch if piece.branch is not None else 1
     if v.controller is Law.OPEN_LOOP:
-        return OpenLoop(request.robot, branch)
+        return OpenLoop(request.robot, branch, along_singular_set=piece.along_singular_set)
     g = v.effective_gains
     planned = piece.kind is not PhaseKind.TRACK  # at rest at its singular end
     if reverse:
@@ -270,13 +270,14 @@ def _joint_reference_check(request: Request, timeline: Timeline, trajectory, joi
     ``σ_n/σ₁ = 7e−5``, both motions on the task to 1e−9, and by 1e−7 once ``σ_n/σ₁ > 1e−2``.
     The singular end itself is the ``continuity`` check's; a motion on another branch
     differs by radians away from it. Self-motion samples are always compared (their joints
-    are tracked, not solved for)."""
+    are tracked, not solved for), and so are those of a phase along the singular set (the
+    plan and the law both take ``z = 0`` there)."""
     law = trajectory.time_law.evaluate_many(sim.t)
     gap = np.linalg.norm(sim.q - joint_path.evaluate_many(law[:, 0])[0], axis=1)
     sigma_1 = float(request.analysis.singular_values[0])
     compared = np.abs(sim.sigma_n) >= NEAR_SINGULAR_RTOL * sigma_1
     for start, phase in timeline.in_time_order():
-        if phase.kind is PhaseKind.SELF_MOTION:
+        if phase.kind is PhaseKind.SELF_MOTION or phase.along_singular_set:  # joints tracked, or z = 0 all along
             compared |= (sim.t >= start) & (sim.t <= start + phase.duration)
     value = float(np.max(gap[compared])) if compared.any() else 0.0
     return Check.at_most("joint_reference", value, JOINT_REFERENCE_TOLERANCE, "rad")
