@@ -55,13 +55,22 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         q = args.q[0] if len(args.q) == 1 and not _is_number(args.q[0]) else [_number(v) for v in args.q]
         qv = robot.configuration(q, "--q")
         results.append((None, analyze(robot, qv)))
+    from .analysis.corank import lost_directions_report
     from .analysis.self_motion import trace_self_motion
+    from .util.arrays import as_vector
 
     motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.a_zero}
+    reports = {}
+    for _, s in results:
+        direction = None if args.direction is None else as_vector(
+            [_number(v, "--direction") for v in args.direction], s.x.shape[0], "--direction",
+            allowed=f"{s.x.shape[0]} numbers (a task displacement)")
+        reports[id(s)] = lost_directions_report(s, direction)
     if args.json:
         payload = []
         for name, s in results:
             doc = {"name": name, **s.to_dict()} if name else s.to_dict()
+            doc.update(reports[id(s)][0])
             if id(s) in motions:
                 doc["self_motion"] = motions[id(s)].to_dict()
             payload.append(doc)
@@ -70,7 +79,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         for name, s in results:
             if name:
                 print(f"== {name}")
-            print(s.summary(extra=motions[id(s)].summary() if id(s) in motions else ()))
+            extra = list(reports[id(s)][1]) + list(motions[id(s)].summary() if id(s) in motions else ())
+            print(s.summary(extra=extra))
             print()
     return EXIT_INVALID if invalid else EXIT_OK
 
@@ -83,11 +93,12 @@ def _is_number(text: str) -> bool:
         return False
 
 
-def _number(text: str) -> float:
+def _number(text: str, option: str = "--q") -> float:
     try:
         return float(text)
     except ValueError:
-        raise FeasplanError(f"--q: {text!r} is not a number (give n numbers or one configuration name)") from None
+        allowed = "give n numbers or one configuration name" if option == "--q" else "give m numbers"
+        raise FeasplanError(f"{option}: {text!r} is not a number ({allowed})") from None
 
 
 class _Progress:
@@ -174,6 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="problem files: analyse each problem's q_singular")
     pa.add_argument("--robot", metavar="SPEC", help="robot spec, e.g. planar2r:l1=1,l2=0.6")
     pa.add_argument("--q", nargs="+", metavar="Q", help="joint values [rad], or a named configuration")
+    pa.add_argument("--direction", nargs="+", metavar="D",
+                    help="a task displacement d (m numbers): at rank ≤ n − 2, whether the line along it "
+                         "can be followed (its witnesses, or the certificate λ that it cannot)")
     pa.add_argument("--json", action="store_true", help="print one JSON object")
     pa.set_defaults(func=_cmd_analyze)
 

@@ -32,17 +32,35 @@ import numpy as np
 
 from .status import Status
 
-__all__ = ["Reason", "Why", "Outcome", "DEFAULT_HINT", "DEFAULT_APPROACH_HINT"]
+__all__ = ["Reason", "Why", "Outcome", "DEFAULT_HINT", "DEFAULT_APPROACH_HINT", "TRY_FREE", "TRY_LINE", "render_hint"]
 
-DEFAULT_HINT = "the other branch, path: free, or a nearer goal"
-"""The next step of an infeasible result whose reasons give none."""
+TRY_FREE = "path: free"
+"""The option of a hint that a request with a free path has just tried (left out of its
+next step, :meth:`Why.next_step`)."""
 
-DEFAULT_APPROACH_HINT = "the other branch, path: free, or a nearer q_start"
+TRY_LINE = "a line"
+"""The option of a hint that a request with a line has just tried."""
+
+DEFAULT_HINT = ("the other branch", TRY_FREE, "a nearer goal")
+"""The next step of an infeasible result whose reasons give none (options, rendered
+``"A, B, or C"``)."""
+
+DEFAULT_APPROACH_HINT = ("the other branch", TRY_FREE, "a nearer q_start")
 """:data:`DEFAULT_HINT` in an approach's words."""
 
 _FEASIBLE_SIDE_HINT = "a goal on the feasible side sign(a)·u_n, or path: {waypoints: …} through it"
-_PROP_32_HINT = "a line (the self-motion is planned for lines), or a direction inside Im J"
-_LIFT_HINT = "path: free, or a nearer goal"
+_PROP_32_HINT = (f"{TRY_LINE} (the self-motion is planned for lines)", "a direction inside Im J")
+_LIFT_HINT = (TRY_FREE, "a nearer goal")
+
+
+def render_hint(hint: str | tuple[str, ...], tried: tuple[str, ...] = ()) -> str:
+    """A hint's options (a tuple, or one string) as one phrase, without those that start with
+    an option in ``tried`` (what the request has just tried): ``"A, B, or C"``."""
+    options = (hint,) if isinstance(hint, str) else hint
+    kept = [o for o in options if o and not any(o.startswith(t) for t in tried)]
+    if len(kept) <= 1:
+        return kept[0] if kept else ""
+    return ", ".join(kept[:-1]) + ", or " + kept[-1]
 
 
 class Reason(str, Enum):
@@ -58,8 +76,8 @@ class Reason(str, Enum):
     hint: str
     approach_hint: str
 
-    def __new__(cls, code: str, template: str, hint: str = "", approach: str | None = None,
-                approach_hint: str | None = None) -> Reason:
+    def __new__(cls, code: str, template: str, hint: str | tuple[str, ...] = "", approach: str | None = None,
+                approach_hint: str | tuple[str, ...] | None = None) -> Reason:
         member = str.__new__(cls, code)
         member._value_ = code
         member.template = template
@@ -78,9 +96,9 @@ class Reason(str, Enum):
         """The template, in an approach's words when ``approach`` and it has them."""
         return self.approach if approach and self.approach is not None else self.template
 
-    def next_step(self, approach: bool = False) -> str:
-        """What to try next (``""``: this reason gives none)."""
-        return self.approach_hint if approach else self.hint
+    def next_step(self, approach: bool = False, tried: tuple[str, ...] = ()) -> str:
+        """What to try next (``""``: this reason gives none), without the options ``tried``."""
+        return render_hint(self.approach_hint if approach else self.hint, tried)
 
     # -- done ----------------------------------------------------------------------------
     VERIFIED = "verified", "verified"
@@ -93,8 +111,51 @@ class Reason(str, Enum):
     # -- Section 3 at a configuration (analysis) -----------------------------------------
     REGULAR_START = ("regular_start", "regular configuration (σ_min = {sigma_min:.3g} > tolerance "
                      "{tolerance:.3g}): w = J⁻¹ẋ")
-    SEVERAL_LOST_DIRECTIONS = ("several_lost_directions", "rank {rank} < n − 1 = {n_minus_1}: several degenerate "
-                               "directions, outside Propositions 3.1/3.2")
+    SEVERAL_LOST_DIRECTIONS = ("several_lost_directions", "rank {rank} < n − 1 = {n_minus_1}: several lost "
+                               "directions at once; Propositions 3.1/3.2 judge a trajectory with one, and feasplan "
+                               "plans exits and approaches along lines from here (the vector form of eq. 7)",
+                               "an exit or an approach along a line from this configuration")
+    LOST_FROM_REST_REACHED = ("lost_from_rest_reached", "rank {rank}, {k} lost directions: the line along "
+                              "{direction} leaves from rest, its lost part reached by kernel velocities "
+                              "w(0) = V0 z with Q(z) = 2U0ᵀd ({count} found)")
+    LOST_IN_IMAGE_REACHED = ("lost_in_image_reached", "rank {rank}, {k} lost directions: the line along {direction} "
+                             "lies in Im J, its lost acceleration cancelled by kernel "
+                             "velocities w(0) = J⁺d + V0 z with F(z) = 0 ({count} found)")
+    LOST_CERTIFICATE_FROM_REST = ("lost_certificate_from_rest", "rank {rank}, {k} lost directions: every motion from "
+                                  "rest has ℓᵀẍ(0) ≥ 0 along the lost direction ℓ = U0λ = {ell} (λ = {lam}, "
+                                  "Σλ_iA_i ⪰ 0, smallest eigenvalue {margin:.3g}), and the line along {direction} "
+                                  "needs ℓᵀẍ(0) < 0 (λᵀU0ᵀd = {value:.3g})",
+                                  "a goal whose lost part U0ᵀd lies in the cone Q(ℝᵈ) (feasplan analyze shows the "
+                                  "forms), an escape, or a start off this configuration",
+                                  "rank {rank}, {k} lost directions: every motion that arrives at rest has "
+                                  "ℓᵀẍ ≥ 0 at the end along ℓ = U0λ = {ell} (λ = {lam}, Σλ_iA_i ⪰ 0, smallest "
+                                  "eigenvalue {margin:.3g}), and the line from q_start along −{direction} needs "
+                                  "ℓᵀẍ < 0 (λᵀU0ᵀd = {value:.3g})",
+                                  "a q_start whose line to q_s has its lost part in the cone Q(ℝᵈ)")
+    LOST_CERTIFICATE_IN_IMAGE = ("lost_certificate_in_image", "rank {rank}, {k} lost directions: the line along "
+                                 "{direction} lies in Im J, but every joint velocity that produces it has "
+                                 "ℓᵀẍ(0) ≥ {value:.3g} > 0 along the lost direction ℓ = U0λ = {ell} (λ = {lam}, "
+                                 "Σλ_iA_i ≻ 0, smallest eigenvalue {margin:.3g}) where the line needs ℓᵀẍ(0) = 0, "
+                                 "and no motion from rest produces it either: the pose leaves the workspace at "
+                                 "second order",
+                                 "a goal with a lost part in the cone Q(ℝᵈ), or an escape first")
+    LOST_UNDECIDED_FROM_REST = ("lost_undecided_from_rest", "rank {rank}, {k} lost directions: the line along "
+                                "{direction} leaves from rest; no kernel velocity reaches its lost part and no "
+                                "certificate λ was found: undecided at second order",
+                                "another goal direction (feasplan analyze shows the forms A_i)")
+    LOST_UNDECIDED_IN_IMAGE = ("lost_undecided_in_image", "rank {rank}, {k} lost directions: the line along "
+                               "{direction} lies in Im J; no kernel velocity cancels its lost acceleration and no "
+                               "certificate λ was found: undecided at second order",
+                               "another goal direction (feasplan analyze shows the forms A_i)")
+    CONTINUATION_STOPS = ("continuation_stops", "the joint path stops at σ = {sigma:.3g}: no configuration near "
+                          "q = {q} meets the path there (relative residual {residual:.3g}); the line leaves the "
+                          "workspace, or the singular set it runs along", "a nearer goal")
+    LOST_NO_SUCH_BRANCH = ("lost_no_such_branch", "branch {branch:+d} is not among the witnesses found ({branches})",
+                           "one of those branches, or branch: null")
+    LOST_CLOSED_LOOP = ("lost_closed_loop", "rank {rank}: the closed loop of Section 5 is built on one lost direction "
+                        "u_n; plans from {k} lost directions are verified in open loop", "controller: open_loop")
+    LOST_LINES_ONLY = ("lost_lines_only", "rank {rank}, {k} lost directions: feasplan plans lines from here "
+                       "(path: {kind} is planned at rank n − 1)", "path: line")
     VELOCITY_NOT_IN_IMAGE = ("velocity_not_in_image", "the initial velocity {xd} is not in Im J: its component "
                              "along the degenerate direction u_n = {u_n} is {off:.3g} (must be 0)")
     ON_THE_BOUND = ("on_the_bound", "ÿ_n(0) = {ydd:.6g} lies on the bound ÿ* = {bound:.6g}: eq. 7 has a double root "
@@ -174,19 +235,19 @@ class Reason(str, Enum):
     LIFTED = "lifted", "residual {residual:.2g}"
     LIFT_BROKE_DOWN = "lift_broke_down", "the lift broke down: {error}"
     LIFT_STOPS = ("lift_stops", "the lift stops at σ = {sigma:.3f}: the path runs into a singularity or out of the "
-                  "workspace ({solver})", _LIFT_HINT, None, "path: free, or a nearer q_start")
+                  "workspace ({solver})", _LIFT_HINT, None, (TRY_FREE, "a nearer q_start"))
     LIFT_STOPS_AT_SINGULAR = ("lift_stops_at_singular", "the lift stops at σ = {sigma:.3f}: the path runs into a "
                               "singularity or out of the workspace at the singular configuration q = {q} "
                               "(σ_n/σ₁ = {ratio:.1g}), its velocity with a component {along:.3g} along the "
                               "degenerate direction u_n = {u_n} there: no finite joint velocity produces it",
-                              _LIFT_HINT, None, "path: free, or a nearer q_start")
+                              _LIFT_HINT, None, (TRY_FREE, "a nearer q_start"))
     JOINT_PATH_MISSES_TASK = "joint_path_misses_task", "the joint path misses ξ(σ) by {residual:.2g} at σ = {sigma:.4f}"
     JOINT_PATH_OTHER_BRANCH = "joint_path_other_branch", "the joint path leaves on the other branch than requested"
     CROSSES_SINGULAR = ("crosses_singular", "the path crosses another singular configuration at σ = {sigma:.4f} "
                         "(q = {q})", "path: free or {waypoints: …} around that configuration")
     LEAVES_JOINT_LIMITS = ("leaves_joint_limits", "joint {joint} leaves its limits [{lower:.4g}, {upper:.4g}] at "
                            "σ = {sigma:.3f} (q = {value:.4g})",
-                           "the other branch, or path: free (it keeps the joint position limits)")
+                           ("the other branch", f"{TRY_FREE} (it keeps the joint position limits)"))
     APPROACH_MISSES_START = ("approach_misses_start", "the {kind} path from q_start does not arrive on this branch "
                              "(its lift ends at {end}, {gap:.3g} from q_start)")
 
@@ -281,12 +342,14 @@ class Why:
         """The :class:`Why` s among the details, in their order."""
         return [v for v in self.details.values() if isinstance(v, Why)]
 
-    def next_step(self, approach: bool = False) -> str:
-        """This reason's hint, else its causes' (depth first), else ``""``."""
-        own = self.reason.next_step(approach)
+    def next_step(self, approach: bool = False, tried: tuple[str, ...] = ()) -> str:
+        """This reason's hint, else its causes' (depth first), else ``""``; options that start
+        with one of ``tried`` (:data:`TRY_FREE`, :data:`TRY_LINE`: what the request has just
+        tried) are left out, so the next step is never the one just taken."""
+        own = self.reason.next_step(approach, tried)
         if own:
             return own
-        return next((step for step in (c.next_step(approach) for c in self.causes()) if step), "")
+        return next((step for step in (c.next_step(approach, tried) for c in self.causes()) if step), "")
 
     def within(self, prefix: str = "", suffix: str = "") -> Why:
         """The same reason with more context around its sentence."""

@@ -76,3 +76,20 @@ def ur5_pose_numpy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The UR5's tip position [m] and rotation (UR's DH, plain numpy), at ``q`` (6,)."""
     T = dh_frames(np.asarray(q, float), **UR5_TABLE)[-1]
     return T[:3, 3].copy(), T[:3, :3].copy()
+
+
+def dh_pose_numpy(table: dict, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The tip position [m] and rotation of a DH arm (``UR5_TABLE``, ``PUMA_TABLE``) at ``q``."""
+    T = dh_frames(np.asarray(q, float), **table)[-1]
+    return T[:3, 3].copy(), T[:3, :3].copy()
+
+
+def pose_chart_numpy(table: dict, q: np.ndarray, R0: np.ndarray) -> np.ndarray:
+    """feasplan's task coordinates ``x = (p, φ)`` computed independently: ``φ = 2 sin(θ/2)·k``
+    of ``A = R0ᵀR`` (twice the vector part of its unit quaternion, ``vee(A − Aᵀ)/(2w)``,
+    ``w = √(1 + tr A)/2``), shape ``(6,)``."""
+    p, R = dh_pose_numpy(table, q)
+    A = R0.T @ R
+    w = np.sqrt(max(1.0 + np.trace(A), 0.0)) / 2.0
+    vee = np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
+    return np.concatenate([p, vee / (2.0 * w)])

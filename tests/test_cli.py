@@ -228,3 +228,24 @@ def test_analyze_reports_the_self_motion(run):
     assert sorted(round(abs(p["q"][3]), 9) for p in doc["lost_direction_feasible_at"]) == [1.570796327] * 2
     proc = run("analyze", "--robot", "planar2r", "--q", "0", "0", "--json")
     assert "self_motion" not in json.loads(proc.stdout)  # a ≠ 0: nothing to trace
+
+
+def test_analyze_several_lost_directions_and_a_direction(run):
+    """At the UR5 home (rank 3) analyze --json adds the corank, the kernel and the forms
+    A_i; with --direction, the verdict on the line: its branches, or the certificate."""
+    home = ["0", "-1.5707963267948966", "0", "-1.5707963267948966", "0", "0"]
+    proc = run("analyze", "--robot", "ur5", "--q", *home, "--direction", "0", "0", "-0.05", "0", "0", "0", "--json")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["rank"] == 3 and doc["corank"] == 3 and doc["kernel_dimension"] == 3
+    assert len(doc["quadratic_forms"]) == 3 and len(doc["quadratic_forms"][0]) == 3
+    verdict = doc["direction_verdict"]
+    assert verdict["verdict"] == "feasible" and sorted(verdict["branches"]) == ["-1", "1"]
+    proc = run("analyze", "--robot", "ur5", "--q", *home, "--direction", "0", "0.05", "0", "0", "0", "0", "--json")
+    verdict = json.loads(proc.stdout)["direction_verdict"]
+    assert verdict["verdict"] == "infeasible" and verdict["reason"] == "lost_certificate_from_rest"
+    assert len(verdict["certificate"]) == 3 and verdict["margin"] > 0
+    proc = run("analyze", "--robot", "ur5", "--q", *home, "--direction", "0", "0.05", "0")
+    assert proc.returncode == 2 and "--direction" in proc.stderr and "6" in proc.stderr
+    text = run("analyze", "--robot", "ur5", "--q", *home).stdout
+    assert "k = 3, d = 3" in text and "A1 = V0ᵀS1V0" in text

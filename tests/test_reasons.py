@@ -12,7 +12,7 @@ from factories import planar2r
 from paths import PACKAGE
 
 from feasplan import ApproachRequest, ExitRequest, PlanResult, Reason, Status, Why, plan_exit
-from feasplan.reasons import DEFAULT_APPROACH_HINT, DEFAULT_HINT
+from feasplan.reasons import DEFAULT_APPROACH_HINT, render_hint
 from feasplan.request import limits_from
 
 
@@ -74,10 +74,29 @@ def test_the_default_hint_is_given_when_no_reason_has_one():
     why = Why(Reason.LINE_QP_FAILED, {"status": "primal infeasible"})
     exit_ = ExitRequest(robot=robot, q_singular=[0, 0], goal=[1.2, 0.6], limits=limits_from(robot, [2, 2]))
     assert PlanResult(exit_, Status.INFEASIBLE, why).message == (
-        f"the line QP has no solution (osqp: primal infeasible); next: {DEFAULT_HINT}")
+        "the line QP has no solution (osqp: primal infeasible); next: the other branch, path: free, or a nearer goal")
     approach = ApproachRequest(robot=robot, q_singular=[0, 0], q_start=[0.4, 1.2], limits=limits_from(robot, [2, 2]))
-    assert PlanResult(approach, Status.INFEASIBLE, why).message.endswith(f"; next: {DEFAULT_APPROACH_HINT}")
+    assert PlanResult(approach, Status.INFEASIBLE, why).message.endswith(
+        f"; next: {render_hint(DEFAULT_APPROACH_HINT)}")
     assert PlanResult(approach, Status.FAILED, why).message == why.render()  # no next step unless infeasible
+
+
+def test_the_next_step_is_not_the_one_just_tried():
+    """A free path that fails is not told to try path: free; a line refused by Proposition
+    3.2 is not told to try a line (the options of a hint, filtered by the request)."""
+    robot = planar2r()
+    free = ExitRequest(robot=robot, q_singular=[0, 0], goal=[1.2, 0.6], limits=limits_from(robot, [2, 2]),
+                       path="free")
+    lift = Why(Reason.LIFT_STOPS, {"sigma": 0.5, "solver": "dop853"})
+    assert PlanResult(free, Status.INFEASIBLE, Why(Reason.LINE_QP_FAILED, {"status": "x"})).message.endswith(
+        "; next: the other branch, or a nearer goal")
+    assert PlanResult(free, Status.INFEASIBLE, lift).message.endswith("; next: a nearer goal")
+    line = free.replace(path="line")
+    assert PlanResult(line, Status.INFEASIBLE, lift).message.endswith("; next: path: free, or a nearer goal")
+    imposed = Why(Reason.A_ZERO_IMPOSED, {"c": 1.0, "ydd": 0.0})
+    assert PlanResult(line, Status.INFEASIBLE, imposed).message.endswith("; next: a direction inside Im J")
+    assert PlanResult(free, Status.INFEASIBLE, imposed).message.endswith(
+        "; next: a line (the self-motion is planned for lines), or a direction inside Im J")
 
 
 _READS_TEXT = re.compile(r"""(["'][^"']*["']\s+(not\s+)?in\s+[\w.]*(message|reason|why|text)\b)"""

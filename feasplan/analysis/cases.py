@@ -43,7 +43,8 @@ CASES = {
     "a_zero_imposed": "Proposition 3.2: a = 0, B = 0; ÿ_n(0) = ẋᵀCẋ is imposed",
     "a_zero_third_order": "Proposition 3.2: a = 0, B = 0, C = 0; ÿ_n(0) = 0 for every trajectory, "
                           "the third derivative decides",
-    "rank_deficient_by_more_than_one": "rank ≤ n − 2: several degenerate directions, "
-                                       "outside the paper's analysis",
+    "rank_deficient_by_more_than_one": "rank ≤ n − 2: several lost directions at once; the vector form "
+                                       "of eq. 7, U0ᵀẍ = Q(z) + 2B(z, β) + C(β, β), decides which lines "
+                                       "can be followed (docs/method.md §11)",
 }
 """Each :class:`Case` (by value) and what it means."""

@@ -333,7 +333,7 @@ class Singularity:
         return Feasibility(False, Why(Reason.THIRD_ORDER_DECIDES, {"c": c}), ydd)
 
     def several_lost_directions(self) -> Why:
-        """Why a configuration of rank ``≤ n − 2`` is outside the paper's analysis."""
+        """Why a trajectory from a configuration of rank ``≤ n − 2`` is not judged by Section 3."""
         return Why(Reason.SEVERAL_LOST_DIRECTIONS, {"rank": self.rank, "n_minus_1": self.n - 1})
 
     def joint_velocities_of_roots(self, xd: np.ndarray, roots: dict[int, float]) -> dict[int, np.ndarray]:

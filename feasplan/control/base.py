@@ -17,6 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..analysis.corank import lost_directions
 from ..analysis.singularity import analyze_in_chart
 from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
 from ..robots.robot import Robot
@@ -32,7 +33,7 @@ fixed steps of a Runge–Kutta tableau ``(A, B)`` in one call (:mod:`feasplan.co
 
 
 def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray,
-                   branch: int, previous: np.ndarray | None) -> np.ndarray:
+                   branch: int, previous: np.ndarray | None, start: np.ndarray | None = None) -> np.ndarray:
     r"""The joint velocity (per unit of path parameter) at a numerically singular ``q``.
 
     Theorem 4.1's limit: ``w_s = J0⁺ P' + z v_n`` with ``z`` a root of eq. 7,
@@ -48,10 +49,18 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
         ydd: ``P''(s)`` (already including any feedback terms), shape ``(m,)``.
         branch: ``+1`` or ``−1``.
         previous: the last velocity direction ``w_s`` used, shape ``(n,)``, or ``None``.
+        start: where two or more singular values are numerically zero (rank ``≤ n − 2``): the
+            plan's ``w(0)`` (its branch), used when there is no ``previous``.
 
     Returns:
-        ``w_s``, shape ``(n,)``.
+        ``w_s``, shape ``(n,)``. At rank ``≤ n − 2`` the vector form of eq. 7,
+        ``U0ᵀP'' = F(z)`` (:meth:`~feasplan.analysis.corank.LostDirections.limit_velocity`),
+        solved nearest ``previous`` (else ``start``).
     """
+    sv = np.linalg.svd(robot.jacobian_unchecked(q), compute_uv=False)
+    if int(np.sum(sv <= RANK_RTOL * sv[0])) >= 2:
+        lost = lost_directions(analyze_in_chart(robot, q))
+        return lost.limit_velocity(x_s, ydd, previous if previous is not None else start)
     s0 = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)
     u = s0.u_n
     xd = x_s - (u @ x_s) * u
@@ -75,6 +84,7 @@ class Controller(ABC):
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
         self._previous: np.ndarray | None = None
+        self.start_velocity: np.ndarray | None = None  # w(0) of a plan from rank ≤ n − 2
 
     def reset(self) -> None:
         """Forget the history (call before a new simulation)."""
@@ -99,7 +109,7 @@ class Controller(ABC):
     def _limit(self, q: np.ndarray, x_s: np.ndarray, x_ss: np.ndarray, sd: float,
                branch: int) -> np.ndarray:
         prev = None if self._previous is None or sd == 0 else self._previous * np.sign(sd)
-        return limit_velocity(self.robot, q, x_s, x_ss, branch, prev)
+        return limit_velocity(self.robot, q, x_s, x_ss, branch, prev, self.start_velocity)
 
     @staticmethod
     def clearly_regular(det: float, frobenius_sq: float, n: int) -> bool:

@@ -14,8 +14,9 @@ from functools import partial
 
 import numpy as np
 
-from ..analysis.svd import svd
+from ..analysis.svd import ON_SINGULAR_SET_RTOL, svd
 from ..robots.robot import Robot
+from ..trajectory.paths import Path
 from ..trajectory.reference import ReferenceSample
 from .base import CompiledSteps, Controller
 from .compiled import dop853_open_loop_steps
@@ -31,14 +32,26 @@ class OpenLoop(Controller):
         branch: ``+1`` or ``−1``, the root of eq. 7 to leave on (canonical signs).
         along_singular_set: the reference stays on the singular set: the limit form at every
             step, and no compiled stepper (its regular solve has nothing to solve there).
+        start_velocity: ``w(0)`` of a plan that leaves a configuration of rank ``≤ n − 2``
+            (its branch: the kernel velocity the vector form of eq. 7 starts from), shape
+            ``(n,)`` [rad per unit of path parameter].
+        kernel_path: the plan's joint path ``q(s)`` of a motion that leaves several lost
+            directions: where singular values are below ``ON_SINGULAR_SET_RTOL·σ₁`` the law is
+            ``w = V1 Σ1⁻¹ U1ᵀ P' + V0 V0ᵀ q'(s)`` — the task fixes the rest, the plan the kernel
+            part, which the task sees only at second order (on a singular set only to ``√ε``,
+            docs/method.md §11); the verification then measures whether that kernel motion
+            produces the lost part of the task. No compiled stepper.
     """
 
     name = "open_loop"
 
-    def __init__(self, robot: Robot, branch: int = 1, along_singular_set: bool = False) -> None:
+    def __init__(self, robot: Robot, branch: int = 1, along_singular_set: bool = False,
+                 start_velocity: np.ndarray | None = None, kernel_path: Path | None = None) -> None:
         super().__init__(robot)
         self.branch = 1 if branch >= 0 else -1
         self.along_singular_set = bool(along_singular_set)
+        self.start_velocity = None if start_velocity is None else np.asarray(start_velocity, float)
+        self.kernel_path = kernel_path
         self.used_limit = False  # whether the last path_velocity took the limit form
 
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
@@ -48,6 +61,10 @@ class OpenLoop(Controller):
         if self.clearly_regular(det, sq, jac.shape[0]):  # cheap: no SVD, J⁻¹ by LU
             return np.linalg.solve(jac, ref.x_s)
         U, s, V = svd(jac)
+        if self.kernel_path is not None and s[-1] <= ON_SINGULAR_SET_RTOL * s[0]:
+            r = int(np.sum(s > ON_SINGULAR_SET_RTOL * s[0]))
+            V0 = V[:, r:]
+            return V[:, :r] @ ((U[:, :r].T @ ref.x_s) / s[:r]) + V0 @ (V0.T @ self.kernel_path.evaluate(ref.s)[1])
         if self.numerically_singular(s):
             self.used_limit = True
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
@@ -56,7 +73,9 @@ class OpenLoop(Controller):
     def compiled_steps(self) -> CompiledSteps | None:
         """The law stepped in one casadi call (:func:`~feasplan.control.compiled.dop853_open_loop_steps`);
         none along the singular set."""
-        return None if self.along_singular_set else partial(dop853_open_loop_steps, self.robot)
+        if self.along_singular_set or self.kernel_path is not None:
+            return None
+        return partial(dop853_open_loop_steps, self.robot)
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         w_s = self.path_velocity(q, ref)

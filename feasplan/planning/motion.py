@@ -38,6 +38,7 @@ from .options import PlanOptions
 from .result import PlanResult
 from .stages.branch import plan_branch
 from .stages.path import TaskPathPlan, plan_line, plan_waypoints
+from .strategies.lost_directions import plan_from_lost_directions
 from .strategies.self_motion import plan_through_self_motion
 from .strategies.via_nearest import plan_via_nearest
 
@@ -90,8 +91,6 @@ def _plan_from_start(request: ExitRequest | ApproachRequest, options: PlanOption
     ``measured``, branches planned from a start off the singular set go on in
     :func:`_from_where_it_started` (a refusal before them is final)."""
     s = request.analysis
-    if s.case is Case.RANK_DEFICIENT:
-        return _stopped(request, clock, Status.INFEASIBLE, s.several_lost_directions())
     waypoints = request.path.waypoints
     if isinstance(request, ApproachRequest):
         target = request.robot.fk(request.q_start)
@@ -104,6 +103,8 @@ def _plan_from_start(request: ExitRequest | ApproachRequest, options: PlanOption
         if reach > GOAL_FAR * (1.0 + float(np.linalg.norm(s.x)) + s.singular_values[0]):
             return _stopped(request, clock, Status.INFEASIBLE,
                             Why(Reason.GOAL_OUT_OF_REACH, {"goal": fmt_vec(target), "distance": reach}))
+    if s.case is Case.RANK_DEFICIENT:  # several lost directions: the vector form of eq. 7
+        return plan_from_lost_directions(request, target, options, clock)
     shared = None
     if request.path.kind is PathKind.FREE:
         clock.add("path", 0.0)
@@ -127,4 +128,23 @@ def _plan_from_start(request: ExitRequest | ApproachRequest, options: PlanOption
         branches = wanted
     candidates = [plan_branch(request, s, target, b, shared, options) for b in branches]
     result = choose_verified(request, candidates, clock, options)
+    if shared is None and not result.ok and s.is_singular:
+        result = _free_as_the_line_along_the_set(request, target, result, options, clock)
     return _from_where_it_started(request, result, options, clock) if measured else result
+
+
+def _free_as_the_line_along_the_set(request: ExitRequest | ApproachRequest, target: np.ndarray, result: PlanResult,
+                                    options: PlanOptions, clock: Stopwatch) -> PlanResult:
+    """A free path that found no plan, when the straight line to ``target`` stays on the
+    singular set (:func:`~feasplan.analysis.third_order.moves_along_singular_set`): the free
+    optimisation asks the path to leave the set (``σ̇_n(0) ≠ 0``), the line does not need
+    to; the line's plan if it is verified, else ``result``."""
+    line = plan_line(request.analysis, target)
+    if not (line.ok and line.along_singular_set):
+        return result
+    along = choose_verified(request, [plan_branch(request, request.analysis, target, 1, line, options)], clock,
+                            options)
+    if not along.ok:
+        return result
+    return along.within(prefix="path: free, as the straight line, which stays on the singular set (a free path "
+                               "is optimised to leave it): ")

@@ -11,7 +11,7 @@ import numpy as np
 from ..analysis.singularity import Singularity
 from ..checks import Check
 from ..errors import InvalidInput
-from ..reasons import DEFAULT_APPROACH_HINT, DEFAULT_HINT, Reason, Why
+from ..reasons import DEFAULT_APPROACH_HINT, DEFAULT_HINT, Reason, Why, render_hint
 from ..request.base import Request
 from ..request.settings import Task
 from ..status import Status
@@ -85,7 +85,9 @@ class PlanResult:
         approach = self.request.task is Task.APPROACH
         text = self.why.render(approach)
         if self.status is Status.INFEASIBLE:
-            step = self.why.next_step(approach) or (DEFAULT_APPROACH_HINT if approach else DEFAULT_HINT)
+            tried = self.request.tried_options
+            step = self.why.next_step(approach, tried) or render_hint(
+                DEFAULT_APPROACH_HINT if approach else DEFAULT_HINT, tried)
             text = f"{text}; next: {step}"
         return text
 

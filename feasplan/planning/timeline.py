@@ -75,6 +75,8 @@ class Phase:
             self-motion for a self-motion (``+1``: along the canonical ``v_n`` of ``q_s``).
         along_singular_set: a task-law phase that stays on the singular set (the law takes its
             limit form, ``z = 0``, all the way).
+        corank: the number of lost directions at its singular end (``≥ 2``: the law takes
+            its kernel velocity from the joint path wherever some stay lost, docs/method.md §11).
     """
 
     kind: PhaseKind
@@ -84,6 +86,7 @@ class Phase:
     q_singular: np.ndarray
     branch: int | None = None
     along_singular_set: bool = False
+    corank: int = 1
 
     @property
     def duration(self) -> float:

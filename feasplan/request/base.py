@@ -12,11 +12,12 @@ import numpy as np
 from ..analysis.singularity import Singularity
 from ..analysis.start_state import StartKind, StartState, classify_start
 from ..errors import InvalidInput, NotSingular
+from ..reasons import TRY_FREE, TRY_LINE
 from ..robots.limits import JointLimits
 from ..robots.robot import Robot
 from ..util.arrays import fmt_vec, is_number, short_repr
 from ..util.values import set_fields
-from .settings import Law, Task, VerifySettings, joint_words
+from .settings import Law, PathKind, Task, VerifySettings, joint_words
 
 __all__ = ["Request", "checked_configuration", "describe_configuration"]
 
@@ -157,6 +158,15 @@ class Request:
         return type(self)(**{**self._arguments(), **changes})
 
     # -- derived --------------------------------------------------------------------
+    @property
+    def tried_options(self) -> tuple[str, ...]:
+        """The options of a hint this request has just tried, left out of its next step
+        (:meth:`~feasplan.reasons.Why.next_step`): its path kind (a track: none)."""
+        path = getattr(self, "path", None)
+        if path is None:
+            return ()
+        return {PathKind.FREE: (TRY_FREE,), PathKind.LINE: (TRY_LINE, "path: line")}.get(path.kind, ())
+
     @property
     def gains_k(self) -> np.ndarray:
         """The closed-loop ``k_1 … k_n``, shape ``(n,)`` [1/s]."""

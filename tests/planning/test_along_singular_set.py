@@ -28,16 +28,19 @@ def robot():
     return base.centred_at(Q_WRIST)
 
 
+@pytest.mark.parametrize("path", ["line", "free"])
 @pytest.mark.parametrize("what", GOALS)
-def test_ur5_wrist_motions_stay_on_the_singular_set(robot, what):
+def test_ur5_wrist_motions_stay_on_the_singular_set(robot, what, path):
     """ok and verified; every simulated configuration keeps q5 = 0 (singular all the way);
     the motion ends on the goal pose and stays on the straight line, both measured with
-    numpy DH kinematics, to 1e−9 of the path size; the joint speeds within the limits."""
+    numpy DH kinematics, to 1e−9 of the path size; the joint speeds within the limits. A free
+    path is planned as that line (the free optimisation asks the path to leave the set)."""
     limits = limits_from(robot, [3.0] * 6, [20.0] * 6)
-    request = ExitRequest(robot=robot, q_singular=Q_WRIST, goal=GOALS[what], limits=limits)
+    request = ExitRequest(robot=robot, q_singular=Q_WRIST, goal=GOALS[what], limits=limits, path=path)
     res = plan(request)
     assert res.status == "ok", res.message
     assert res.path_plan.along_singular_set and "along the singular set" in res.message
+    assert res.message.startswith("path: free, as the straight line") == (path == "free")
     assert res.reason is Reason.PLANNED_AND_VERIFIED
     sim = res.verification.simulation
     assert np.max(np.abs(sim.q[:, 4])) < 1e-9

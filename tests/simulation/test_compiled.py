@@ -25,6 +25,12 @@ ARRIVAL_ROUND_OFF = 1e-6
 """Agreement at an arrival at the singularity: there a task error ``ε`` becomes a joint
 error ``~√(ε/|a|)``, so round-off ``~1e-15`` in the task becomes ``~1e-7`` [rad] in the
 joints (measured 1.6e-8 to 2e-7 between the two steppers)."""
+NOTHING_COMPILED = ("ur-home.yaml", "puma560-rank4.yaml", "along-singular-set.yaml")
+"""Problem files whose plans take no compiled step, so both runs would be the same run: those
+leaving several lost directions (the joint path comes from continuation and the law takes
+its kernel part from it; docs/method.md §11) and those along the singular set (the limit
+form at every step). :meth:`OpenLoop.compiled_steps` is ``None`` for both (asserted in
+tests/planning/test_lost_directions.py and below)."""
 JOINT_ERRORS = ("arrival", "final_joint_error", "joint_reference")
 """The checks measured in the joints, which carry that amplification on an approach."""
 
@@ -37,6 +43,8 @@ def _shipped(kind: str) -> list[str]:
     nothing is lifted)."""
     names = []
     for path in sorted(PROBLEMS.glob("*.yaml")):
+        if path.name in NOTHING_COMPILED:
+            continue
         data = yaml.safe_load(path.read_text())
         for item in data.get("problems", [data]):
             if item.get("task") not in ("exit", "approach"):
@@ -66,6 +74,15 @@ def test_compiled_verification_matches_python_law(name, shipped_plans):
     before = sa.t <= (1 - simulate_module.SINGULAR_END_ZONE) * sa.t[-1] if arrives else np.ones(sa.t.size, bool)
     np.testing.assert_allclose(sa.q[before], sb.q[before], atol=ROUND_OFF, rtol=0)
     np.testing.assert_allclose(sa.q, sb.q, atol=ARRIVAL_ROUND_OFF, rtol=0)
+
+
+def test_plans_along_the_singular_set_take_no_compiled_step(shipped_plans):
+    """Why along-singular-set.yaml is left out above: its open loop has no compiled stepper."""
+    from feasplan.control import OpenLoop
+
+    _, res = shipped_plans["ur5-wrist-down-along-the-set"]
+    assert res.status == "ok" and res.timeline.pieces[0].along_singular_set
+    assert OpenLoop(res.request.robot, along_singular_set=True).compiled_steps() is None
 
 
 def test_the_oracles_are_tried_where_they_apply():

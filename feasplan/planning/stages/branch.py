@@ -20,6 +20,7 @@ from ..options import DEFAULT_OPTIONS, PlanOptions
 from ..timeline import Phase, PhaseKind, Timeline
 from ..timing.retime import retime
 from ..timing.toppra import Timing
+from .continuation import lift_by_continuation
 from .lift import JointPathPlan, graded_at_both_ends, joint_path_from_curve, lift_path, path_grid
 from .path import TaskPathPlan, plan_free_approach, plan_free_exit
 from .verify import ARRIVAL_TOLERANCE
@@ -85,7 +86,8 @@ def inverse_kinematics(robot: Robot, s: Singularity, x_goal: np.ndarray, branch:
 
 
 def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: np.ndarray, branch: int,
-                shared_path: TaskPathPlan | None, options: PlanOptions = DEFAULT_OPTIONS) -> Candidate:
+                shared_path: TaskPathPlan | None, options: PlanOptions = DEFAULT_OPTIONS,
+                start_velocity: np.ndarray | None = None, stay_lost: int = 0) -> Candidate:
     """Stages 1–3 of the motion leaving ``s.q`` for ``target`` on ``branch``.
 
     Args:
@@ -97,6 +99,10 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         shared_path: the task path when it does not depend on the branch (lines,
             waypoints), else ``None`` (a ``free`` path is planned here).
         options: whether the compiled lift may be tried first.
+        start_velocity: at rank ``≤ n − 2``: the branch's ``w(0)``; the joint path is then
+            found by continuation (:mod:`.continuation`) and the law takes its kernel
+            velocity from it.
+        stay_lost: with ``start_velocity``: how many lost directions stay lost all the way.
     """
     robot, limits = request.robot, request.limits
     approach = isinstance(request, ApproachRequest)
@@ -122,9 +128,13 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
                 pplan = plan_free_approach(robot, s, request.q_start, branch, limits)
     if not pplan.ok:
         return Candidate(branch, Status.INFEASIBLE, pplan.why, pplan, timings=clock.stages())
+    kind = pplan.kind  # a free request planned as a line (along the singular set) says "line"
     # -- stage 2: the joint path
     with clock.stage("lift"):
-        if pplan.joint_path is not None:
+        if start_velocity is not None:
+            jplan = lift_by_continuation(robot, pplan.path, s.q, start_velocity, stay_lost, grid, branch,
+                                         s.sign_reference, limits)
+        elif pplan.joint_path is not None:
             jplan = joint_path_from_curve(robot, pplan.path, pplan.joint_path, branch, grid, s.sign_reference,
                                           s.branch_side(branch), limits=limits)
         else:
@@ -146,13 +156,26 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         timing = retime(jplan.path, limits, grid)
     if not timing.ok:
         return Candidate(branch, Status.FAILED, timing.why, pplan, jplan, timing, timings=clock.stages())
+    corank = s.n - s.rank if start_velocity is not None else 1
     phase = Phase(PhaseKind.APPROACH if approach else PhaseKind.EXIT, pplan.path, jplan.path, timing.time_law,
-                  s.q, branch, pplan.along_singular_set)
+                  s.q, branch, pplan.along_singular_set, corank)
     through = ""
     if jplan.crossings:
         at = ", ".join(f"{c:.3g}" for c in jplan.crossings)
         through = f" (through a singular configuration at σ = {at})"
-    if pplan.along_singular_set:
+    if start_velocity is not None:
+        unit = start_velocity / np.linalg.norm(start_velocity)
+        if approach:  # the exit it reverses leaves along w(0): the approach arrives along −w(0)
+            ends = f"into rank {s.rank} ({s.n - s.rank} lost directions) on branch {branch:+d}, arriving along " \
+                   f"q̇ ∝ {fmt_vec(-unit)}"
+            restored = ", every lost direction lost only on arrival"
+        else:
+            ends = f"from rank {s.rank} ({s.n - s.rank} lost directions) on branch {branch:+d}, leaving along " \
+                   f"q̇ ∝ {fmt_vec(unit)}"
+            restored = ", every lost direction restored as it leaves"
+        along = f", along the singular set of rank {s.n - stay_lost} all the way" if stay_lost else restored
+        motion = f"{request.task} along a {kind} path {ends}{along}: {timing.duration:.4g} s"
+    elif pplan.along_singular_set:
         motion = f"{request.task} along a {kind} path along the singular set (σ_n = 0 all the way): " \
                  f"{timing.duration:.4g} s"
     else:

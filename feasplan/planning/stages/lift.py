@@ -33,7 +33,7 @@ from ...util.arrays import fmt_vec
 from .compiled_lift import lift_samples
 
 __all__ = ["path_size", "LIFT_TOLERANCE", "JointPathPlan", "lift_path", "joint_path_from_curve", "path_grid",
-           "check_joint_path", "graded_at_both_ends"]
+           "check_joint_path", "graded_at_both_ends", "refine_and_check", "REFINE_ROUNDS"]
 
 LIFT_TOLERANCE = 1e-8
 """Max ``‖f(q(σ)) − ξ(σ)‖`` of a joint path (at its samples and midpoints), relative to the
@@ -224,7 +224,8 @@ def _with_midpoints(s: np.ndarray) -> np.ndarray:
 def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int,
               grid: np.ndarray | None = None, sign_ref: float = 1.0,
               expected_sign: float = 0.0, compiled: bool = True,
-              limits: JointLimits | None = None, along_singular_set: bool = False) -> JointPathPlan:
+              limits: JointLimits | None = None, along_singular_set: bool = False,
+              start_velocity: np.ndarray | None = None) -> JointPathPlan:
     """Integrate ``dq/dσ = J⁻¹ξ'(σ)`` from ``q_singular`` on ``branch`` and check the result.
 
     The samples of the integration are refined (midpoints added where the quintic spline
@@ -245,18 +246,24 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
     flag): the law takes its limit form (``z = 0``) at every step, so neither the compiled
     lift (its limit form is switched in at ``σ = 0`` only) nor the hovering guard
     (:data:`MAX_SINGULAR_EVALUATIONS`) applies.
+
+    ``start_velocity``: ``q_singular`` has rank ``≤ n − 2`` and the path leaves with this
+    ``w(0)`` (the branch's witness, :mod:`feasplan.analysis.corank`); the law's limit form is
+    the vector eq. 7, and the path may stay on a singular set of lower corank all the way
+    (the hovering guard is off, the compiled lift is not tried).
     """
     t0 = time.perf_counter()
     grid = path_grid() if grid is None else np.asarray(grid, float)
     scale = path_size(task_path, grid)
-    law = OpenLoop(robot, branch)
+    law = OpenLoop(robot, branch, start_velocity=start_velocity)
+    along_singular_set = along_singular_set or start_velocity is not None
     if compiled and not along_singular_set and isinstance(task_path, BezierPath):
         x, x_s, x_ss = task_path.evaluate(0.0)
         w0 = law.path_velocity(np.asarray(q_singular, float), ReferenceSample(0.0, 0.0, x, x_s, x_ss, 1.0, 0.0))
         dense = lift_samples(robot, task_path, np.asarray(q_singular, float), w0, grid, REFINE_LEVELS)
         if dense is not None:
-            plan = _refined(robot, task_path, dense, grid, sign_ref, scale, expected_sign, branch, t0, REFINE_LEVELS,
-                            limits)
+            plan = refine_and_check(robot, task_path, dense, grid, sign_ref, scale, expected_sign, branch, t0,
+                                    REFINE_LEVELS, limits)
             if plan is not None and plan.status is Status.OK and not plan.crossings:
                 return plan
 
@@ -292,11 +299,11 @@ def lift_path(robot: Robot, task_path: Path, q_singular: np.ndarray, branch: int
         return JointPathPlan(Status.INFEASIBLE, _stop_reason(robot, task_path, float(sol.t[-1]), sol.y[:, -1],
                                                              sol.message), branch, None, grid, empty, np.inf,
                              np.zeros(0), time.perf_counter() - t0)
-    return _refined(robot, task_path, lambda pts: sol.sol(pts).T, grid, sign_ref, scale, expected_sign, branch,
+    return refine_and_check(robot, task_path, lambda pts: sol.sol(pts).T, grid, sign_ref, scale, expected_sign, branch,
                     t0, REFINE_ROUNDS, limits)
 
 
-def _refined(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: float, scale: float,
+def refine_and_check(robot: Robot, task_path: Path, dense, grid: np.ndarray, sign_ref: float, scale: float,
              expected_sign: float, branch: int, t0: float, rounds: int,
              limits: JointLimits | None = None) -> JointPathPlan | None:
     """The quintic spline through the integration's samples, refined and checked.

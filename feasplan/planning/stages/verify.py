@@ -44,6 +44,7 @@ from ...request.settings import Law
 from ...request.tasks import ApproachRequest
 from ...robots.robot import Robot
 from ...simulation.simulator import SimulationResult, simulate
+from ...trajectory.paths import Path
 from ...trajectory.samples import CHECK_RATE, planned_samples, sample_times
 from ...util.arrays import fmt_vec
 from ..options import DEFAULT_OPTIONS, PlanOptions
@@ -142,7 +143,7 @@ class Verification:
 
 
 def controller_for(request: Request, piece: Phase, start: float, duration: float,
-                   reverse: bool) -> Controller:
+                   reverse: bool, joint_path: Path | None = None) -> Controller:
     """The task-space law that verifies a task-law phase of ``request``.
 
     The closed loop's degenerate gain ``k_n`` grows from the phase's singular end: from its
@@ -155,11 +156,14 @@ def controller_for(request: Request, piece: Phase, start: float, duration: float
         start: when the phase starts in path order (forward time) [s].
         duration: of the whole motion [s].
         reverse: the motion runs backwards (an approach).
+        joint_path: the plan's ``q(s)`` in the trajectory's parameter: the kernel velocity of
+            a phase that leaves several lost directions (``piece.corank ≥ 2``).
     """
     v = request.verify
     branch = piece.branch if piece.branch is not None else 1
     if v.controller is Law.OPEN_LOOP:
-        return OpenLoop(request.robot, branch, along_singular_set=piece.along_singular_set)
+        kernel = joint_path if piece.corank >= 2 else None
+        return OpenLoop(request.robot, branch, along_singular_set=piece.along_singular_set, kernel_path=kernel)
     g = v.effective_gains
     planned = piece.kind is not PhaseKind.TRACK  # at rest at its singular end
     if reverse:
@@ -177,7 +181,7 @@ def _law(request: Request, timeline: Timeline) -> Controller:
     laws: list[Controller] = []
     for start, piece in zip(timeline.piece_starts(), timeline.pieces):
         if piece.kind.task_law:
-            laws.append(controller_for(request, piece, float(start), T, timeline.reverse))
+            laws.append(controller_for(request, piece, float(start), T, timeline.reverse, timeline.joint_path))
         else:
             k = float(np.max(request.gains_k)) if request.verify.controller is Law.CLOSED_LOOP else 0.0
             laws.append(JointTracking(request.robot, timeline.joint_path, k))
@@ -277,7 +281,8 @@ def _joint_reference_check(request: Request, timeline: Timeline, trajectory, joi
     sigma_1 = float(request.analysis.singular_values[0])
     compared = np.abs(sim.sigma_n) >= NEAR_SINGULAR_RTOL * sigma_1
     for start, phase in timeline.in_time_order():
-        if phase.kind is PhaseKind.SELF_MOTION or phase.along_singular_set:  # joints tracked, or z = 0 all along
+        if phase.kind is PhaseKind.SELF_MOTION or phase.along_singular_set or phase.corank >= 2:
+            # joints tracked, z = 0 all along, or the kernel velocity taken from the plan
             compared |= (sim.t >= start) & (sim.t <= start + phase.duration)
     value = float(np.max(gap[compared])) if compared.any() else 0.0
     return Check.at_most("joint_reference", value, JOINT_REFERENCE_TOLERANCE, "rad")

@@ -32,6 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ...analysis.cases import Case
+from ...analysis.corank import lost_directions
 from ...analysis.singularity import Singularity
 from ...analysis.svd import sigma_n_gradient
 from ...checks import Check
@@ -61,6 +62,15 @@ ESCAPE_MARGIN = 1e-3
 PROBE_SAMPLES = 2001
 """Samples of the probe's motion searched for the first ``κ ≤ κ*``."""
 
+PROBE_STRIDE = 20
+"""The search reads every ``PROBE_STRIDE``-th sample's ``κ`` first, then every sample before
+the first of those that escaped (``κ`` along a line out of a singularity falls smoothly:
+a dip below ``κ*`` and back within 20 of 2001 samples would be missed)."""
+
+
+LOST_ESCAPES = 3
+"""At rank ``≤ n − 2`` at most this many directions ``U0·Q(z)`` are tried (the kernel
+velocities ``z`` best conditioned for restoring every lost direction)."""
 
 RESTORING_SHARE = 0.1
 """A joint restores the rank when it carries at least this share of ``‖∇σ_n‖`` at the start
@@ -92,7 +102,9 @@ def escape_directions(request: ExitRequest, goal: EscapeGoal) -> list[Direction]
         candidates.append(("the direction given", np.asarray(goal.direction, float)))
     else:
         _, jac, djac = robot.kinematics(q)
-        if s.is_singular and s.rank == s.n - 1:
+        if s.is_singular and s.rank <= s.n - 2:
+            candidates += _lost_directions_escapes(s)
+        elif s.is_singular and s.rank == s.n - 1:
             if s.case is Case.A_NONZERO:
                 candidates.append(("sign(a)·u_n", s.feasible_acceleration_direction))
             else:
@@ -124,6 +136,27 @@ def escape_directions(request: ExitRequest, goal: EscapeGoal) -> list[Direction]
     if not out:
         return Why(Reason.ESCAPE_CANNOT_HOLD_ORIENTATION if goal.hold_orientation else Reason.ESCAPE_NO_DIRECTION)
     return out
+
+
+def _lost_directions_escapes(s: Singularity) -> list[tuple[str, np.ndarray]]:
+    """At rank ``≤ n − 2``: the task directions ``U0 Q(z)`` a motion from rest produces with a
+    kernel velocity ``V0 z`` that restores every lost direction at once (``∂F/∂z`` of rank
+    ``k``), ``z`` the kernel basis vectors and their sums and differences, the
+    :data:`LOST_ESCAPES` best conditioned."""
+    lost = lost_directions(s)
+    basis = list(np.eye(lost.d))
+    basis += [(a + sign * b) / np.sqrt(2) for i, a in enumerate(np.eye(lost.d)) for b in np.eye(lost.d)[i + 1:]
+              for sign in (1.0, -1.0)]
+    scored = []
+    for j, z in enumerate(basis):
+        w = lost.V0 @ z
+        c0 = lost.lost_acceleration(w)
+        if np.linalg.norm(c0) <= 1e-9 * lost.scale or not lost.is_regular(w):
+            continue
+        sv = np.linalg.svd(2.0 * np.einsum("kij,j->ki", lost.S, w) @ lost.V0, compute_uv=False)
+        scored.append((float(sv[-1] / sv[0]), j, lost.U0 @ c0))
+    scored.sort(key=lambda item: -item[0])
+    return [(f"U0·Q(z{j + 1})", d) for _, j, d in scored[:LOST_ESCAPES]]
 
 
 def plan_escape(request: ExitRequest, options: PlanOptions, clock: Stopwatch) -> PlanResult:
@@ -192,10 +225,19 @@ def _first_escaped(result: PlanResult, kappa: float) -> np.ndarray | None:
     samples = result.joint_reference(PROBE_SAMPLES)
     robot = result.request.robot
     last_start = max((start for start, _ in result.timeline.in_time_order()), default=0.0)
-    for t, q in zip(samples["t"], samples["q"]):
-        if t >= last_start and t > 0 and robot.condition_number(q) <= kappa:
-            return q
-    return None
+    candidates = [i for i, t in enumerate(samples["t"]) if t >= last_start and t > 0]
+
+    def escaped(i: int) -> bool:
+        return robot.condition_number(samples["q"][i]) <= kappa
+
+    # every PROBE_STRIDE-th sample first, then the samples before the first coarse one that escaped
+    coarse = candidates[PROBE_STRIDE - 1::PROBE_STRIDE] + candidates[-1:]
+    hit = next((k for k, i in enumerate(coarse) if escaped(i)), None)
+    if hit is None:
+        return None
+    low = coarse[hit - 1] + 1 if hit > 0 else candidates[0]
+    first = next(i for i in range(low, coarse[hit] + 1) if i in candidates and (i == coarse[hit] or escaped(i)))
+    return samples["q"][first]
 
 
 def _with_escape_check(result: PlanResult, original: ExitRequest, target: float, start_kappa: float,
