@@ -15,7 +15,8 @@ the formula for track cases — from the same start (``q_s`` for an exit or a tr
 - IK at each Cartesian waypoint, then toppra (:func:`~.ik_retime.ik_then_toppra`) on the path.
 
 Figures per method (one *row*, keys :data:`ROW_KEYS`): the verdict, max task error
-``‖ξ − f(q)‖``, max error along ``u_n`` (``|u_nᵀ(ξ − f(q))|``, ``u_n`` at ``q_s``), the motion's
+``‖ξ − f(q)‖``, max error along the lost directions (``‖U0ᵀ(ξ − f(q))‖``, ``U0`` at ``q_s``:
+``|u_nᵀ(ξ − f(q))|`` at rank ``n − 1``), the motion's
 duration, the peak ``|q̇_i|/v_i``, when the robot gets out of the singularity (first time
 ``κ = σ₁/σₙ < 17``, Servo's lower threshold, and first time the tip is 1 % of the path size
 away from ``f(q_s)``) or, for an approach, how far from ``q_s`` it ends, and the compute time.
@@ -163,10 +164,15 @@ def _classify(ctx: _Context, sim: SimulationResult, row: dict, halted: bool = Fa
     return verdict
 
 
+def _lost(analysis: Singularity) -> np.ndarray:
+    """The lost task directions at ``q_s`` as columns, shape ``(m, k)`` (``u_n`` at rank ``n − 1``)."""
+    return analysis.U[:, analysis.rank:]
+
+
 def _simulation_row(ctx: _Context, method: str, sim: SimulationResult,
                     **extra: object) -> dict[str, object]:
-    u = ctx.analysis.u_n
-    err_n = float(np.max(np.abs((sim.xi - sim.x) @ u))) if sim.t.size else float("nan")
+    lost = _lost(ctx.analysis)
+    err_n = float(np.max(np.linalg.norm((sim.xi - sim.x) @ lost, axis=1))) if sim.t.size else float("nan")
     row = _row(method, max_task_error=sim.max_task_error, max_error_u_n=err_n,
                duration=ctx.trajectory.duration,
                peak_velocity_ratio=float(np.max(sim.max_joint_speed / ctx.vmax)) if sim.t.size else None,
@@ -226,7 +232,7 @@ def _ik_row(ctx: _Context, progress: Callable[[str], None]) -> dict[str, object]
     path = ctx.extra.get("task_path", ctx.trajectory.path)  # a plan with phases: its line alone
     res = ik_then_toppra(ctx.robot, path, ctx.q0, ctx.vmax, ctx.amax,
                          reverse=ctx.arrives,
-                         u_n=ctx.analysis.u_n)
+                         lost=_lost(ctx.analysis))
     tol = DEFAULT_TOLERANCE * max(ctx.size, 1e-12)
     if res.status == "ik_failed":
         verdict = "IK fails"
@@ -374,7 +380,8 @@ def run_case(name: str, request: Request, repeat: int = 3,
     robot = request.robot
     return {"name": name, "problem": request.to_dict(), "robot": robot.name,
             "n_joints": robot.n_joints, "task": request.task.value, "feasplan": info,
-            "u_n": ctx.analysis.u_n.tolist() if ctx else None,
+            "u_n": ctx.analysis.u_n.tolist() if ctx and ctx.analysis.rank == robot.n_joints - 1 else None,
+            "lost_directions": _lost(ctx.analysis).T.tolist() if ctx else None,
             "limits": ({"velocity": ctx.vmax.tolist(), "acceleration": ctx.amax.tolist()}
                        if ctx else None),
             "trajectory_duration": ctx.trajectory.duration if ctx else None,

@@ -7,8 +7,8 @@ time parameterisation such as TOTG or toppra):
 1. sample the task path at evenly spaced Cartesian **arc length** (``n_samples`` points);
 2. solve IK at each sample by least squares on ``f(q) = x_k`` (scipy ``least_squares``
    with the Jacobian), seeded by the previous solution — for an exit the first seed *is*
-   the singular configuration, where ``Jᵀr = 0`` for a residual along ``u_n`` and the
-   solver stalls at once. Like KDL's and TRAC-IK's random restarts, a failed sample is
+   the singular configuration, where ``Jᵀr = 0`` for a residual along ``u_n`` (or along any
+   lost direction) and the solver stalls at once. Like KDL's and TRAC-IK's random restarts, a failed sample is
    retried from the seed plus a small random perturbation (``retries`` times, fixed seed);
 3. spline the joint waypoints in normalised arc length (a not-a-knot cubic, as toppra's
    ``SplineInterpolator``);
@@ -18,7 +18,8 @@ time parameterisation such as TOTG or toppra):
 Figures: success, duration, the dense peak ``|q̇|/limit`` and ``|q̈|/limit``
 (:func:`~feasplan.planning.timing.toppra.limit_ratios`), the largest joint step between waypoints
 (MoveIt's ``jump_threshold`` check), and the largest distance of ``f(q_spline(s))`` from
-the task path (to the nearest point of a dense polyline), with its component along ``u_n``.
+the task path (to the nearest point of a dense polyline), with its part along the lost
+directions (``u_n`` at rank ``n − 1``).
 Near a singular end ``q(s) − q_s ~ √s`` in arc length, so the spline's derivative is huge
 there and toppra must crawl (docs/method.md §6).
 """
@@ -57,7 +58,7 @@ class IKRetimeResult:
         duration: of the retimed motion [s] (``nan`` if none).
         ratios: dense ``{"velocity": max |q̇|/v, "acceleration": max |q̈|/a}``.
         max_deviation: max distance of ``f(q_spline(s))`` from the path [task units].
-        max_deviation_u_n: max component of that deviation along ``u_n``.
+        max_deviation_u_n: max size of that deviation along the lost directions (``u_n``).
         elapsed: seconds for ``ik``, ``spline``, ``retime`` and ``total``.
     """
 
@@ -116,7 +117,7 @@ def _dense_parameters(s0: float, s1: float, n: int = 8001) -> np.ndarray:
 
 def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.ndarray,
                    amax: np.ndarray, *, reverse: bool = False, n_samples: int = 100,
-                   grid_points: int = 200, u_n: np.ndarray | None = None, retries: int = 5,
+                   grid_points: int = 200, lost: np.ndarray | None = None, retries: int = 5,
                    seed: int = 0) -> IKRetimeResult:
     """Run the baseline on ``task_path``, starting the motion at ``q_start``.
 
@@ -129,7 +130,8 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
             singular end).
         n_samples: Cartesian waypoints at even arc length (including both ends).
         grid_points: toppra's uniform grid.
-        u_n: the degenerate direction, for the deviation along it (``(m,)``) or ``None``.
+        lost: the lost directions at the singular end as columns (``(m, k)``; ``u_n`` when
+            one), for the deviation along them, or ``None``.
         retries: perturbed IK restarts per sample.
         seed: of the perturbations.
     """
@@ -180,7 +182,7 @@ def ik_then_toppra(robot: Robot, task_path: Path, q_start: np.ndarray, vmax: np.
     x_spline = robot.fk_many(spline.evaluate_many(dense_u)[0])
     dev = polyline_distance(x_spline, line)
     max_dev = float(np.max(np.linalg.norm(dev, axis=1)))
-    max_dev_n = float(np.max(np.abs(dev @ u_n))) if u_n is not None else float("nan")
+    max_dev_n = float(np.max(np.linalg.norm(dev @ lost, axis=1))) if lost is not None else float("nan")
     t_spline = time.perf_counter()
     # -- toppra
     timing = retime_toppra(spline, vmax, amax, np.linspace(0.0, 1.0, grid_points))

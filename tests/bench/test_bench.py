@@ -207,7 +207,7 @@ def test_ik_then_toppra_on_the_radial_exit_is_not_faster_than_the_optimum():
     robot = make_robot("planar2r")
     res = plan_exit(robot, [0, 0], [1, 0], velocity=[1.5, 1.5], acceleration=[10, 10], branch=1)
     base = ik_then_toppra(res.analysis.robot, res.trajectory.path, res.analysis.q,
-                          np.array([1.5, 1.5]), np.array([10.0, 10.0]), u_n=res.analysis.u_n)
+                          np.array([1.5, 1.5]), np.array([10.0, 10.0]), lost=res.analysis.u_n[:, None])
     assert base.ok, base.message
     assert base.duration >= radial_2r_optimum()["T"] * (1 - 1e-3)
     np.testing.assert_allclose(robot.fk(base.q[-1]), [1.0, 0.0], atol=1e-8)
