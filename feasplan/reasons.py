@@ -147,6 +147,26 @@ class Reason(str, Enum):
                                "{direction} lies in Im J; no kernel velocity cancels its lost acceleration and no "
                                "certificate λ was found: undecided at second order",
                                "another goal direction (feasplan analyze shows the forms A_i)")
+    LOST_TRACK_VELOCITY_OUT_OF_IMAGE = ("lost_track_velocity_out_of_image", "rank {rank}, {k} lost directions: "
+                                        "ẋ(0) = {xd} has a part {off:.3g} along the lost directions (must be 0)")
+    LOST_TRACK_REACHED = ("lost_track_reached", "rank {rank}, {k} lost directions: the lost part of ẍ(0) is met by "
+                          "kernel velocities w(0) = J⁺ẋ(0) + V0 z with F(z) = U0ᵀẍ(0) ({count} found)")
+    LOST_TRACK_CERTIFICATE = ("lost_track_certificate", "rank {rank}, {k} lost directions: no joint velocity that "
+                              "produces ẋ(0) = {xd} gives ẍ(0) = {xdd} its lost part: along ℓ = U0λ = {ell} "
+                              "(λ = {lam}, Σλ_iA_i ≻ 0, smallest eigenvalue {margin:.3g}) every one exceeds it by "
+                              "at least {value:.3g}", "a trajectory whose ẍ(0) has its lost part in the image of F")
+    LOST_TRACK_CERTIFICATE_FROM_REST = ("lost_track_certificate_from_rest", "rank {rank}, {k} lost directions: every "
+                                        "motion from rest has ℓᵀẍ(0) ≥ 0 along ℓ = U0λ = {ell} (λ = {lam}, "
+                                        "Σλ_iA_i ⪰ 0, smallest eigenvalue {margin:.3g}), and ẍ(0) = {xdd} has "
+                                        "λᵀU0ᵀẍ(0)/‖U0ᵀẍ(0)‖ = {value:.3g} < 0",
+                                        "a trajectory whose ẍ(0) has its lost part in the cone Q(ℝᵈ)")
+    LOST_TRACK_UNDECIDED = ("lost_track_undecided", "rank {rank}, {k} lost directions: no kernel velocity gives ẍ(0) "
+                            "its lost part and no certificate λ was found: undecided at second order")
+    LOST_TRACK_ALONG_SET = ("lost_track_along_set", "rank {rank}, {k} lost directions: every joint velocity that "
+                            "meets the track at t = 0 keeps {stay} of them lost, so the motion runs along a singular "
+                            "set where the law's limit form fixes the kernel velocity only to √ε (docs/method.md "
+                            "§11): feasplan does not verify such a track",
+                            "an exit or an approach along a line (its joint path is found by continuation)")
     CONTINUATION_STOPS = ("continuation_stops", "the joint path stops at σ = {sigma:.3g}: no configuration near "
                           "q = {q} meets the path there (relative residual {residual:.3g}); the line leaves the "
                           "workspace, or the singular set it runs along", "a nearer goal")

@@ -52,7 +52,7 @@ from enum import Enum
 import numpy as np
 
 from ..reasons import Reason, Why
-from ..util.arrays import fmt_vec
+from ..util.arrays import as_vector, fmt_vec
 from .singularity import COEFF_RTOL, Singularity
 
 __all__ = ["LostDirections", "Reach", "ReachKind", "lost_directions", "lost_directions_report", "WITNESS_RTOL",
@@ -304,37 +304,61 @@ class LostDirections:
         """The verdict on the line ``x0 + d·φ`` (``d``: the whole displacement, shape ``(m,)``)."""
         d = np.asarray(d, float)
         size = float(np.linalg.norm(d))
-        unit = d / size
         c0 = self.U0.T @ d
         from_rest = float(np.linalg.norm(c0)) > LOST_PART_RTOL * size
+        words = {"direction": fmt_vec(d / size), "rank": self.analysis.rank, "k": self.k}
         if from_rest:
-            beta, target = np.zeros(self.analysis.n), 2.0 * c0
-        else:
-            beta, target = self.analysis.pinv @ d, np.zeros(self.k)
+            return self._verdict(np.zeros(self.analysis.n), 2.0 * c0, True, words, (
+                Reason.LOST_FROM_REST_REACHED, Reason.LOST_UNDECIDED_FROM_REST, Reason.LOST_CERTIFICATE_FROM_REST))
+        return self._verdict(self.analysis.pinv @ d, np.zeros(self.k), False, words, (
+            Reason.LOST_IN_IMAGE_REACHED, Reason.LOST_UNDECIDED_IN_IMAGE, Reason.LOST_CERTIFICATE_IN_IMAGE))
+
+    def check(self, xd0: object, xdd0: object) -> Reach:
+        """Section 3 at rank ``≤ n − 2`` for a trajectory through ``q0`` with ``ẋ(0)``,
+        ``ẍ(0)`` (shapes ``(m,)``): ``ẋ(0) ∈ Im J0``, then ``F(z) = U0ᵀẍ(0)`` with
+        ``β = J0⁺ẋ(0)`` — its witnesses are the trajectory's branches (``w(0) = β + V0z``
+        [rad/s]), or a certificate ``λ`` that no joint velocity meets it (``min_z λᵀF(z) >
+        λᵀU0ᵀẍ(0)``; from rest ``Σλ_iA_i ⪰ 0`` with ``λᵀU0ᵀẍ(0) < 0``), or undecided."""
+        m = self.U0.shape[0]
+        xd, xdd = as_vector(xd0, m, "xd0"), as_vector(xdd0, m, "xdd0")
+        words = {"rank": self.analysis.rank, "k": self.k, "xd": fmt_vec(xd), "xdd": fmt_vec(xdd)}
+        off = float(np.linalg.norm(self.U0.T @ xd))
+        if off > LOST_PART_RTOL * max(float(np.linalg.norm(xd)), 1.0):
+            return Reach(ReachKind.INFEASIBLE, Why(Reason.LOST_TRACK_VELOCITY_OUT_OF_IMAGE, {**words, "off": off}),
+                         False)
+        from_rest = float(np.linalg.norm(xd)) <= LOST_PART_RTOL
+        beta = np.zeros(self.analysis.n) if from_rest else self.analysis.pinv @ xd
+        certified = Reason.LOST_TRACK_CERTIFICATE_FROM_REST if from_rest else Reason.LOST_TRACK_CERTIFICATE
+        return self._verdict(beta, self.U0.T @ xdd, from_rest, words, (
+            Reason.LOST_TRACK_REACHED, Reason.LOST_TRACK_UNDECIDED, certified))
+
+    def _verdict(self, beta: np.ndarray, target: np.ndarray, from_rest: bool, words: dict[str, object],
+                 reasons: tuple[Reason, Reason, Reason]) -> Reach:
+        """Witnesses of ``F(z) = target`` (with ``β``), else a certificate, else undecided; in
+        the words of ``reasons`` (reached, undecided, certificate)."""
+        reached, undecided, certified = reasons
         solutions = self.kernel_solutions(beta, target)
-        words = {"direction": fmt_vec(unit), "rank": self.analysis.rank, "k": self.k}
         if solutions:
             branches = self.branches(solutions)
             regular = {b: self.is_regular(w) for b, w in branches.items()}
-            reason = Reason.LOST_FROM_REST_REACHED if from_rest else Reason.LOST_IN_IMAGE_REACHED
-            return Reach(ReachKind.FEASIBLE, Why(reason, {**words, "count": len(solutions)}), from_rest, branches,
+            return Reach(ReachKind.FEASIBLE, Why(reached, {**words, "count": len(solutions)}), from_rest, branches,
                          regular)
-        found = self._certificate(c0 / size if from_rest else None, beta)
+        size = float(np.linalg.norm(target))
+        found = self._certificate(target / size if from_rest and size > 0 else None, beta, target)
         if found is None:
-            reason = Reason.LOST_UNDECIDED_FROM_REST if from_rest else Reason.LOST_UNDECIDED_IN_IMAGE
-            return Reach(ReachKind.UNDECIDED, Why(reason, words), from_rest)
+            return Reach(ReachKind.UNDECIDED, Why(undecided, words), from_rest)
         lam, margin, value = found
         ell = self.U0 @ lam
         details = {**words, "lam": fmt_vec(lam), "ell": fmt_vec(ell), "margin": margin, "value": value}
-        reason = Reason.LOST_CERTIFICATE_FROM_REST if from_rest else Reason.LOST_CERTIFICATE_IN_IMAGE
-        return Reach(ReachKind.INFEASIBLE, Why(reason, details), from_rest, certificate=lam, lost_direction=ell,
+        return Reach(ReachKind.INFEASIBLE, Why(certified, details), from_rest, certificate=lam, lost_direction=ell,
                      margin=margin)
 
-    def _certificate(self, c0: np.ndarray | None, beta: np.ndarray) -> tuple[np.ndarray, float, float] | None:
-        """``(λ, λ_min(Σλ_iA_i), value)`` proving no motion follows the line, or ``None``.
+    def _certificate(self, c0: np.ndarray | None, beta: np.ndarray,
+                     target: np.ndarray) -> tuple[np.ndarray, float, float] | None:
+        """``(λ, λ_min(Σλ_iA_i), value)`` proving that no ``z`` has ``F(z) = target``, or ``None``.
 
-        From rest (``c0``: the unit lost part): ``value = λᵀc0 < 0``. Inside ``Im J0``
-        (``c0 = None``): ``value = min_z λᵀF(z) > 0`` (``F`` with ``β``)."""
+        From rest (``c0``: the unit target, ``β = 0``): ``value = λᵀc0 < 0``. Else: ``value =
+        min_z λᵀF(z) − λᵀtarget > 0`` (``F`` with ``β``; a line in ``Im J0`` has ``target = 0``)."""
         k = self.k
         if k == 1:
             lams = np.array([[1.0], [-1.0]])
@@ -358,7 +382,7 @@ class LostDirections:
             if low <= floor:
                 return low - floor, low, float("nan")
             b = lam @ Sb
-            value = float(lam @ Cb - b @ np.linalg.solve(M, b))
+            value = float(lam @ Cb - b @ np.linalg.solve(M, b) - lam @ target)
             return min(low - floor, value - floor * float(beta @ beta)), low, value
 
         scores = np.array([score(lam)[0] for lam in lams])

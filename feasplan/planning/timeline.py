@@ -77,6 +77,8 @@ class Phase:
             limit form, ``z = 0``, all the way).
         corank: the number of lost directions at its singular end (``≥ 2``: the law takes
             its kernel velocity from the joint path wherever some stay lost, docs/method.md §11).
+        start_velocity: a track from rank ``≤ n − 2``: its branch's ``w(0)`` [rad/s], where the
+            law's limit form (the vector eq. 7) starts; else ``None``.
     """
 
     kind: PhaseKind
@@ -87,6 +89,7 @@ class Phase:
     branch: int | None = None
     along_singular_set: bool = False
     corank: int = 1
+    start_velocity: np.ndarray | None = None
 
     @property
     def duration(self) -> float:

@@ -10,9 +10,10 @@ import pytest
 from factories import PUMA_TABLE, UR5_TABLE, dh_frames, dh_pose_numpy, pose_chart_numpy
 from scipy.spatial.transform import Rotation
 
-from feasplan import ExitRequest, Reason, make_robot, plan
+from feasplan import ExitRequest, Reason, TrackRequest, make_robot, plan
 from feasplan.control import OpenLoop
 from feasplan.request import limits_from
+from feasplan.trajectory.reference import formula_trajectory
 
 HOME = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
 LINE_RTOL = 1e-9
@@ -148,3 +149,36 @@ def test_what_is_not_planned_from_several_lost_directions_says_so():
     spin = base.replace(goal={"rotvec": [0.0, 0.0, 0.3], "relative": True, "frame": "tool"}, branch=-1)
     res = plan(spin)  # its one witness is joint 6 alone: branch +1
     assert res.status == "infeasible" and res.reason is Reason.LOST_NO_SUCH_BRANCH and "(+1)" in res.message
+
+
+def _down_track(robot, q, speed: str) -> TrackRequest:
+    """A track straight down from ``q``: ``z(t) = z0 − {speed}`` (the other coordinates held)."""
+    from feasplan.analysis.singularity import analyze
+
+    s = analyze(robot, q)
+    formulas = [repr(float(v)) for v in s.x]
+    formulas[2] = f"{float(s.x[2])!r} - {speed}"
+    return TrackRequest(robot=s.robot, q_singular=q, trajectory=formula_trajectory(formulas, 0.5))
+
+
+def test_tracks_from_several_lost_directions():
+    """The PUMA 560's rank-4 point, a track down from rest (z = z0 − 0.2t²): Section 3's
+    vector form finds its witnesses, and the open loop follows it from the witness on (numpy
+    chart to 1e−12 of the path). From the UR5 home the same track keeps two directions lost
+    (refused, with the exit as the next step); one that starts with a velocity along a lost
+    direction is refused at once."""
+    puma = make_robot("puma560")
+    q = puma.configuration("elbow").copy()
+    q[3] = q[4] = 0.0
+    res = plan(_down_track(puma, q, "0.2*t^2"))
+    assert res.status == "ok", res.message
+    assert res.reason is Reason.TRACK_VERIFIED and "F(z) = U0ᵀẍ(0)" in res.message
+    sim = res.verification.simulation
+    xs, _ = chart_path(PUMA_TABLE, res)
+    assert np.max(np.linalg.norm(xs - sim.xi, axis=1)) <= 1e-12 * 0.05
+    assert np.ptp(sim.q[:, 2]) > 0.1  # the elbow bends
+    res = plan(_down_track(make_robot("ur5"), HOME, "0.2*t^2"))
+    assert res.status == "infeasible" and res.reason is Reason.LOST_TRACK_ALONG_SET
+    assert res.message.endswith("; next: an exit or an approach along a line (its joint path is found by continuation)")
+    res = plan(_down_track(make_robot("ur5"), HOME, "0.1*t"))
+    assert res.status == "infeasible" and res.why.details["cause"].reason is Reason.LOST_TRACK_VELOCITY_OUT_OF_IMAGE

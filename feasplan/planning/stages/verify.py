@@ -163,7 +163,8 @@ def controller_for(request: Request, piece: Phase, start: float, duration: float
     branch = piece.branch if piece.branch is not None else 1
     if v.controller is Law.OPEN_LOOP:
         kernel = joint_path if piece.corank >= 2 else None
-        return OpenLoop(request.robot, branch, along_singular_set=piece.along_singular_set, kernel_path=kernel)
+        return OpenLoop(request.robot, branch, along_singular_set=piece.along_singular_set,
+                        start_velocity=piece.start_velocity, kernel_path=kernel)
     g = v.effective_gains
     planned = piece.kind is not PhaseKind.TRACK  # at rest at its singular end
     if reverse:
