@@ -124,13 +124,13 @@ class Reason(str, Enum):
     LOST_CERTIFICATE_FROM_REST = ("lost_certificate_from_rest", "rank {rank}, {k} lost directions: every motion from "
                                   "rest has ℓᵀẍ(0) ≥ 0 along the lost direction ℓ = U0λ = {ell} (λ = {lam}, "
                                   "Σλ_iA_i ⪰ 0, smallest eigenvalue {margin:.3g}), and the line along {direction} "
-                                  "needs ℓᵀẍ(0) < 0 (λᵀU0ᵀd = {value:.3g})",
+                                  "needs ℓᵀẍ(0) < 0 (λᵀU0ᵀd/‖U0ᵀd‖ = {value:.3g})",
                                   "a goal whose lost part U0ᵀd lies in the cone Q(ℝᵈ) (feasplan analyze shows the "
                                   "forms), an escape, or a start off this configuration",
                                   "rank {rank}, {k} lost directions: every motion that arrives at rest has "
                                   "ℓᵀẍ ≥ 0 at the end along ℓ = U0λ = {ell} (λ = {lam}, Σλ_iA_i ⪰ 0, smallest "
                                   "eigenvalue {margin:.3g}), and the line from q_start along −{direction} needs "
-                                  "ℓᵀẍ < 0 (λᵀU0ᵀd = {value:.3g})",
+                                  "ℓᵀẍ < 0 (λᵀU0ᵀd/‖U0ᵀd‖ = {value:.3g})",
                                   "a q_start whose line to q_s has its lost part in the cone Q(ℝᵈ)")
     LOST_CERTIFICATE_IN_IMAGE = ("lost_certificate_in_image", "rank {rank}, {k} lost directions: the line along "
                                  "{direction} lies in Im J, but every joint velocity that produces it has "

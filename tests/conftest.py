@@ -45,3 +45,14 @@ def shipped_plans():
     from feasplan.planning import plan
 
     return {p.name: (p.request, plan(p.request)) for p in load_problems([PROBLEMS]) if p.ok}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist's ``--dist loadgroup`` (pyproject.toml): every test that uses a
+    session fixture of the shipped problems runs on one worker, so each fixture is computed
+    once per run rather than once per worker; every other test keeps its file's group (the
+    ``loadfile`` behaviour: a file's module fixtures are built once)."""
+    for item in items:
+        names = getattr(item, "fixturenames", ())
+        group = next((f for f in ("shipped_plans", "shipped_run") if f in names), item.nodeid.split("::")[0])
+        item.add_marker(pytest.mark.xdist_group(group))

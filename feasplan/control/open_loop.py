@@ -67,6 +67,9 @@ class OpenLoop(Controller):
             return V[:, :r] @ ((U[:, :r].T @ ref.x_s) / s[:r]) + V0 @ (V0.T @ self.kernel_path.evaluate(ref.s)[1])
         if self.numerically_singular(s):
             self.used_limit = True
+            if self.along_singular_set:  # eq. 7 leaves z free there and the plan takes z = 0: w = J0⁺P'
+                r = s.size - 1
+                return V[:, :r] @ ((U[:, :r].T @ ref.x_s) / s[:r])
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
         return V @ ((U.T @ ref.x_s) / s)
 

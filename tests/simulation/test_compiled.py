@@ -40,7 +40,7 @@ def _shipped(kind: str) -> list[str]:
     at collection): ``"verification"`` — exits and approaches verified by the open loop (the
     closed loop and a track's formula reference never take compiled steps); ``"lift"`` —
     exits and approaches along a line or waypoints (a free path is planned in joint space:
-    nothing is lifted)."""
+    nothing is lifted; an escape's lines are lifted as the exits', many times over)."""
     names = []
     for path in sorted(PROBLEMS.glob("*.yaml")):
         if path.name in NOTHING_COMPILED:
@@ -53,6 +53,8 @@ def _shipped(kind: str) -> list[str]:
                 continue
             if kind == "lift" and item.get("path", "line") == "free":
                 continue
+            if kind == "lift" and "escape" in (item.get("goal") or {}):
+                continue  # a search over lines, each lifted like the exits above (13 s of lifts for one check)
             names.append(item["name"])
     return names
 
