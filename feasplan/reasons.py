@@ -147,6 +147,8 @@ class Reason(str, Enum):
                                "{direction} lies in Im J; no kernel velocity cancels its lost acceleration and no "
                                "certificate λ was found: undecided at second order",
                                "another goal direction (feasplan analyze shows the forms A_i)")
+    REDUNDANT_REGULAR = ("redundant_regular", "regular (rank {rank}) with a {d}-dimensional kernel: J⁺ẋ produces "
+                         "the motion, and the plan chooses the kernel's")
     LOST_TRACK_VELOCITY_OUT_OF_IMAGE = ("lost_track_velocity_out_of_image", "rank {rank}, {k} lost directions: "
                                         "ẋ(0) = {xd} has a part {off:.3g} along the lost directions (must be 0)")
     LOST_TRACK_REACHED = ("lost_track_reached", "rank {rank}, {k} lost directions: the lost part of ẍ(0) is met by "

@@ -17,6 +17,7 @@ class Case(str, Enum):
     A_ZERO_IMPOSED = "a_zero_imposed"
     A_ZERO_THIRD_ORDER = "a_zero_third_order"
     RANK_DEFICIENT = "rank_deficient_by_more_than_one"
+    REDUNDANT_SINGULAR = "redundant_singular"
 
     def __str__(self) -> str:
         return self.value
@@ -43,6 +44,9 @@ CASES = {
     "a_zero_imposed": "Proposition 3.2: a = 0, B = 0; ÿ_n(0) = ẋᵀCẋ is imposed",
     "a_zero_third_order": "Proposition 3.2: a = 0, B = 0, C = 0; ÿ_n(0) = 0 for every trajectory, "
                           "the third derivative decides",
+    "redundant_singular": "n > m and rank < m: lost task directions with a kernel of dimension n − rank larger "
+                          "than their number; the vector form of eq. 7 on the kernel decides which lines can be "
+                          "followed (docs/method.md §11)",
     "rank_deficient_by_more_than_one": "rank ≤ n − 2: several lost directions at once; the vector form "
                                        "of eq. 7, U0ᵀẍ = Q(z) + 2B(z, β) + C(β, β), decides which lines "
                                        "can be followed (docs/method.md §11)",

@@ -337,6 +337,10 @@ class LostDirections:
         """Witnesses of ``F(z) = target`` (with ``β``), else a certificate, else undecided; in
         the words of ``reasons`` (reached, undecided, certificate)."""
         reached, undecided, certified = reasons
+        if self.k == 0:  # a redundant arm where regular: the minimum-norm joint velocity, the kernel free
+            return Reach(ReachKind.FEASIBLE, Why(Reason.REDUNDANT_REGULAR, {"rank": self.analysis.rank,
+                                                                              "d": self.d}), from_rest, {1: beta},
+                         {1: True})
         solutions = self.kernel_solutions(beta, target)
         if solutions:
             branches = self.branches(solutions)

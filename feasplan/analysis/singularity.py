@@ -143,8 +143,20 @@ class Singularity:
 
     @property
     def is_singular(self) -> bool:
-        """True when the rank is below ``n``."""
-        return self.rank < self.n
+        """True when the rank is below ``m`` (``= n`` for a non-redundant arm)."""
+        return self.rank < self.x.shape[0]
+
+    @property
+    def redundant(self) -> bool:
+        """More joints than task coordinates (``n > m``): a kernel of ``n − rank`` even where regular."""
+        return self.n > self.x.shape[0]
+
+    @property
+    def vector_form(self) -> bool:
+        """The paper's eq. 7 (one lost direction, one kernel direction) does not describe this
+        configuration: a redundant arm, or rank ``≤ n − 2``; plans and tracks from it use the
+        vector form of :mod:`~feasplan.analysis.corank` (docs/method.md §11)."""
+        return self.redundant or self.rank <= self.n - 2
 
     @property
     def sigma_min(self) -> float:
@@ -284,11 +296,11 @@ class Singularity:
         xd = as_vector(xd0, m, "xd0")
         xdd = as_vector(xdd0, m, "xdd0")
         if not self.is_singular:
-            w = np.linalg.solve(self.jacobian, xd)
+            w = self.pinv @ xd if self.redundant else np.linalg.solve(self.jacobian, xd)
             return Feasibility(True, Why(Reason.REGULAR_START, {"sigma_min": self.sigma_min,
                                                                 "tolerance": self.tolerance}),
                                roots={}, joint_velocities={1: w, -1: w})
-        if self.case is Case.RANK_DEFICIENT:
+        if self.case in (Case.RANK_DEFICIENT, Case.REDUNDANT_SINGULAR):
             return Feasibility(False, self.several_lost_directions())
         u = self.u_n
         off = float(u @ xd)
@@ -431,17 +443,17 @@ def analyze_in_chart(robot: Robot, q: object, assume_rank: int | None = None) ->
     q = robot.configuration(q)
     x, jac, djac = robot.kinematics(q)
     m, n = jac.shape
-    if m != n:
+    if m > n:
         raise InvalidInput(f"robot {robot.name} has {n} joints and {m} task coordinates; the "
-                           "analysis needs a square Jacobian (non-redundant arm)")
+                           "analysis needs at least as many joints as task coordinates")
     U, s, V = canonical_svd(jac)
     tol = RANK_RTOL * max(float(s[0]), np.finfo(float).tiny)
     rank = int(np.sum(s > tol)) if assume_rank is None else int(assume_rank)
-    k = n - rank
+    k = m - rank  # lost task directions (a redundant arm's kernel has n − rank > k)
     a_tol = COEFF_RTOL * max(float(np.linalg.norm(djac)), np.finfo(float).tiny)
     # pinv truncated at the numerical rank
     s_inv = np.array([1.0 / si if i < rank else 0.0 for i, si in enumerate(s)])
-    pinv = (V * s_inv) @ U.T
+    pinv = (V[:, :m] * s_inv) @ U.T
     dL = np.zeros((k, n, n))
     a = np.zeros(k)
     for i in range(k):
@@ -452,6 +464,8 @@ def analyze_in_chart(robot: Robot, q: object, assume_rank: int | None = None) ->
     B = C = None
     if k == 0:
         case = Case.REGULAR
+    elif m < n:
+        case = Case.REDUNDANT_SINGULAR
     elif k > 1:
         case = Case.RANK_DEFICIENT
     else:

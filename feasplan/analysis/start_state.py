@@ -123,7 +123,7 @@ def nearest_singular(robot: Robot, q: object, max_distance: float = NEAR_SINGULA
         U, s, Vt = np.linalg.svd(jac)
         if s[-1] <= NEWTON_SIGMA_RTOL * max(s[0], 1e-300):
             break
-        grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
+        grad = sigma_n_gradient(djac, U[:, -1], Vt[s.size - 1])  # v paired with σ_min
         norm2 = float(grad @ grad)
         if norm2 == 0 or not np.isfinite(norm2):
             return None
@@ -146,8 +146,10 @@ def classify_start(robot: Robot, q: object) -> StartState:
     near = nearest_singular(robot, q)
     if near is None:
         return StartState(StartKind.REGULAR, q, ratio, None, float("nan"), s)
-    s_near = analyze_in_chart(robot, near, assume_rank=robot.n_joints - 1)
     distance = float(np.linalg.norm(q - near))
+    if s.redundant:  # the vector form plans from q itself: nothing to shape
+        return StartState(StartKind.NEAR_SINGULAR, q, ratio, near, distance, s)
+    s_near = analyze_in_chart(robot, near, assume_rank=robot.n_joints - 1)
     if s_near.case is not Case.A_NONZERO:  # a = 0 there: no side to shape for; a plain line from q
         return StartState(StartKind.NEAR_SINGULAR, q, ratio, near, distance, s)
     shaped = replace(s_near, q=q.copy(), x=robot.fk(q))

@@ -104,9 +104,12 @@ def signed_sigma_n(jac: np.ndarray, sign_ref: float = 1.0) -> float:
 
     ``sign_ref = det U0 · det V0`` of the canonical SVD at the singular reference
     (:attr:`Singularity.sign_reference`) makes it equal to ``u_n(0)ᵀ J v_n(0)`` to first
-    order, so its sign tells the branch (docs/method.md §3).
+    order, so its sign tells the branch (docs/method.md §3). A redundant arm's Jacobian
+    (``m < n``) has no determinant: there it is ``σ_min`` itself, unsigned.
     """
     s = np.linalg.svd(jac, compute_uv=False)
+    if jac.shape[0] != jac.shape[1]:
+        return float(s[-1])
     prod = float(np.prod(s[:-1])) if s.size > 1 else 1.0
     if prod == 0:
         return 0.0
@@ -118,6 +121,8 @@ def signed_sigma_n_many(jacs: np.ndarray, sign_ref: float = 1.0, *,
     """:func:`signed_sigma_n` for a stack of Jacobians, shape ``(N, m, n)`` → ``(N,)``;
     with ``with_sigma_1`` also ``σ₁`` of each, ``(N,)`` (from the same SVD)."""
     s = np.linalg.svd(jacs, compute_uv=False)
+    if jacs.shape[1] != jacs.shape[2]:  # redundant: σ_min, unsigned
+        return (s[:, -1].copy(), s[:, 0]) if with_sigma_1 else s[:, -1].copy()
     prod = np.prod(s[:, :-1], axis=1) if s.shape[1] > 1 else np.ones(s.shape[0])
     det = np.linalg.det(jacs)
     signed = np.where(prod > 0, det / np.where(prod > 0, prod, 1.0), 0.0) * sign_ref

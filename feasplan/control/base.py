@@ -49,8 +49,9 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
         ydd: ``P''(s)`` (already including any feedback terms), shape ``(m,)``.
         branch: ``+1`` or ``−1``.
         previous: the last velocity direction ``w_s`` used, shape ``(n,)``, or ``None``.
-        start: where two or more singular values are numerically zero (rank ``≤ n − 2``): the
-            plan's ``w(0)`` (its branch), used when there is no ``previous``.
+        start: where two or more singular values are numerically zero (rank ``≤ n − 2``), or
+            on a redundant arm: the plan's ``w(0)`` (its branch), used when there is no
+            ``previous``.
 
     Returns:
         ``w_s``, shape ``(n,)``. At rank ``≤ n − 2`` the vector form of eq. 7,
@@ -58,7 +59,7 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
         solved nearest ``previous`` (else ``start``).
     """
     sv = np.linalg.svd(robot.jacobian_unchecked(q), compute_uv=False)
-    if int(np.sum(sv <= RANK_RTOL * sv[0])) >= 2:
+    if int(np.sum(sv <= RANK_RTOL * sv[0])) >= 2 or robot.n_task < robot.n_joints:
         lost = lost_directions(analyze_in_chart(robot, q))
         return lost.limit_velocity(x_s, ydd, previous if previous is not None else start)
     s0 = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)

@@ -55,16 +55,23 @@ class OpenLoop(Controller):
         self.used_limit = False  # whether the last path_velocity took the limit form
 
     def path_velocity(self, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
-        """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``."""
-        jac, det, sq = self.robot.jacobian_det_unchecked(q)
+        """``w_s = J⁻¹P'(s)`` (or its limit), the joint velocity per unit of ``s``. A redundant
+        arm (``m < n``): ``J⁺P'`` plus the kernel part of the plan's ``q'(s)`` (``kernel_path``;
+        without one, the minimum-norm ``J⁺P'``)."""
         self.used_limit = False
+        if self.robot.n_task < self.robot.n_joints:
+            U, s, V = svd(self.robot.jacobian_unchecked(q))
+            r = int(np.sum(s > ON_SINGULAR_SET_RTOL * s[0]))
+            if r < s.size and self.kernel_path is None and self.numerically_singular(s):
+                self.used_limit = True
+                return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
+            return self._kernel_fed(U, s, V, r, ref)
+        jac, det, sq = self.robot.jacobian_det_unchecked(q)
         if self.clearly_regular(det, sq, jac.shape[0]):  # cheap: no SVD, J⁻¹ by LU
             return np.linalg.solve(jac, ref.x_s)
         U, s, V = svd(jac)
         if self.kernel_path is not None and s[-1] <= ON_SINGULAR_SET_RTOL * s[0]:
-            r = int(np.sum(s > ON_SINGULAR_SET_RTOL * s[0]))
-            V0 = V[:, r:]
-            return V[:, :r] @ ((U[:, :r].T @ ref.x_s) / s[:r]) + V0 @ (V0.T @ self.kernel_path.evaluate(ref.s)[1])
+            return self._kernel_fed(U, s, V, int(np.sum(s > ON_SINGULAR_SET_RTOL * s[0])), ref)
         if self.numerically_singular(s):
             self.used_limit = True
             if self.along_singular_set:  # eq. 7 leaves z free there and the plan takes z = 0: w = J0⁺P'
@@ -73,10 +80,18 @@ class OpenLoop(Controller):
             return self._limit(q, ref.x_s, ref.x_ss, ref.sd, self.branch)
         return V @ ((U.T @ ref.x_s) / s)
 
+    def _kernel_fed(self, U: np.ndarray, s: np.ndarray, V: np.ndarray, r: int, ref: ReferenceSample) -> np.ndarray:
+        """``V1 Σ1⁻¹ U1ᵀ P' + V0 V0ᵀ q'_plan(s)`` at rank ``r`` (the minimum-norm part alone without a plan)."""
+        w = V[:, :r] @ ((U[:, :r].T @ ref.x_s) / s[:r])
+        if self.kernel_path is None:
+            return w
+        V0 = V[:, r:]
+        return w + V0 @ (V0.T @ self.kernel_path.evaluate(ref.s)[1])
+
     def compiled_steps(self) -> CompiledSteps | None:
         """The law stepped in one casadi call (:func:`~feasplan.control.compiled.dop853_open_loop_steps`);
         none along the singular set."""
-        if self.along_singular_set or self.kernel_path is not None:
+        if self.along_singular_set or self.kernel_path is not None or self.robot.n_task < self.robot.n_joints:
             return None
         return partial(dop853_open_loop_steps, self.robot)
 

@@ -103,7 +103,7 @@ def _plan_from_start(request: ExitRequest | ApproachRequest, options: PlanOption
         if reach > GOAL_FAR * (1.0 + float(np.linalg.norm(s.x)) + s.singular_values[0]):
             return _stopped(request, clock, Status.INFEASIBLE,
                             Why(Reason.GOAL_OUT_OF_REACH, {"goal": fmt_vec(target), "distance": reach}))
-    if s.case is Case.RANK_DEFICIENT:  # several lost directions: the vector form of eq. 7
+    if s.vector_form:  # several lost directions, or a redundant arm: the vector form of eq. 7
         return plan_from_lost_directions(request, target, options, clock)
     shared = None
     if request.path.kind is PathKind.FREE:

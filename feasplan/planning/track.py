@@ -28,7 +28,7 @@ __all__ = ["plan_track_request"]
 def plan_track_request(request: TrackRequest, options: PlanOptions, clock: Stopwatch) -> PlanResult:
     """Check ``request``'s trajectory against Section 3 at ``t = 0`` and verify it."""
     s, traj = request.analysis, request.trajectory
-    if s.rank <= s.n - 2:
+    if s.vector_form:
         return _track_from_lost_directions(request, options, clock)
     with clock.stage("check"):
         ref = traj.sample(0.0)

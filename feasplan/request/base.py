@@ -103,10 +103,9 @@ class Request:
         if not isinstance(base, Robot):
             raise InvalidInput(f"robot: must be a Robot (see feasplan.make_robot), got {short_repr(base)}",
                                field="robot")
-        if base.n_task != base.n_joints:
+        if base.n_task > base.n_joints:
             raise InvalidInput(f"robot: {base.name} has {base.n_joints} joints but {base.n_task} task "
-                               "coordinates; allowed: a non-redundant robot (as many task coordinates "
-                               "as joints)", field="robot")
+                               "coordinates; allowed: at least as many joints as task coordinates", field="robot")
         q0 = checked_configuration(base, given, "q_singular")
         robot = base.centred_at(q0)
         start = classify_start(robot, q0)

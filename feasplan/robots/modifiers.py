@@ -7,15 +7,15 @@ offset of the tip frame).
     in chain order (``3`` or ``"3"``; a key that is a joint name is read as that name). Each
     value must be a finite number within the joint's position limits. The locked joints are
     substituted by constants in the chain ``T(q)`` (or the task map of the planar models)
-    **before** the task map is built, so a redundant arm becomes non-redundant: a 7-joint
-    Panda with one joint locked has a square 6×6 pose task map. The robot's joints are then the
-    free ones, in chain order: joint names, limits, the joint vector of ``q_singular`` and every
-    other configuration have ``n − k`` entries. A named configuration keeps its free entries if
-    its locked entries equal the lock values (within :data:`LOCK_TOLERANCE`); otherwise it is
-    **dropped** (it is not a configuration of the locked robot). feasplan needs a square task
-    map, so the number of free joints must equal the task dimension: locking a joint of a
-    square model (planar2r, planar3r, elbow3, puma560, ur5) is refused; ``lock`` is for ``dh``
-    and ``urdf`` chains with more joints than the task.
+    **before** the task map is built: a 7-joint Panda with one joint locked has a square 6×6
+    pose task map (a redundant arm is planned with all its joints too, docs/method.md §11;
+    the lock is an option). The robot's joints are then the free ones, in chain order: joint
+    names, limits, the joint vector of ``q_singular`` and every other configuration have
+    ``n − k`` entries. A named configuration keeps its free entries if its locked entries equal
+    the lock values (within :data:`LOCK_TOLERANCE`); otherwise it is **dropped** (it is not a
+    configuration of the locked robot). At least as many joints as task coordinates must stay
+    free: locking a joint of a square model (planar2r, planar3r, elbow3, puma560, ur5) is
+    refused; ``lock`` is for ``dh`` and ``urdf`` chains with more joints than the task.
 
 ``tool: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}``
     A fixed transform ``T_tool = Trans(xyz) · Rot(rpy)`` [m], [rad] after the tip frame (rpy as
@@ -157,7 +157,7 @@ class Lock:
             values[index] = number
         if values and len(values) == n:
             raise _error(f"locks all {n} joints of {model}; at least one joint must stay free "
-                         f"(feasplan needs a square task map: n free joints = task dimension)")
+                         f"(as many free joints as task coordinates, or more)")
         return cls(names, dict(sorted(values.items())), model)
 
     # -- what is left ---------------------------------------------------------------------
@@ -181,22 +181,20 @@ class Lock:
 
     # -- the square check -----------------------------------------------------------------
     def check_square(self, n_task: int, task: str | None = None) -> None:
-        """Raise unless the free joints are as many as the ``n_task`` task coordinates.
+        """Raise unless at least ``n_task`` joints stay free (a redundant arm keeps more).
 
         Raises:
-            InvalidRobotSpec: (field ``robot.lock``) the lock leaves a non-square task map;
-                the message says how many joints to lock instead.
+            InvalidRobotSpec: (field ``robot.lock``) the lock leaves fewer free joints than task
+                coordinates; the message says how many joints may be locked at most.
         """
         n, k = len(self.joint_names), len(self.values)
-        if not self.values or n - k == n_task:
+        if not self.values or n - k >= n_task:
             return
         what = f"the {task} task" if task else "the task"
-        fix = (f"lock {n - n_task} joint{'s' if n - n_task != 1 else ''} in all" if n > n_task
-               else f"{self.model} has {n} joints for {n_task} task coordinates, so it is not "
-                    f"redundant: lock none")
+        fix = (f"lock at most {n - n_task} joint{'s' if n - n_task != 1 else ''}" if n > n_task
+               else f"{self.model} has {n} joints for {n_task} task coordinates: lock none")
         raise _error(f"locking {k} of the {n} joints of {self.model} ({', '.join(self.spec())}) "
-                     f"leaves {n - k} free joints, but {what} has {n_task} coordinates and "
-                     f"feasplan needs a square task map (free joints = task dimension); {fix}")
+                     f"leaves {n - k} free joints, but {what} has {n_task} coordinates; {fix}")
 
     def task(self, task: object, model: str) -> str:
         """The task kind of a chain with selectable task (``None``: from the free joint count).
@@ -211,14 +209,11 @@ class Lock:
         """
         n_free = len(self.free)
         if self.values:
-            if task is None and n_free not in TASKS.values():
+            if task is None and n_free < min(TASKS.values()):
                 n = len(self.joint_names)
-                options = " or ".join(f"{n - dim} for {kind}" for kind, dim in TASKS.items() if n > dim)
                 raise _error(f"locking {len(self.values)} of the {n} joints of {self.model} "
-                             f"({', '.join(self.spec())}) leaves {n_free} free joints, but feasplan "
-                             f"needs a square task map "
-                             f"({', '.join(f'{k}: {d} joints' for k, d in TASKS.items())}); "
-                             f"{'lock, in all, ' + options if options else 'lock none'}")
+                             f"({', '.join(self.spec())}) leaves {n_free} free joints, fewer than any task "
+                             f"({', '.join(f'{k}: {d} joints or more' for k, d in TASKS.items())}); lock fewer")
             if isinstance(task, str) and task in TASKS:
                 self.check_square(TASKS[task], task)
         return check_task(task, n_free, model, joint_names=self.free_names)

@@ -135,8 +135,9 @@ def check_task(task: object, n_joints: int, model: str,
                joint_names: Sequence[str] | None = None) -> str:
     """Validate a ``task`` spec value against the number of joints; return the task kind.
 
-    ``None`` picks ``"position"`` for 3 joints and ``"pose"`` for 6. feasplan needs a square
-    task map: ``n_joints`` must equal the task dimension (3 or 6).
+    ``None`` picks ``"position"`` for 3 to 5 joints and ``"pose"`` for 6 or more. The task may
+    have fewer coordinates than the chain has joints (a redundant arm: the kernel is planned
+    too, docs/method.md §11), not more.
 
     Args:
         joint_names: the chain's joint names, named in the hint to ``lock`` joints of a
@@ -146,28 +147,22 @@ def check_task(task: object, n_joints: int, model: str,
         InvalidRobotSpec: an unknown task, or a joint count that does not match it (for more
             joints than the task, the message suggests ``lock`` with how many joints).
     """
-    allowed = ", ".join(f"{k} ({v} joints)" for k, v in TASKS.items())
+    allowed = ", ".join(f"{k} ({v} or more joints)" for k, v in TASKS.items())
     names = (f" ({', '.join(joint_names)})"
              if joint_names and not all(name in model for name in joint_names) else "")
     if task is None:
-        for kind, dim in TASKS.items():
-            if dim == n_joints:
-                return kind
-        locks = " or ".join(f"{n_joints - d} for {k}" for k, d in TASKS.items() if n_joints > d)
-        hint = (f"; or hold joints fixed with lock: {{joint: value}} in the robot spec, locking "
-                f"{locks}{names}") if locks else ""
-        raise InvalidRobotSpec(f"robot {model}: {n_joints} joints, but feasplan needs a square "
-                               f"task map (n joints = task dimension); allowed: {allowed}{hint}")
+        fitting = [kind for kind, dim in TASKS.items() if dim <= n_joints]
+        if fitting:
+            return max(fitting, key=lambda kind: TASKS[kind])
+        raise InvalidRobotSpec(f"robot {model}: {n_joints} joints, fewer than any task has coordinates; "
+                               f"allowed: {allowed}")
     if task not in TASKS:
         raise InvalidRobotSpec(f"robot {model}: task must be one of {', '.join(TASKS)}, "
                                f"got {task!r}")
-    if TASKS[task] != n_joints:
-        k = n_joints - TASKS[task]
-        hint = (f"; or hold {k} joint{'s' if k > 1 else ''} fixed with lock: {{joint: value}} in "
-                f"the robot spec{names}") if k > 0 else ""
+    if TASKS[task] > n_joints:
         raise InvalidRobotSpec(f"robot {model}: task {task} has {TASKS[task]} coordinates but the "
-                               f"chain has {n_joints} joints; feasplan needs n joints = task "
-                               f"dimension; allowed: {allowed}{hint}")
+                               f"chain has {n_joints} joints{names}; feasplan needs at least as many joints as task "
+                               f"coordinates; allowed: {allowed}")
     return str(task)
 
 

@@ -351,11 +351,9 @@ def test_problem_with_lock_and_tool_round_trips(tmp_path):
     ({**PANDA_LOCKED, "lock": {"0": 0.0}}, "robot.lock", ["joint index '0' is out of range"]),
     ({**PANDA_LOCKED, "lock": {"panda_joint3": 0.0, "panda_joint5": 0.0}}, "robot.lock",
      ["locking 2 of the 7 joints", "panda_joint3, panda_joint5", "leaves 5 free joints",
-      "pose task has 6 coordinates", "square task map", "lock 1 joint in all"]),
-    ({"urdf": PANDA_URDF, "lock": {"panda_joint3": 0.0, "panda_joint5": 0.0}}, "robot.lock",
-     ["leaves 5 free joints", "lock, in all, 4 for position or 1 for pose"]),
+      "pose task has 6 coordinates", "lock at most 1 joint"]),
     ({"model": "ur5", "lock": {"q3": 0.0}}, "robot.lock",
-     ["leaves 5 free joints", "not redundant: lock none"]),
+     ["leaves 5 free joints", "6 joints for 6 task coordinates: lock none"]),
     ({"model": "planar2r", "lock": {"q1": 0.0}}, "robot.lock", ["leaves 1 free joints", "2 coordinates"]),
     ({**PANDA_LOCKED, "lock": {"panda_joint3": "zero"}}, "robot.lock.panda_joint3",
      ["panda_joint3: the value must be a finite number [rad]", "got 'zero'"]),
@@ -390,20 +388,19 @@ def test_bad_lock_and_tool_name_the_field_the_value_and_what_is_allowed(spec, fi
         assert word in message, (word, message)
 
 
-def test_panda_without_lock_is_refused_with_a_lock_hint():
-    """The 7-joint Panda without lock: the square-map refusal suggests lock, how many joints
-    for each task, and names the joints; with an explicit pose task it says 1 joint."""
-    with pytest.raises(InvalidRobotSpec) as info:
-        make_robot({"urdf": PANDA_URDF})
-    message = str(info.value)
-    for word in ("7 joints", "square task map", "lock: {joint: value}", "4 for position or 1 for pose",
-                 "panda_joint1", "panda_joint7"):
-        assert word in message, (word, message)
-    with pytest.raises(InvalidRobotSpec, match=r"task pose has 6 coordinates but the chain has 7 joints.*"
-                                               r"hold 1 joint fixed with lock"):
-        make_robot({"urdf": PANDA_URDF, "task": "pose"})
-    with pytest.raises(InvalidRobotSpec, match=r"dh: 7 joints.*lock.*\(q1, q2, q3, q4, q5, q6, q7\)"):
-        make_robot({"model": "dh", "d": [0] * 7, "a": [0.1] * 7, "alpha": [1.0] * 7})
+def test_redundant_chains_keep_all_their_joints_and_fewer_are_refused():
+    """The 7-joint Panda without lock is a redundant 6-D pose task with 7 joints (the default
+    task of a chain is the largest that fits); a 4-joint dh chain is a redundant position
+    task; a chain with fewer joints than its task is refused, naming both counts."""
+    panda = make_robot({"urdf": PANDA_URDF})
+    assert (panda.n_joints, panda.n_task) == (7, 6) and panda.joint_names[-1] == "panda_joint7"
+    four = make_robot({"model": "dh", "d": [0] * 4, "a": [1] * 4, "alpha": [0] * 4})
+    assert (four.n_joints, four.n_task) == (4, 3)
+    with pytest.raises(InvalidRobotSpec, match=r"task pose has 6 coordinates but the chain has 3 joints.*"
+                                               r"at least as many joints"):
+        make_robot({"model": "dh", "d": [0] * 3, "a": [1] * 3, "alpha": [0] * 3, "task": "pose"})
+    locked = make_robot({"urdf": PANDA_URDF, "lock": {"panda_joint3": 0.0, "panda_joint5": 0.0}})
+    assert (locked.n_joints, locked.n_task) == (5, 3)
 
 
 def test_a_bad_lock_in_a_problem_names_robot_lock(tmp_path):

@@ -379,7 +379,6 @@ def test_spec_strings_and_mappings():
      r"d must be a list of numbers"),
     ({"model": "dh", "d": [0, 0, 0], "a": [1, 1, 1], "alpha": [0, 0, 0], "joint_types": "RRX"},
      r"joint_types must be a string of 3 letters R \(revolute\) or P"),
-    ({"model": "dh", "d": [0] * 4, "a": [1] * 4, "alpha": [0] * 4}, r"4 joints.*square"),
     ({"model": "dh", "d": [0] * 3, "a": [1] * 3, "alpha": [0] * 3, "task": "pose"},
      r"task pose has 6 coordinates but the chain has 3 joints"),
     ({"model": "dh", "d": [0] * 3, "a": [1] * 3, "alpha": [0] * 3, "task": "orientation"},

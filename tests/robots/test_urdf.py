@@ -206,10 +206,10 @@ def test_mimic_joint_on_the_chain(tmp_path):
         make_robot({"urdf": path})
 
 
-def test_non_square_chains():
-    """A chain whose joint count is not the task dimension is rejected with what is allowed."""
+def test_chains_with_fewer_joints_than_the_task():
+    """A chain with fewer joints than its task has coordinates is rejected with what is allowed."""
     with pytest.raises(InvalidRobotSpec, match=r"chain turret → tool: shoulder, elbow\): 2 joints, "
-                                               r"but feasplan needs a square task map"):
+                                               r"fewer than any task has coordinates; allowed: position \(3 or more"):
         make_robot({"urdf": ELBOW_URDF, "base": "turret", "tip": "tool"})
     message = r"task pose has 6 coordinates but the chain has 3 joints"
     with pytest.raises(InvalidRobotSpec, match=message):

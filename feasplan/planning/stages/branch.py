@@ -156,7 +156,7 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
         timing = retime(jplan.path, limits, grid)
     if not timing.ok:
         return Candidate(branch, Status.FAILED, timing.why, pplan, jplan, timing, timings=clock.stages())
-    corank = s.n - s.rank if start_velocity is not None else 1
+    corank = s.n - s.rank if start_velocity is not None else 1  # the kernel's dimension
     phase = Phase(PhaseKind.APPROACH if approach else PhaseKind.EXIT, pplan.path, jplan.path, timing.time_law,
                   s.q, branch, pplan.along_singular_set, corank)
     through = ""
@@ -166,14 +166,20 @@ def plan_branch(request: ExitRequest | ApproachRequest, s: Singularity, target: 
     if start_velocity is not None:
         unit = start_velocity / np.linalg.norm(start_velocity)
         if approach:  # the exit it reverses leaves along w(0): the approach arrives along −w(0)
-            ends = f"into rank {s.rank} ({s.n - s.rank} lost directions) on branch {branch:+d}, arriving along " \
+            ends = f"into rank {s.rank} ({s.x.size - s.rank} lost directions) on branch {branch:+d}, arriving along " \
                    f"q̇ ∝ {fmt_vec(-unit)}"
             restored = ", every lost direction lost only on arrival"
         else:
-            ends = f"from rank {s.rank} ({s.n - s.rank} lost directions) on branch {branch:+d}, leaving along " \
+            ends = f"from rank {s.rank} ({s.x.size - s.rank} lost directions) on branch {branch:+d}, leaving along " \
                    f"q̇ ∝ {fmt_vec(unit)}"
             restored = ", every lost direction restored as it leaves"
-        along = f", along the singular set of rank {s.n - stay_lost} all the way" if stay_lost else restored
+        along = (f", along the singular set of rank {s.x.size - stay_lost} all the way" if stay_lost else restored)
+        if not s.is_singular:
+            ends = f"from a regular start with a {s.n - s.rank}-dimensional kernel, leaving along q̇ ∝ {fmt_vec(unit)}"
+            if approach:
+                ends = (f"into a regular configuration with a {s.n - s.rank}-dimensional kernel, arriving along "
+                        f"q̇ ∝ {fmt_vec(-unit)}")
+            along = ""
         motion = f"{request.task} along a {kind} path {ends}{along}: {timing.duration:.4g} s"
     elif pplan.along_singular_set:
         motion = f"{request.task} along a {kind} path along the singular set (σ_n = 0 all the way): " \

@@ -162,7 +162,7 @@ def controller_for(request: Request, piece: Phase, start: float, duration: float
     v = request.verify
     branch = piece.branch if piece.branch is not None else 1
     if v.controller is Law.OPEN_LOOP:
-        kernel = joint_path if piece.corank >= 2 else None
+        kernel = joint_path if piece.corank >= 2 or request.robot.n_task < request.robot.n_joints else None
         return OpenLoop(request.robot, branch, along_singular_set=piece.along_singular_set,
                         start_velocity=piece.start_velocity, kernel_path=kernel)
     g = v.effective_gains

@@ -102,7 +102,7 @@ def escape_directions(request: ExitRequest, goal: EscapeGoal) -> list[Direction]
         candidates.append(("the direction given", np.asarray(goal.direction, float)))
     else:
         _, jac, djac = robot.kinematics(q)
-        if s.is_singular and s.rank <= s.n - 2:
+        if s.is_singular and s.vector_form:
             candidates += _lost_directions_escapes(s)
         elif s.is_singular and s.rank == s.n - 1:
             if s.case is Case.A_NONZERO:
@@ -117,10 +117,11 @@ def escape_directions(request: ExitRequest, goal: EscapeGoal) -> list[Direction]
                         candidates.append((f"{'' if sign > 0 else '−'}J e{k + 1} (joint {robot.joint_names[k]})",
                                            sign * jac[:, k]))
         else:  # regular or near-singular without a shaping analysis: grow σ_n fastest
-            U, _, Vt = np.linalg.svd(jac)
-            grad = sigma_n_gradient(djac, U[:, -1], Vt[-1])
+            U, sv, Vt = np.linalg.svd(jac)
+            v = Vt[sv.size - 1]  # paired with σ_min (a redundant arm's last rows span its kernel)
+            grad = sigma_n_gradient(djac, U[:, -1], v)
             d = jac @ grad
-            if float(U[:, -1] @ jac @ Vt[-1]) < 0:
+            if float(U[:, -1] @ jac @ v) < 0:
                 d = -d
             candidates.append(("J ∇σ_n", d))
     out: list[Direction] = []
