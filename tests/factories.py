@@ -93,3 +93,59 @@ def pose_chart_numpy(table: dict, q: np.ndarray, R0: np.ndarray) -> np.ndarray:
     w = np.sqrt(max(1.0 + np.trace(A), 0.0)) / 2.0
     vee = np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
     return np.concatenate([p, vee / (2.0 * w)])
+
+
+def urdf_chain_numpy(path) -> list[dict]:
+    """The joints of a serial URDF chain in order, parsed with the standard library alone
+    (not feasplan's parser): ``{"name", "type", "xyz", "rpy", "axis"}`` each."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(str(path)).getroot()
+    joints = {}
+    for j in root.findall("joint"):
+        origin, axis = j.find("origin"), j.find("axis")
+
+        def numbers(element, key: str, default: str) -> np.ndarray:
+            return np.array([float(v) for v in (element.get(key, default) if element is not None else default).split()])
+
+        joints[j.find("parent").get("link")] = {
+            "name": j.get("name"), "type": j.get("type"), "child": j.find("child").get("link"),
+            "xyz": numbers(origin, "xyz", "0 0 0"), "rpy": numbers(origin, "rpy", "0 0 0"),
+            "axis": numbers(axis, "xyz", "1 0 0")}
+    children = {j["child"] for j in joints.values()}
+    link = next(parent for parent in joints if parent not in children)
+    chain = []
+    while link in joints:
+        chain.append(joints[link])
+        link = joints[link]["child"]
+    return chain
+
+
+def urdf_pose_numpy(chain: list[dict], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The tip position [m] and rotation of a URDF chain (:func:`urdf_chain_numpy`) at ``q``
+    (one entry per revolute joint): ``T = Π Trans(xyz)·Rot(rpy)·Rot(axis, q_i)``."""
+    from scipy.spatial.transform import Rotation
+
+    T = np.eye(4)
+    k = 0
+    for j in chain:
+        A = np.eye(4)
+        A[:3, :3] = Rotation.from_euler("xyz", j["rpy"]).as_matrix()
+        A[:3, 3] = j["xyz"]
+        T = T @ A
+        if j["type"] in ("revolute", "continuous"):
+            R = np.eye(4)
+            R[:3, :3] = Rotation.from_rotvec(j["axis"] / np.linalg.norm(j["axis"]) * q[k]).as_matrix()
+            T = T @ R
+            k += 1
+    return T[:3, 3].copy(), T[:3, :3].copy()
+
+
+def urdf_chart_numpy(chain: list[dict], q: np.ndarray, R0: np.ndarray) -> np.ndarray:
+    """feasplan's task coordinates ``(p, φ)`` of a URDF chain at ``q``, computed independently
+    (the chart of :func:`pose_chart_numpy`), shape ``(6,)``."""
+    p, R = urdf_pose_numpy(chain, q)
+    A = R0.T @ R
+    w = np.sqrt(max(1.0 + np.trace(A), 0.0)) / 2.0
+    vee = np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
+    return np.concatenate([p, vee / (2.0 * w)])

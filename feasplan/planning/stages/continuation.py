@@ -48,6 +48,20 @@ CORRECTOR_ACCEPT_RTOL = 1e-11
 """A corrected sample is accepted with a residual up to this (relative, as above); the
 checked spline must still meet :data:`~.lift.LIFT_TOLERANCE`."""
 
+JUMP_RATIO = 0.5
+"""On a redundant arm a correction longer than this share of the predicted step is a jump to
+another solution (its minimum-norm Newton may slide along the kernel): the step is halved."""
+
+MAX_HALVINGS = 12
+"""At most this many halvings of one step of a redundant arm before the continuation gives up."""
+
+NULL_GAIN = 1.0
+"""How fast a redundant arm's continuation steers its kernel away from the joint limits
+[rad per unit σ per unit normalised gradient] (:func:`_redundant_velocity`)."""
+
+NULL_RAMP = 0.1
+"""That steering grows from 0 at ``σ = 0`` to its gain at ``σ = NULL_RAMP``."""
+
 CORRECTOR_ITERATIONS = 30
 """At most this many Gauss–Newton steps a sample."""
 
@@ -78,6 +92,31 @@ def _correct(robot: Robot, x_target: np.ndarray, q: np.ndarray, stay_lost: int) 
     return q, float(np.linalg.norm(x_target - robot.fk(q))) / scale
 
 
+def _prediction(sigmas: np.ndarray, qs: np.ndarray, sigma: float, q_s: np.ndarray, w0: np.ndarray) -> np.ndarray:
+    """``q`` at ``sigma`` predicted from the accepted samples: ``q_s + σw0`` from the start
+    alone, the line through the last two with one more sample, else the quadratic through
+    the last three (Lagrange)."""
+    if sigmas.size == 1:
+        return q_s + sigma * w0
+    if sigmas.size == 2:
+        return qs[-1] + (sigma - sigmas[-1]) / (sigmas[-1] - sigmas[-2]) * (qs[-1] - qs[-2])
+    weights = [np.prod([(sigma - sigmas[b]) / (sigmas[a] - sigmas[b]) for b in range(3) if b != a]) for a in range(3)]
+    return np.einsum("a,an->n", weights, qs)
+
+
+def _redundant_velocity(robot: Robot, task_path: Path, q: np.ndarray, sigma: float, limits: JointLimits) -> np.ndarray:
+    """``q'(σ)`` of a redundant arm: ``J⁺ξ'(σ) − NULL_GAIN·ramp(σ)·N∇H`` with ``H =
+    ½Σ((q_i − c_i)/r_i)²`` (``c``, ``r``: centre and half-width of each joint's range) and
+    ``N = I − J⁺J``; the ramp ``min(1, σ/NULL_RAMP)`` leaves ``q'(0)`` to the analysis."""
+    jac = robot.jacobian_unchecked(q)
+    pinv = np.linalg.pinv(jac, rcond=1e-12)
+    centre = 0.5 * (limits.position_upper + limits.position_lower)
+    half = 0.5 * (limits.position_upper - limits.position_lower)
+    grad = np.where(np.isfinite(half) & (half > 0), (q - centre) / np.where(half > 0, half, 1.0) ** 2, 0.0)
+    null = grad - pinv @ (jac @ grad)
+    return pinv @ task_path.evaluate(sigma)[1] - NULL_GAIN * min(1.0, sigma / NULL_RAMP) * null
+
+
 def lift_by_continuation(robot: Robot, task_path: Path, q_singular: np.ndarray, w0: np.ndarray, stay_lost: int,
                          grid: np.ndarray, branch: int, sign_ref: float = 1.0,
                          limits: JointLimits | None = None) -> JointPathPlan:
@@ -99,22 +138,37 @@ def lift_by_continuation(robot: Robot, task_path: Path, q_singular: np.ndarray, 
     scale = path_size(task_path, grid)
     q_s = np.asarray(q_singular, float)
     w0 = np.asarray(w0, float)
-    xs = task_path.evaluate_many(grid)[0]
-    qs = [q_s.copy()]
-    for j in range(1, grid.size):
-        if j < 3:
-            guess = q_s + grid[j] * w0 if j == 1 else qs[-1] + (grid[j] - grid[j - 1]) / grid[j - 1] * (qs[-1] - q_s)
-        else:  # the quadratic through the last three samples
-            s3, q3 = grid[j - 3:j], np.array(qs[-3:])
-            weights = [np.prod([(grid[j] - s3[b]) / (s3[a] - s3[b]) for b in range(3) if b != a]) for a in range(3)]
-            guess = np.einsum("a,an->n", weights, q3)
-        q, residual = _correct(robot, xs[j], guess, stay_lost)
-        if residual > CORRECTOR_ACCEPT_RTOL or not np.all(np.isfinite(q)):
-            why = Why(Reason.CONTINUATION_STOPS, {"sigma": float(grid[j]), "residual": residual,
-                                                  "q": np.round(q, 4).tolist()})
+    redundant = robot.n_task < robot.n_joints and stay_lost == 0
+    lim = limits or robot.limits
+    sigmas, qs = [0.0], [q_s.copy()]
+    pending = list(grid[1:][::-1])  # the next target last
+    targets = dict(zip(grid.tolist(), task_path.evaluate_many(grid)[0]))
+    halvings = 0
+    while pending:
+        sigma = float(pending[-1])
+        target = targets[sigma] if sigma in targets else task_path.evaluate(sigma)[0]
+        if redundant and len(sigmas) > 1:  # the differential law, with the kernel steered from the limits
+            guess = qs[-1] + (sigma - sigmas[-1]) * _redundant_velocity(robot, task_path, qs[-1], sigmas[-1], lim)
+        else:
+            guess = _prediction(np.array(sigmas[-3:]), np.array(qs[-3:]), sigma, q_s, w0)
+        q, residual = _correct(robot, target, guess, stay_lost)
+        step = float(np.linalg.norm(guess - qs[-1]))
+        jumped = robot.n_task < robot.n_joints and (  # a redundant arm's Newton may slide along its kernel
+            float(np.linalg.norm(q - guess)) > JUMP_RATIO * step + 1e-9 * (1.0 + float(np.linalg.norm(q))))
+        if residual > CORRECTOR_ACCEPT_RTOL or jumped or not np.all(np.isfinite(q)):
+            if redundant and halvings < MAX_HALVINGS:  # a shorter step: a better prediction
+                pending.append(0.5 * (sigmas[-1] + sigma))
+                halvings += 1
+                continue
+            why = Why(Reason.CONTINUATION_STOPS, {"sigma": sigma, "residual": residual,
+                                                  "q": np.round(q if np.all(np.isfinite(q)) else guess, 4).tolist()})
             return JointPathPlan(Status.INFEASIBLE, why, branch, None, grid, np.array(qs), np.inf, np.zeros(0),
                                  time.perf_counter() - t0)
+        pending.pop()
+        halvings = 0
+        sigmas.append(sigma)
         qs.append(q)
+    grid = np.array(sigmas)
     samples = {float(s): q for s, q in zip(grid, qs)}
     spline = SplinePath(grid, np.array(qs), k=5)
 

@@ -14,7 +14,9 @@ the start, one per candidate direction ``d``:
   carry at least :data:`RESTORING_SHARE` of ``∇σ_n`` (at the PUMA wrist, joint 5 alone:
   0.209 s along ``J e5`` against 1.438 s through the self-motion, v = 2, a = 15);
 - from a regular or near-singular start without a singular analysis, the task image
-  ``J ∇σ_n`` of the joint direction in which ``σ_n`` grows fastest;
+  ``J ∇σ_n`` of the joint direction in which ``σ_n`` grows fastest (a redundant arm: also
+  ``J e_k``, each joint that carries :data:`RESTORING_SHARE` of ``∇σ_n``, moved the way that
+  grows it);
 - with ``hold_orientation``, the position part of each (those without one are dropped).
 
 How far to go along ``d`` is found by planning: a probe exit to ``x_s + Λ d`` (``Λ`` doubled
@@ -124,6 +126,13 @@ def escape_directions(request: ExitRequest, goal: EscapeGoal) -> list[Direction]
             if float(U[:, -1] @ jac @ v) < 0:
                 d = -d
             candidates.append(("J ∇σ_n", d))
+            if s.redundant:  # and each joint that restores σ_n, moved the way that grows it
+                size = float(np.linalg.norm(grad))
+                sign = 1.0 if float(U[:, -1] @ jac @ v) >= 0 else -1.0
+                for k in np.argsort(-np.abs(grad)):
+                    if size > 0 and abs(grad[k]) >= RESTORING_SHARE * size:
+                        candidates.append((f"J e{k + 1} (joint {robot.joint_names[k]})",
+                                           sign * np.sign(grad[k]) * jac[:, k]))
     out: list[Direction] = []
     for words, d in candidates:
         if goal.hold_orientation:
