@@ -172,7 +172,7 @@ def _exports(result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
     files: list[tuple[str, bytes]] = []
     if outputs.exports:
         try:
-            samples = result.sample(outputs.rate)
+            samples = result.sample(outputs.rate).every_joint(result.request.robot)
         except InvalidInput:  # nothing to export: infeasible or failed early
             samples = None
         if samples is not None and "csv" in outputs.exports:

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from ..request.base import Request
 from ..request.defaults import DEFAULT_TOLERANCE
 from ..request.settings import Gains, VerifySettings, limits_from
@@ -48,12 +50,35 @@ def plan(request: Request, options: PlanOptions = DEFAULT_OPTIONS) -> PlanResult
     """
     clock = Stopwatch()
     if isinstance(request, TrackRequest):
-        return plan_track_request(request, options, clock)
-    if isinstance(request, ExitRequest) and request.escape is not None:
-        return plan_escape(request, options, clock)
-    if isinstance(request, (ExitRequest, ApproachRequest)):
-        return plan_motion(request, options, clock)
-    raise TypeError(f"plan() needs a TrackRequest, ExitRequest or ApproachRequest, got {type(request).__name__}")
+        result = plan_track_request(request, options, clock)
+    elif isinstance(request, ExitRequest) and request.escape is not None:
+        result = plan_escape(request, options, clock)
+    elif isinstance(request, (ExitRequest, ApproachRequest)):
+        result = plan_motion(request, options, clock)
+    else:
+        raise TypeError(f"plan() needs a TrackRequest, ExitRequest or ApproachRequest, got {type(request).__name__}")
+    note = _what_the_lock_costs(request)
+    return result.within(suffix=note) if note else result
+
+
+def _what_the_lock_costs(request: Request) -> str:
+    """For a robot with locked joints at a singular start: ``""``, or — when the arm with every
+    joint is regular there — what the lock costs and how to unlock."""
+    robot = request.robot
+    if not robot.params.get("lock") or robot.spec is None or not request.analysis.is_singular:
+        return ""
+    from ..analysis.svd import RANK_RTOL
+    from ..robots import make_robot
+
+    full = make_robot({k: v for k, v in robot.spec.items() if k != "lock"})
+    _, q = robot.every_joint(request.q_singular)
+    s = np.linalg.svd(full.jacobian(q), compute_uv=False)
+    if s[-1] <= RANK_RTOL * s[0]:
+        return ""
+    locked = ", ".join(robot.params["lock"])
+    return (f" (note: the lock of {locked} makes this arm singular here, σ_min = {request.analysis.sigma_min:.2g}; "
+            f"the arm with all {full.n_joints} joints is not, σ_min = {s[-1]:.3g}: drop lock to plan with every "
+            "joint)")
 
 
 # -- conveniences --------------------------------------------------------------------------

@@ -176,8 +176,10 @@ class Lock:
         return {self.joint_names[i]: v for i, v in self.values.items()}
 
     def params(self) -> dict[str, object]:
-        """The ``Robot.params`` entry of the lock (none when nothing is locked)."""
-        return {"lock": self.spec()} if self.values else {}
+        """The ``Robot.params`` entries of the lock (none when nothing is locked): ``lock`` (its
+        spec) and ``all_joints`` (every joint's name in chain order, locked ones included: what
+        an export to the robot lists, :meth:`~feasplan.robots.robot.Robot.every_joint`)."""
+        return {"lock": self.spec(), "all_joints": list(self.joint_names)} if self.values else {}
 
     # -- the square check -----------------------------------------------------------------
     def check_square(self, n_task: int, task: str | None = None) -> None:

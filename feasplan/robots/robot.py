@@ -115,6 +115,21 @@ class Robot:
         return self._f, self._j
 
     # -- evaluation --------------------------------------------------------------------
+    def every_joint(self, q: np.ndarray) -> tuple[tuple[str, ...], np.ndarray]:
+        """The robot's every joint, locked ones included, in chain order: ``(names, values)``
+        of ``q`` (shape ``(..., n)``) with each locked joint at its constant, shape
+        ``(..., n + locked)``. An unlocked robot: its own names and ``q``."""
+        names = self.params.get("all_joints")
+        if not names:
+            return tuple(self.joint_names), np.asarray(q, float)
+        q = np.asarray(q, float)
+        locked = dict(self.params.get("lock", {}))
+        free = {name: i for i, name in enumerate(self.joint_names)}
+        out = np.empty(q.shape[:-1] + (len(names),))
+        for j, name in enumerate(names):
+            out[..., j] = q[..., free[name]] if name in free else float(locked[name])
+        return tuple(names), out
+
     def check_q(self, q: object, name: str = "q") -> np.ndarray:
         """Return ``q`` as a finite ``(n,)`` float array, or raise InvalidInput."""
         return as_vector(q, self.n_joints, name)
@@ -265,7 +280,7 @@ class Robot:
                 return "[" + " ".join(f"{float(x):.4g}" for x in np.ravel(v)) + "]"
             return f"{v:.6g}" if isinstance(v, float) else str(v)
 
-        params = ",".join(f"{k}={short(v)}" for k, v in self.params.items())
+        params = ",".join(f"{k}={short(v)}" for k, v in self.params.items() if k != "all_joints")
         return f"Robot({self.name}{':' + params if params else ''}, n={self.n_joints})"
 
 

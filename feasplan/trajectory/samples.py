@@ -130,6 +130,21 @@ class JointSamples:
                            "time_from_start": {"sec": sec, "nanosec": nanosec}})
         return {"joint_names": list(self.joint_names), "points": points}
 
+    def every_joint(self, robot) -> JointSamples:
+        """These samples with every joint of ``robot``, locked ones included (at their constant,
+        at rest), in chain order and by their own names — what a robot controller takes
+        (ROS 2's joint_trajectory_controller refuses a partial goal by default; libfranka
+        wants seven joints)."""
+        names, q = robot.every_joint(self.q)
+        if names == self.joint_names:
+            return self
+        qd = robot.every_joint(self.qd)[1]
+        qdd = robot.every_joint(self.qdd)[1]
+        moving = np.array([name in self.joint_names for name in names])
+        qd[:, ~moving] = 0.0
+        qdd[:, ~moving] = 0.0
+        return JointSamples(self.t, q, qd, qdd, self.x, self.xd, names)
+
     def to_dict(self) -> dict[str, object]:
         """The arrays as lists (the ``trajectory`` of a result document)."""
         return {"joint_names": list(self.joint_names), "t": self.t.tolist(), "q": self.q.tolist(),

@@ -119,3 +119,28 @@ def test_a_track_exports_its_simulated_motion():
     s = res.sample(rate=100)
     exact = section6_joints(s.t)  # docs/method.md §5
     assert np.max(np.abs(s.q - exact)) < 1e-8 and s.t[-1] == 1.0
+
+
+def test_a_locked_panda_exports_all_seven_joints(tmp_path, capsys):
+    """problems/panda-lock.yaml (panda_joint3 locked at 0): --export writes all seven joints in
+    the URDF's order and names, the locked one at its constant and at rest, the others as
+    planned (the JSON keeps the planned six)."""
+    from paths import PROBLEMS
+
+    out = tmp_path / "out"
+    code = main(["plan", str(PROBLEMS / "panda-lock.yaml"), "--out", str(out), "--rate", "250", "--export",
+                 "csv,joint_trajectory", "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    (stem,) = [p.name[:-len(".joint_trajectory.json")] for p in out.glob("*.joint_trajectory.json")]
+    msg = json.loads((out / f"{stem}.joint_trajectory.json").read_text())
+    names = [f"panda_joint{i}" for i in range(1, 8)]
+    assert msg["joint_names"] == names
+    q = np.array([p["positions"] for p in msg["points"]])
+    qd = np.array([p["velocities"] for p in msg["points"]])
+    assert q.shape[1] == 7 and np.all(q[:, 2] == 0.0) and np.all(qd[:, 2] == 0.0)
+    traj = json.loads((out / f"{stem}.json").read_text())["trajectory"]
+    assert "panda_joint3" not in traj["joint_names"]
+    free = [names.index(n) for n in traj["joint_names"]]
+    np.testing.assert_allclose(q[:, free], traj["q"], atol=1e-12)
+    rows = list(csv.reader(io.StringIO((out / f"{stem}.csv").read_text())))
+    assert rows[0][1:8] == [f"q.{n}" for n in names]

@@ -163,3 +163,16 @@ def test_escape_from_a_near_singular_7_joint_state(panda):
             assert "leaves its limits" in res.message, res.message
         break  # the first such state (the second measured runs into panda_joint7's limit)
     assert outcomes and outcomes[0] == "ok", outcomes
+
+
+def test_a_lock_that_makes_the_arm_singular_says_so():
+    """panda_joint3 locked at 0.337: the 6 free joints of Q_LOCKED_SINGULAR are singular for
+    the locked arm; the result says the 7-joint arm is not (σ_min 0.189) and how to unlock."""
+    locked = make_robot({**PANDA, "lock": {"panda_joint3": float(Q_LOCKED_SINGULAR[2])}})
+    q = nearest_singular(locked, np.delete(Q_LOCKED_SINGULAR, 2))  # the published q, rounded: σ_min 1e−4
+    s = analyze(locked, q)
+    assert s.sigma_min < 1e-8 * s.singular_values[0] and np.linalg.norm(q - np.delete(Q_LOCKED_SINGULAR, 2)) < 1e-2
+    res = plan(ExitRequest(robot=locked, q_singular=q, goal={"position": [0, 0, -0.02], "relative": True},
+                           limits=locked.limits))
+    assert "the arm with all 7 joints is not, σ_min = 0.18" in res.message
+    assert "drop lock to plan with every joint" in res.message
