@@ -227,7 +227,9 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--export", default="", metavar="FORMATS",
                     help="also write, per problem: csv (DIR/<name>.csv: t, q…, q̇…, q̈…) and/or "
                          "joint_trajectory (DIR/<name>.joint_trajectory.json: ROS 2 "
-                         "trajectory_msgs/JointTrajectory fields), comma-separated")
+                         "trajectory_msgs/JointTrajectory fields) and/or franka (Panda robots only: "
+                         "DIR/<name>.franka.csv: t, O_T_EE column-major, elbow = [q3, sign q4]), "
+                         "comma-separated; every joint of the robot, locked ones included")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     pp.set_defaults(func=_cmd_plan)
 

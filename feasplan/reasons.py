@@ -135,7 +135,7 @@ class Reason(str, Enum):
     LOST_CERTIFICATE_IN_IMAGE = ("lost_certificate_in_image", "rank {rank}, {k} lost directions: the line along "
                                  "{direction} lies in Im J, but every joint velocity that produces it has "
                                  "ℓᵀẍ(0) ≥ {value:.3g} > 0 along the lost direction ℓ = U0λ = {ell} (λ = {lam}, "
-                                 "Σλ_iA_i ≻ 0, smallest eigenvalue {margin:.3g}) where the line needs ℓᵀẍ(0) = 0, "
+                                 "Σλ_iA_i ⪰ 0, smallest eigenvalue {margin:.3g}) where the line needs ℓᵀẍ(0) = 0, "
                                  "and no motion from rest produces it either: the pose leaves the workspace at "
                                  "second order",
                                  "a goal with a lost part in the cone Q(ℝᵈ), or an escape first")
@@ -155,7 +155,7 @@ class Reason(str, Enum):
                           "kernel velocities w(0) = J⁺ẋ(0) + V0 z with F(z) = U0ᵀẍ(0) ({count} found)")
     LOST_TRACK_CERTIFICATE = ("lost_track_certificate", "rank {rank}, {k} lost directions: no joint velocity that "
                               "produces ẋ(0) = {xd} gives ẍ(0) = {xdd} its lost part: along ℓ = U0λ = {ell} "
-                              "(λ = {lam}, Σλ_iA_i ≻ 0, smallest eigenvalue {margin:.3g}) every one exceeds it by "
+                              "(λ = {lam}, Σλ_iA_i ⪰ 0, smallest eigenvalue {margin:.3g}) every one exceeds it by "
                               "at least {value:.3g}", "a trajectory whose ẍ(0) has its lost part in the image of F")
     LOST_TRACK_CERTIFICATE_FROM_REST = ("lost_track_certificate_from_rest", "rank {rank}, {k} lost directions: every "
                                         "motion from rest has ℓᵀẍ(0) ≥ 0 along ℓ = U0λ = {ell} (λ = {lam}, "
@@ -172,6 +172,9 @@ class Reason(str, Enum):
     CONTINUATION_STOPS = ("continuation_stops", "the joint path stops at σ = {sigma:.3g}: no configuration near "
                           "q = {q} meets the path there (relative residual {residual:.3g}); the line leaves the "
                           "workspace, or the singular set it runs along", "a nearer goal")
+    CONTINUATION_CREEPS = ("continuation_creeps", "the joint path creeps: {steps} continuation steps by σ = "
+                           "{sigma:.3g} (at q = {q}; the corrector keeps sliding along the kernel)",
+                           "a nearer goal, or a lock that removes the redundancy")
     LOST_NO_SUCH_BRANCH = ("lost_no_such_branch", "branch {branch:+d} is not among the witnesses found ({branches})",
                            "one of those branches, or branch: null")
     LOST_CLOSED_LOOP = ("lost_closed_loop", "rank {rank}: the closed loop of Section 5 is built on one lost direction "

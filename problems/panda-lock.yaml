@@ -1,4 +1,4 @@
-# Franka Emika Panda (tests/data/panda.urdf) made non-redundant by locking panda_joint3 at 0:
+# Franka Emika Panda (the URDF feasplan ships, robot: panda) made non-redundant by locking panda_joint3 at 0:
 # six free joints (panda_joint1, 2, 4, 5, 6, 7) and the 6-coordinate pose task of panda_link8.
 # With q3 = 0 joints 2 and 4 are parallel; with q1 = q5 = 0 the arm lies in the x-z plane and
 # joints 2, 4, 6 are parallel, so J splits into an in-plane block (x, z, φy: joints 2, 4, 6) and
@@ -12,7 +12,7 @@
 # 6 cm inwards and a little sideways and turned, in the chart centred at the singular pose.
 problems:
   - name: panda-lock-elbow-exit
-    robot: {urdf: ../tests/data/panda.urdf, task: pose, lock: {panda_joint3: 0.0}}
+    robot: {urdf: ../feasplan/robots/data/panda.urdf, task: pose, lock: {panda_joint3: 0.0}}
     task: exit
     q_singular: [0.0, 0.3, -0.46700242365301164, 0.0, 1.8, 0.785]
     goal: [0.494573, 0.009634, 0.904918, 0.003763, -0.032703, -0.011947]

@@ -8,3 +8,4 @@ PACKAGE = ROOT / "feasplan"
 PROBLEMS = ROOT / "problems"
 EXAMPLES = ROOT / "examples"
 DATA = TESTS / "data"
+ROBOT_DATA = PACKAGE / "robots" / "data"  # the URDFs feasplan ships (panda, iiwa14)

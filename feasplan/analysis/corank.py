@@ -27,7 +27,12 @@ with ``S_i`` the symmetric part of ``∂L_i[k, c] = u_iᵀ ∂J[:, c]/∂q_k`` (
 - ``c0 = 0`` (``d ∈ Im J0``) — it leaves with ``ξ(σ) = x0 + dσ``, ``β = J0⁺d``, and needs
   ``F(z) = 0``. Certificate: ``Σλ_iA_i ≻ 0`` with ``min_z λᵀF(z) > 0`` (no ``z``; and with
   ``Q`` definite in the direction λ no ``z ≠ 0`` has ``Q(z) = 0``, so no start from rest
-  either).
+  either). A semidefinite ``M = Σλ_iA_i ≠ 0`` also serves when ``F``'s linear part has no
+  component on ``ker M`` (then ``min_z`` is ``offset − bᵀM⁺b``): at the iiwa's stretched elbow
+  ``ker M`` is the arm-angle self-motion, which keeps the pose and the singularity to every
+  order, so moving along it changes nothing. With ``k = 1`` the same holds from rest
+  (``λA ⪰ 0``, ``A ≠ 0``); a form that vanishes on the whole kernel (``A ≈ 0``) proves
+  nothing and the line stays undecided.
 - neither found: **undecided** — never a guess.
 
 ``k = 2``: the joint range of two quadratic forms is convex (Dines 1941), so an infeasible
@@ -383,9 +388,9 @@ class LostDirections:
             if c0 is not None:
                 value = float(lam @ c0)
                 return min(low - floor, -value - CERTIFICATE_RTOL), low, value
-            if low <= floor:
-                return low - floor, low, float("nan")
             b = lam @ Sb
+            if low <= floor:
+                return self._semidefinite_in_image(M, low, float(lam @ Cb - lam @ target), b, beta)
             value = float(lam @ Cb - b @ np.linalg.solve(M, b) - lam @ target)
             return min(low - floor, value - floor * float(beta @ beta)), low, value
 
@@ -404,10 +409,34 @@ class LostDirections:
                 step *= 0.97
         if best_score <= 0 and c0 is not None and k > 1:  # from rest a semidefinite λ is enough
             best, best_score = self._semidefinite(c0, best)
+        elif best_score <= 0 and c0 is not None:  # k = 1: λ = −sign(c0), λA semidefinite, A ≠ 0
+            lam = np.array([-np.sign(c0[0]) or 1.0])
+            vals = np.linalg.eigvalsh(lam[0] * self.forms[0])
+            if vals[0] >= -PSD_ATOL * self.scale and vals[-1] >= floor:
+                best, best_score = lam, 1.0
         if best_score <= 0:
             return None
         _, low, value = score(best)
         return best, low, value
+
+    def _semidefinite_in_image(self, M: np.ndarray, low: float, offset: float, b: np.ndarray,
+                               beta: np.ndarray) -> tuple[float, float, float]:
+        """The score of a semidefinite ``M = Σλ_iA_i`` (``λ_min ≥ −PSD_ATOL·h``) for a line in
+        motion: ``min_z zᵀMz + 2bᵀz + offset`` is ``offset − bᵀM⁺b`` when ``b`` has no part
+        on the null space of ``M`` (else it is unbounded below and ``λ`` proves nothing).
+        A true self-motion of the kernel (the iiwa's arm angle at its stretched elbow) makes
+        every certificate of such a line semidefinite."""
+        floor = CERTIFICATE_RTOL * self.scale
+        vals, vecs = np.linalg.eigh(M)
+        if low < -PSD_ATOL * self.scale or vals[-1] < floor:
+            return low - floor, low, float("nan")
+        null = vecs[:, vals <= floor]
+        size = float(np.linalg.norm(b)) + self.scale * float(beta @ beta)
+        if float(np.linalg.norm(null.T @ b)) > PSD_ATOL * max(size, 1.0):
+            return -floor, low, float("nan")
+        keep = vals > floor
+        value = offset - float(np.sum((vecs[:, keep].T @ b) ** 2 / vals[keep]))
+        return value - floor * float(beta @ beta), low, value
 
     def _semidefinite(self, c0: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, float]:
         """The best ``λ`` with ``λᵀc0 < 0`` for a semidefinite certificate: ``λ_min(Σλ_iA_i)``

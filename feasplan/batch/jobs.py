@@ -172,9 +172,13 @@ def _exports(result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
     files: list[tuple[str, bytes]] = []
     if outputs.exports:
         try:
-            samples = result.sample(outputs.rate).every_joint(result.request.robot)
+            free = result.sample(outputs.rate)
+            samples = free.every_joint(result.request.robot)
         except InvalidInput:  # nothing to export: infeasible or failed early
-            samples = None
+            free = samples = None
+        franka = free.to_franka_csv(result.request.robot) if free is not None and "franka" in outputs.exports else None
+        if franka is not None:
+            files.append((stem + ".franka.csv", franka))
         if samples is not None and "csv" in outputs.exports:
             files.append((stem + ".csv", samples.to_csv()))
         if samples is not None and "joint_trajectory" in outputs.exports:

@@ -44,6 +44,7 @@ from ..util.arrays import as_vector, fmt_vec, short_repr
 from ..util.values import set_fields
 
 __all__ = ["FRAMES", "ORIENTATIONS", "KEYS", "MAX_ANGLE", "HALF_TURN_MARGIN", "PoseGoal", "chart_goal",
+           "check_configuration_in_chart",
            "check_chart_goal", "pose_of_chart"]
 
 #: Frames a relative goal can be written in.
@@ -254,15 +255,28 @@ def _pose_chart(robot: Robot, field: str) -> tuple[np.ndarray, str]:
     return np.asarray(robot.chart_centre, dtype=float), str(robot.chart)
 
 
-def _check_orientation(R: np.ndarray, R0: np.ndarray, chart: str, field: str) -> None:
+def _check_orientation(R: np.ndarray, R0: np.ndarray, chart: str, field: str,
+                       what: str = "the goal orientation") -> None:
     """InvalidInput if ``R`` lies outside the chart about ``R0`` (``θ`` ≥ its limit)."""
     theta = rotation_angle(R0.T @ R)
     limit = _CHART_ANGLE[chart]
     margin = HALF_TURN_MARGIN if chart == "quaternion" else 0.0
-    if theta >= limit - margin:
-        raise InvalidInput(f"{field}: the goal orientation is {math.degrees(theta):.1f}° from the orientation at "
+    if not theta < limit - margin:
+        raise InvalidInput(f"{field}: {what} is {math.degrees(theta):.1f}° from the orientation at "
                            f"the chart centre (q_singular when the planner centres it), outside the {chart} chart; "
                            f"allowed: less than {math.degrees(limit):.0f}°", field=field)
+
+
+def check_configuration_in_chart(robot: Robot, q: np.ndarray, field: str) -> None:
+    """InvalidInput if the tip orientation at ``q`` (n,) [rad] lies outside the robot's
+    orientation chart (the chart cannot hold it, so no path in task coordinates can start
+    or end there; e.g. an approach from the Panda's ``ready`` pose, flange down, into a
+    singular pose with the flange up). Robots without a chart pass."""
+    if robot.chart is None or robot.chart_centre is None or robot.tip is None:
+        return
+    _, R = robot.tip_pose(q)
+    _check_orientation(R, np.asarray(robot.chart_centre, dtype=float), str(robot.chart), field,
+                       what=f"the tool orientation at {field}")
 
 
 def chart_goal(robot: Robot, q_start: object, goal: PoseGoal | Mapping) -> np.ndarray:

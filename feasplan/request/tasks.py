@@ -45,6 +45,7 @@ from ..util.values import set_fields
 from .base import Request, checked_configuration, describe_configuration
 from .goals import START_RTOL, EscapeGoal, GoalChart, goal_in_chart, is_escape_mapping
 from .path_spec import PathSpec
+from .pose_goals import check_configuration_in_chart
 from .settings import PathKind, Task, VerifySettings, task_words
 
 __all__ = ["TrackRequest", "ExitRequest", "ApproachRequest", "TRAJECTORY_CHECK_SAMPLES"]
@@ -223,6 +224,7 @@ class ApproachRequest(Request):
                  name: str = "") -> None:
         self._store_common(robot, q_singular, limits, verify, branch, name)
         start = checked_configuration(self.robot, q_start, "q_start")
+        check_configuration_in_chart(self.robot, start, "q_start")
         regular = analyze_in_chart(self.robot, start)
         if regular.is_singular:
             raise InvalidInput(f"q_start: {describe_configuration(q_start, start)} is singular: σ_min = "

@@ -1,7 +1,7 @@
 """The robot catalog: every model by name, and :func:`make_robot`.
 
 The models are builder functions marked with
-:func:`~feasplan.robots.spec.catalog_model` in :mod:`.models` and :mod:`.urdf`; this module
+:func:`~feasplan.robots.spec.catalog_model` in :mod:`.models`, :mod:`.arms` and :mod:`.urdf`; this module
 lists them explicitly (no registration by import side effect). :func:`register` adds a
 model of your own.
 
@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 
 from ..errors import InvalidRobotSpec, did_you_mean
-from . import models, urdf
+from . import arms, models, urdf
 from .modifiers import MODIFIER_PARAMETERS
 from .robot import Robot
 from .spec import CatalogEntry, check_parameter, parse_robot_spec
@@ -37,7 +37,7 @@ __all__ = ["catalog", "make_robot", "register"]
 _CATALOG: dict[str, CatalogEntry] = {
     build.catalog_entry.name: build.catalog_entry  # type: ignore[attr-defined]
     for build in (models.planar2r, models.planar3r, models.elbow3, models.puma560, models.ur5,
-                  models.dh, urdf.urdf_model)
+                  arms.panda, arms.iiwa14, models.dh, urdf.urdf_model)
 }
 
 

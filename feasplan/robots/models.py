@@ -7,11 +7,14 @@ planar3r   3       (x, y, φ)           stretched, folded
 elbow3     3       tip position        elbow (stretched), folded (if l2 ≠ l3), shoulder
 puma560    6       pose                wrist, elbow, shoulder
 ur5        6       pose                wrist, elbow, shoulder
+panda      7       pose (redundant)    elbow (rank 5), ready (regular); :mod:`.arms`
+iiwa14     7       pose (redundant)    elbow, aligned (rank 5), ready (regular)
 dh         3 or 6  position or pose    none (a DH table given in the spec)
 urdf       3 or 6  position or pose    none (see :mod:`feasplan.robots.urdf`)
 =========  ======  ==================  ===================================================
 
-(``dh`` and ``urdf``: 3 or 6 free joints, after any ``lock``.)
+(``dh`` and ``urdf``: at least 3 or 6 free joints after any ``lock``; more make the arm
+redundant, planned with all of them.)
 
 6-DOF models take the pose task of :mod:`feasplan.robots.orientation` (position plus an
 orientation chart centred at ``reference``, default ``q = 0``; ``robot.centred_at(q)``

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -278,7 +279,10 @@ def _triple(element: ET.Element | None, key: str, default: tuple[float, float, f
 
 def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
               task: str | None = None, reference: object = None, lock: object = None,
-              tool: object = None) -> Robot:
+              tool: object = None, *, name: str | None = None,
+              params: Mapping[str, object] | None = None,
+              named_configurations: Mapping[str, object] | None = None,
+              acceleration: object = None) -> Robot:
     """Build the Robot of the serial chain ``base → tip`` of a URDF file.
 
     Args:
@@ -290,6 +294,11 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
             values [rad], see :func:`feasplan.robots.orientation.task_robot`.
         lock: ``{joint name or 1-based index: value}`` [rad] or [m], joints held fixed.
         tool: ``{xyz: [m], rpy: [rad]}``, a fixed offset of the tip frame.
+        name: the robot's name (default ``urdf:<robot name>``).
+        params: the robot's ``params`` (default: the file, links and task).
+        named_configurations: named joint vectors ``(n,)`` [rad] of the whole chain.
+        acceleration: the joints' acceleration limits ``(n,)`` [rad/s²] (default
+            :data:`ACCELERATION_PER_VELOCITY` × the URDF speed).
 
     Raises:
         InvalidRobotSpec: see the module docstring; each message names the file, the
@@ -323,19 +332,22 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
              f"{', '.join(names) or 'no movable joints'})")
     speed = np.array([j.velocity or DEFAULT_VELOCITY for j in movable])
     limits = JointLimits(np.array([j.lower for j in movable]), np.array([j.upper for j in movable]),
-                         speed, ACCELERATION_PER_VELOCITY * speed)
+                         speed, ACCELERATION_PER_VELOCITY * speed if acceleration is None
+                         else np.asarray(acceleration, dtype=float))
     locked = Lock.resolve(lock, names, limits, f"urdf ({model.source}, chain {base} → {tip})",
                           ["m" if j.type == "prismatic" else "rad" for j in movable])
     task = locked.task(task, label)
     q = symbols(n)
     origins: list = []
     T = joint_chain(q, [j.joint for j in path], origins=origins)  # type: ignore[misc]
-    params: dict[str, object] = {"urdf": str(urdf), "base": base, "tip": tip, "task": task}
-    if task == "pose" and reference is not None:
-        params["reference"] = reference
-    return chain_robot(f"urdf:{model.name}", q, T, task=task, model=label, joint_names=names,
-                       skeleton=skeleton_of(origins),
-                       limits=limits, params=params, reference=reference, lock=locked, tool=tool)
+    if params is None:
+        params = {"urdf": str(urdf), "base": base, "tip": tip, "task": task}
+        if task == "pose" and reference is not None:
+            params["reference"] = reference
+    return chain_robot(name or f"urdf:{model.name}", q, T, task=task, model=label,
+                       joint_names=names, skeleton=skeleton_of(origins), limits=limits,
+                       params=params, named_configurations=named_configurations,
+                       reference=reference, lock=locked, tool=tool)
 
 
 @catalog_model("urdf", {"urdf": ModelParameter(None, "path of the URDF file", "any"),

@@ -24,11 +24,16 @@ import numpy as np
 from ..errors import InvalidInput
 from ..util.arrays import as_scalar
 
-__all__ = ["JointSamples", "sample_times", "planned_samples", "EXPORT_FORMATS", "MIN_NODES", "MAX_SAMPLES",
-           "CHECK_RATE"]
+__all__ = ["JointSamples", "sample_times", "planned_samples", "EXPORT_FORMATS", "FRANKA_JOINTS", "MIN_NODES",
+           "MAX_SAMPLES", "CHECK_RATE"]
 
-EXPORT_FORMATS = ("csv", "joint_trajectory")
-"""What ``--export`` writes: ``<name>.csv`` and ``<name>.joint_trajectory.json``."""
+EXPORT_FORMATS = ("csv", "joint_trajectory", "franka")
+"""What ``--export`` writes: ``<name>.csv``, ``<name>.joint_trajectory.json`` and, for a
+Franka Panda (locked or not), ``<name>.franka.csv`` (:meth:`JointSamples.to_franka_csv`)."""
+
+FRANKA_JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))
+"""The joints of a Panda, in chain order: a robot with exactly these (after
+:meth:`~feasplan.robots.robot.Robot.every_joint`) gets the ``franka`` export."""
 
 MIN_NODES = 200
 """A time law with fewer pieces than this (ruckig's few jerk switches) is sampled at this
@@ -144,6 +149,30 @@ class JointSamples:
         qd[:, ~moving] = 0.0
         qdd[:, ~moving] = 0.0
         return JointSamples(self.t, q, qd, qdd, self.x, self.xd, names)
+
+    def to_franka_csv(self, robot) -> bytes | None:
+        """libfranka's Cartesian stream of these samples (of ``robot``'s free joints), or
+        ``None`` when ``robot`` is not a Panda (:data:`FRANKA_JOINTS`).
+
+        Columns: ``t`` [s]; ``O_T_EE[0] … O_T_EE[15]``, the task frame's pose in the base
+        frame as a 4×4 homogeneous matrix in column-major order (libfranka's
+        ``CartesianPose``; the flange ``panda_link8`` unless the spec has a ``tool``) [m];
+        ``elbow[0]`` = ``q3`` [rad] and ``elbow[1]`` = ``sign q4`` (its "flip direction",
+        −1 within the Panda's limits) — the elbow that, with the pose, fixes the seven joints.
+        A locked ``panda_joint3`` is its constant."""
+        names, q_all = robot.every_joint(self.q)
+        if tuple(names) != FRANKA_JOINTS:
+            return None
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(["t", *(f"O_T_EE[{i}]" for i in range(16)), "elbow[0]", "elbow[1]"])
+        for t, q, q7 in zip(self.t, self.q, q_all, strict=True):
+            p, R = robot.tip_pose(q)
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = R, p
+            row = [float(t), *T.flatten(order="F"), float(q7[2]), 1.0 if q7[3] > 0 else -1.0]
+            writer.writerow([repr(float(v) + 0.0) for v in row])
+        return buf.getvalue().encode()
 
     def to_dict(self) -> dict[str, object]:
         """The arrays as lists (the ``trajectory`` of a result document)."""

@@ -129,7 +129,7 @@ def test_a_locked_panda_exports_all_seven_joints(tmp_path, capsys):
 
     out = tmp_path / "out"
     code = main(["plan", str(PROBLEMS / "panda-lock.yaml"), "--out", str(out), "--rate", "250", "--export",
-                 "csv,joint_trajectory", "--quiet"])
+                 "csv,joint_trajectory,franka", "--quiet"])
     assert code == 0, capsys.readouterr().err
     (stem,) = [p.name[:-len(".joint_trajectory.json")] for p in out.glob("*.joint_trajectory.json")]
     msg = json.loads((out / f"{stem}.joint_trajectory.json").read_text())
@@ -144,3 +144,34 @@ def test_a_locked_panda_exports_all_seven_joints(tmp_path, capsys):
     np.testing.assert_allclose(q[:, free], traj["q"], atol=1e-12)
     rows = list(csv.reader(io.StringIO((out / f"{stem}.csv").read_text())))
     assert rows[0][1:8] == [f"q.{n}" for n in names]
+
+
+def test_a_panda_exports_libfranka_poses_with_its_elbow(tmp_path, capsys):
+    """--export franka (problems/panda-lock.yaml): O_T_EE column-major equals the numpy FK of
+    the shipped URDF at the seven exported joints, elbow = (q3, sign q4) = (0, −1); a robot
+    that is not a Panda gets no such file."""
+    from factories import urdf_chain_numpy, urdf_pose_numpy
+    from paths import PROBLEMS, ROBOT_DATA
+
+    out = tmp_path / "out"
+    code = main(["plan", str(PROBLEMS / "panda-lock.yaml"), str(PROBLEMS / "exit-2r-line.yaml"), "--out",
+                 str(out), "--rate", "100", "--export", "joint_trajectory,franka", "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    (franka,) = out.glob("*.franka.csv")
+    stem = franka.name[:-len(".franka.csv")]
+    rows = list(csv.reader(io.StringIO(franka.read_text())))
+    assert rows[0] == ["t", *(f"O_T_EE[{i}]" for i in range(16)), "elbow[0]", "elbow[1]"]
+    data = np.array(rows[1:], float)
+    msg = json.loads((out / f"{stem}.joint_trajectory.json").read_text())
+    q = np.array([p["positions"] for p in msg["points"]])
+    assert data.shape == (q.shape[0], 19)
+    chain = urdf_chain_numpy(ROBOT_DATA / "panda.urdf")
+    for row, qk in zip(data, q, strict=True):
+        p, R = urdf_pose_numpy(chain, qk)
+        T = row[1:17].reshape(4, 4, order="F")
+        np.testing.assert_allclose(T[:3, 3], p, atol=1e-12)
+        np.testing.assert_allclose(T[:3, :3], R, atol=1e-12)
+        np.testing.assert_array_equal(T[3], [0, 0, 0, 1])
+    np.testing.assert_array_equal(data[:, 17], q[:, 2])
+    np.testing.assert_array_equal(data[:, 18], -1.0)
+    assert len(list(out.glob("*.joint_trajectory.json"))) > 1  # the 2R plans exported, without franka

@@ -7,14 +7,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from factories import urdf_chain_numpy, urdf_chart_numpy, urdf_pose_numpy
-from paths import DATA
+from paths import ROBOT_DATA
 
 from feasplan import ExitRequest, Reason, make_robot, plan
 from feasplan.analysis.corank import ReachKind, lost_directions
 from feasplan.analysis.singularity import analyze
 from feasplan.analysis.start_state import nearest_singular
 
-PANDA = {"urdf": str(DATA / "panda.urdf"), "task": "pose"}
+PANDA = {"urdf": str(ROBOT_DATA / "panda.urdf"), "task": "pose"}
 Q_LOCKED_SINGULAR = np.array([-1.737, 1.339, 0.337, -2.761, 2.662, 1.509, -0.198])
 """Where the Panda with joint 3 locked is singular (σ_min 7e−12) and the real arm is not (0.189)."""
 
@@ -24,7 +24,7 @@ STEP = 1e-5
 
 @pytest.fixture(scope="module")
 def panda():
-    return make_robot(PANDA), urdf_chain_numpy(DATA / "panda.urdf")
+    return make_robot(PANDA), urdf_chain_numpy(ROBOT_DATA / "panda.urdf")
 
 
 def _numpy_jacobian(chain, q, R0):

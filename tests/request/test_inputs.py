@@ -9,14 +9,14 @@ import time
 import numpy as np
 import pytest
 import yaml
-from paths import DATA
+from paths import ROBOT_DATA
 
 from feasplan import analyze, make_robot
 from feasplan.io.loader import load_problems
 from feasplan.planning import plan, plan_exit
 from feasplan.robots.rotations import rotation_to_quaternion, rotation_to_rotvec, rpy_to_rotation
 
-PANDA = DATA / "panda.urdf"
+PANDA = ROBOT_DATA / "panda.urdf"
 
 
 def load_one(tmp_path, problem: dict):

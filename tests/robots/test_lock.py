@@ -24,7 +24,7 @@ from feasplan.robots.orientation import chart_coordinates
 from feasplan.robots.robot import symbols
 
 DATA = ROOT / "tests" / "data"  # tests/data
-PANDA_URDF = str(DATA / "panda.urdf")
+PANDA_URDF = str(ROOT / "feasplan" / "robots" / "data" / "panda.urdf")
 UR5_URDF = str(DATA / "ur5_dh.urdf")
 PANDA_PROBLEM = ROOT / "problems" / "panda-lock.yaml"
 PANDA_LOCKED = {"urdf": PANDA_URDF, "task": "pose", "lock": {"panda_joint3": 0.0}}
@@ -57,7 +57,7 @@ def homogeneous(R: np.ndarray, p=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 
 #: The Panda in Craig's modified DH convention as Franka Emika publishes it (a [m], d [m],
-#: α [rad]) — a description independent of tests/data/panda.urdf; flange d = 0.107 m.
+#: α [rad]) — a description independent of the shipped panda.urdf; flange d = 0.107 m.
 PANDA_MDH = [(0.0, 0.333, 0.0), (0.0, 0.0, -PI / 2), (0.0, 0.316, PI / 2), (0.0825, 0.0, PI / 2),
              (-0.0825, 0.384, -PI / 2), (0.0, 0.0, PI / 2), (0.088, 0.0, PI / 2)]
 
@@ -323,7 +323,7 @@ def test_problem_with_lock_and_tool_round_trips(tmp_path):
     (tmp_path / "work").mkdir()
     shutil.copy(PANDA_URDF, tmp_path / "robots" / "panda.urdf")
     (tmp_path / "robots" / "p.yaml").write_text(PANDA_PROBLEM.read_text().replace(
-        "../tests/data/panda.urdf", "panda.urdf").replace(
+        "../feasplan/robots/data/panda.urdf", "panda.urdf").replace(
         "lock: {panda_joint3: 0.0}}", "lock: {'3': 0.0}, tool: {xyz: [0, 0, 0.05]}}"))
     (item,) = load_problems([str(tmp_path / "robots" / "p.yaml")])
     assert item.error is None, item.error

@@ -55,6 +55,11 @@ another solution (its minimum-norm Newton may slide along the kernel): the step 
 MAX_HALVINGS = 12
 """At most this many halvings of one step of a redundant arm before the continuation gives up."""
 
+MAX_STEPS_PER_SAMPLE = 8
+"""A redundant arm's continuation gives up after this many accepted steps per grid sample
+(halved steps included): a path that needs more is creeping along a fold of the kernel and
+would take minutes (the Panda 1e-3 from its stretched elbow, escaping)."""
+
 NULL_GAIN = 1.0
 """How fast a redundant arm's continuation steers its kernel away from the joint limits
 [rad per unit σ per unit normalised gradient] (:func:`_redundant_velocity`)."""
@@ -168,6 +173,11 @@ def lift_by_continuation(robot: Robot, task_path: Path, q_singular: np.ndarray, 
         halvings = 0
         sigmas.append(sigma)
         qs.append(q)
+        if len(sigmas) > MAX_STEPS_PER_SAMPLE * grid.size:
+            why = Why(Reason.CONTINUATION_CREEPS, {"sigma": sigma, "steps": len(sigmas) - 1,
+                                                   "q": np.round(q, 4).tolist()})
+            return JointPathPlan(Status.INFEASIBLE, why, branch, None, grid, np.array(qs), np.inf, np.zeros(0),
+                                 time.perf_counter() - t0)
     grid = np.array(sigmas)
     samples = {float(s): q for s, q in zip(grid, qs)}
     spline = SplinePath(grid, np.array(qs), k=5)
