@@ -131,6 +131,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     try:
         result = run_batch(args.paths, out_dir=args.out, workers=args.workers, plots=args.plots,
                            progress=_Progress(not args.quiet), rate=args.rate, exports=exports,
+                           export_unverified=args.export_unverified,
                            timeout=args.timeout, resume=args.resume, scheduler=args.scheduler,
                            report=args.report)
     except BatchInterrupted as stop:
@@ -230,6 +231,11 @@ def build_parser() -> argparse.ArgumentParser:
                          "trajectory_msgs/JointTrajectory fields) and/or franka (Panda robots only: "
                          "DIR/<name>.franka.csv: t, O_T_EE column-major, elbow = [q3, sign q4]), "
                          "comma-separated; every joint of the robot, locked ones included")
+    pp.add_argument("--export-unverified", action="store_true",
+                    help="also export plans whose verification failed (status failed), as "
+                         "DIR/<name>.unverified.csv etc.; by default only verified (ok) plans are "
+                         "exported, and a problem's files from an earlier run that its new result "
+                         "does not write are removed")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     pp.set_defaults(func=_cmd_plan)
 

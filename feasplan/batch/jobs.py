@@ -49,12 +49,16 @@ class Outputs:
             ``<name>.joint_trajectory.json``.
         report: ``<name>.html`` (:func:`~feasplan.report.html.problem_page`); the batch adds
             ``report.html`` and ``plotly.min.js``.
+        export_unverified: also export plans whose verification failed (status ``failed``),
+            as ``<name>.unverified.csv`` and so on; by default only ``ok`` plans (verified)
+            are exported.
     """
 
     plots: bool = False
     rate: float | None = None
     exports: tuple[str, ...] = ()
     report: bool = False
+    export_unverified: bool = False
 
     def __post_init__(self) -> None:
         unknown = [e for e in self.exports if e not in EXPORT_FORMATS]
@@ -107,7 +111,8 @@ class JobResult:
 def problem_digest(request: Request, expect: str, outputs: Outputs) -> str:
     """SHA-256 (hex) of the problem as understood, the feasplan version and the outputs."""
     canonical = {"request": plain(request.to_dict()), "expect": expect, "version": __version__,
-                 "outputs": [outputs.plots, outputs.rate, list(outputs.exports), outputs.report]}
+                 "outputs": [outputs.plots, outputs.rate, list(outputs.exports), outputs.report,
+                             outputs.export_unverified]}
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":")).encode())
     urdf = (request.robot.spec or {}).get("urdf") if isinstance(request.robot.spec, dict) else None
     if isinstance(urdf, str) and os.path.isfile(urdf):
@@ -171,18 +176,22 @@ def run_job(job: Job, outputs: Outputs, loaded: LoadedProblem | None = None) -> 
 def _exports(result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
     files: list[tuple[str, bytes]] = []
     if outputs.exports:
-        try:
-            free = result.sample(outputs.rate)
-            samples = free.every_joint(result.request.robot)
-        except InvalidInput:  # nothing to export: infeasible or failed early
-            free = samples = None
+        verified = result.status is Status.OK
+        free = samples = None
+        if verified or (outputs.export_unverified and result.status is Status.FAILED):
+            try:
+                free = result.sample(outputs.rate)
+                samples = free.every_joint(result.request.robot)
+            except InvalidInput:  # nothing to export: failed before a trajectory
+                free = samples = None
+        base = stem if verified else stem + ".unverified"  # a name that says so
         franka = free.to_franka_csv(result.request.robot) if free is not None and "franka" in outputs.exports else None
         if franka is not None:
-            files.append((stem + ".franka.csv", franka))
+            files.append((base + ".franka.csv", franka))
         if samples is not None and "csv" in outputs.exports:
-            files.append((stem + ".csv", samples.to_csv()))
+            files.append((base + ".csv", samples.to_csv()))
         if samples is not None and "joint_trajectory" in outputs.exports:
-            files.append((stem + ".joint_trajectory.json", json.dumps(samples.to_joint_trajectory()).encode()))
+            files.append((base + ".joint_trajectory.json", json.dumps(samples.to_joint_trajectory()).encode()))
     if outputs.plots:
         try:
             from ..report.png import plot_png

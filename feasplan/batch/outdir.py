@@ -26,7 +26,8 @@ import tempfile
 from ..errors import InvalidInput, OutputError, OutputLocked
 from ..util.files import UMASK, write_atomic
 
-__all__ = ["OutputDir", "file_stem", "write_atomic", "prepare_output", "MAX_STEM_BYTES", "LOCK_NAME", "SUMMARY_NAME"]
+__all__ = ["OutputDir", "file_stem", "write_atomic", "prepare_output", "MAX_STEM_BYTES", "LOCK_NAME", "SUMMARY_NAME",
+           "OUTPUT_SUFFIXES"]
 
 LOCK_NAME = ".feasplan.lock"
 """The lock file in the output folder (holds the batch's pid while it runs)."""
@@ -38,6 +39,12 @@ MAX_STEM_BYTES = 150
 """A file stem is at most this many bytes of UTF-8 (file systems allow 255 per name; the
 rest is room for suffixes such as ``.joint_trajectory.json`` and temporary prefixes). A
 longer name is cut and given a hash of the whole name, so stems stay distinct."""
+
+OUTPUT_SUFFIXES = (".json", ".csv", ".joint_trajectory.json", ".franka.csv", ".unverified.csv",
+                   ".unverified.joint_trajectory.json", ".unverified.franka.csv", ".png", ".html")
+"""Every file a problem may have in the folder, ``<stem><suffix>``: its result, its exports
+(``.unverified.…`` with ``--export-unverified``), its plot and its page. A problem's files
+are replaced as one set (:meth:`OutputDir.replace_set`)."""
 
 RESERVED_STEMS = ("summary", "report")
 """Stems never given to a problem: ``summary.csv`` and the report's ``report.html`` are the batch's."""
@@ -133,6 +140,42 @@ class OutputDir:
             pass
         except OSError as err:
             raise OutputError(_os_message(self.path, name, err)) from None
+
+    def replace_set(self, stem: str, files: list[tuple[str, bytes]]) -> None:
+        """Replace every file of problem ``stem`` (:data:`OUTPUT_SUFFIXES`) by ``files``
+        (``(name, data)``, the JSON first): the old JSON goes first, then the old files
+        the new set does not have (a stale export never sits beside a new result), then
+        the new files, the JSON last (a JSON on disk means its set is complete)."""
+        names = {name for name, _ in files}
+        self.remove(stem + ".json")
+        for suffix in OUTPUT_SUFFIXES:
+            if stem + suffix not in names:
+                self.remove(stem + suffix)
+        for name, data in (*files[1:], *files[:1]):
+            self.write(name, data)
+
+    def remove_set(self, stem: str) -> None:
+        """Remove every file of problem ``stem`` (:data:`OUTPUT_SUFFIXES`), the JSON first."""
+        for suffix in OUTPUT_SUFFIXES:
+            self.remove(stem + suffix)
+
+    def result_stems(self) -> list[str]:
+        """The stems of the feasplan results in the folder: ``<stem>.json`` documents that
+        carry ``feasplan_version`` and ``summary`` (other JSON files are not ours)."""
+        stems = []
+        try:
+            names = os.listdir(self.path)
+        except OSError as err:
+            raise OutputError(_os_message(self.path, ".", err)) from None
+        for name in sorted(names):
+            if not name.endswith(".json") or name.endswith(".joint_trajectory.json") or name.startswith("."):
+                continue
+            if os.path.islink(self.file(name)):
+                continue
+            doc = self.read_json(name)
+            if doc is not None and "feasplan_version" in doc and "summary" in doc:
+                stems.append(name[:-len(".json")])
+        return stems
 
     def read_json(self, name: str) -> dict | None:
         """``DIR/name`` as a JSON object, or ``None`` if it is missing or unreadable."""

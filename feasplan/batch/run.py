@@ -171,7 +171,7 @@ class _Quiet:
 def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | None = None, plots: bool = False,
               progress: Callable[[int, int, Summary], None] | None = None, rate: float | None = None,
               exports: Sequence[str] = (), timeout: float | None = DEFAULT_TIMEOUT, resume: bool = False,
-              scheduler: str | None = None, report: bool = False) -> BatchResult:
+              scheduler: str | None = None, report: bool = False, export_unverified: bool = False) -> BatchResult:
     """Plan every problem found in ``paths`` and write the results into ``out_dir``.
 
     Args:
@@ -182,12 +182,19 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
         plots: also write ``<name>.png`` per problem.
         progress: called as ``progress(done, total, summary)`` after each problem.
         rate: resample the exported trajectories uniformly at this rate [Hz].
-        exports: also write these formats (:data:`~feasplan.trajectory.samples.EXPORT_FORMATS`).
+        exports: also write these formats (:data:`~feasplan.trajectory.samples.EXPORT_FORMATS`)
+            for every verified (``ok``) plan.
         timeout: seconds a problem may take (``None`` or 0: no limit).
         resume: keep the problems already planned into ``out_dir`` from the same problem.
         scheduler: a ``dask.distributed`` scheduler address: run the batch there.
         report: also write ``<name>.html`` per problem, ``report.html`` (the index, rewritten
             with ``summary.csv``) and ``plotly.min.js`` (once, first) — :mod:`feasplan.report.html`.
+        export_unverified: export ``failed`` plans too, as ``<name>.unverified.csv`` etc.
+
+    Every problem's files are replaced as one set: files an earlier result had and this one
+    does not write (an export beside a now infeasible result) are removed, and so are the
+    results in ``out_dir`` of problems this batch does not hold (``summary.csv`` lists exactly
+    the results on disk).
 
     Raises:
         InvalidProblem: a path does not exist or holds no problem.
@@ -199,7 +206,7 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
     """
     started = time.perf_counter()
     timeout = _check_options(workers, timeout)
-    outputs = Outputs(plots, rate, tuple(exports), report)
+    outputs = Outputs(plots, rate, tuple(exports), report, export_unverified)
     files = problem_files(list(paths))  # checks the paths now
     rows: dict[int, Summary] = {}
     stems: dict[int, str] = {}
@@ -219,6 +226,10 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
             signals.engine = early
             jobs, loaded, resumed = _prepare(iter_files(files), out, outputs, rows, stems, resume,
                                              keep=workers == 0 or (workers is None and early is None))
+            ours = set(stems.values())
+            for stem in out.result_stems():  # results of problems this batch does not hold
+                if stem not in ours:
+                    out.remove_set(stem)
             if workers is None and early is None and len(jobs) > 1:
                 early = LocalPool(default_workers(len(jobs)), timeout)
             total = len(rows) + len(jobs)
@@ -282,9 +293,12 @@ def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs
             doc = {**invalid_document(summary), "summary": summary.to_dict(), "digest": None,
                    "feasplan_version": __version__}
             with _Quiet():
+                files = [(stem + ".json", document_bytes(doc))]
                 if outputs.report:
-                    _write_page(out, summary, stem)
-                out.write(stem + ".json", document_bytes(doc))
+                    from ..report.html import problem_page
+
+                    files.append((stem + ".html", problem_page(summary, None, stem + ".json")))
+                out.replace_set(stem, files)
                 rows[index] = summary
             continue
         job = Job(index, item.origin, item.name, item.source, item.expect, item.request.task.value, stem,
@@ -324,20 +338,17 @@ def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeo
 
 
 def _write_result(out: OutputDir, result: JobResult, report: bool = False) -> None:
-    """A problem's files, the JSON last (a JSON on disk means the problem is complete); with
-    ``report``, a header-only page for a result that brought none (timed out, lost worker)."""
+    """A problem's files as one set (:meth:`OutputDir.replace_set`: files of an earlier
+    result that this one does not write are removed, the JSON last); with ``report``, a
+    header-only page for a result that brought none (timed out, lost worker)."""
     json_name = result.files[0][0]  # files[0] is the JSON
-    if report and not any(name.endswith(".html") for name, _ in result.files):
-        _write_page(out, result.summary, json_name.removesuffix(".json"))
-    for name, data in (*result.files[1:], *result.files[:1]):
-        out.write(name, data)
+    stem = json_name.removesuffix(".json")
+    files = list(result.files)
+    if report and not any(name.endswith(".html") for name, _ in files):
+        from ..report.html import problem_page
 
-
-def _write_page(out: OutputDir, summary: Summary, stem: str) -> None:
-    """``<stem>.html`` with the header and the message only (nothing planned to draw)."""
-    from ..report.html import problem_page
-
-    out.write(stem + ".html", problem_page(summary, None, stem + ".json"))
+        files.append((stem + ".html", problem_page(result.summary, None, json_name)))
+    out.replace_set(stem, files)
 
 
 def _write_summary(out: OutputDir, rows: dict[int, Summary], stems: dict[int, str], report: bool) -> None:
