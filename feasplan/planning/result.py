@@ -16,7 +16,7 @@ from ..request.base import Request
 from ..request.settings import Task
 from ..status import Status
 from ..trajectory.reference import Trajectory
-from ..trajectory.samples import JointSamples, planned_samples, sample_times
+from ..trajectory.samples import JointSamples, planned_samples, sample_times, simulated_samples
 from .stages.lift import JointPathPlan
 from .stages.path import TaskPathPlan
 from .stages.verify import Verification
@@ -176,11 +176,6 @@ class PlanResult:
         trajectory = self._motion()
         names = tuple(self.request.robot.joint_names)
         if self.request.task is Task.TRACK:  # no joint path: the simulated motion
-            from scipy.interpolate import CubicHermiteSpline
-
             sim = self.verification.simulation
-            spline = CubicHermiteSpline(sim.t, sim.q, sim.qd)
-            t = sim.t if times is None else np.clip(times, sim.t[0], sim.t[-1])
-            x, xd, _ = trajectory.sample_many(t)
-            return JointSamples(t, spline(t), spline(t, 1), spline(t, 2), x, xd, names)
+            return simulated_samples(sim.t, sim.q, sim.qd, times, trajectory, names)
         return planned_samples(trajectory, self.timeline.joint_path, times, names)

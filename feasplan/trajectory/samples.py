@@ -2,8 +2,10 @@
 CSV or as a ROS 2 ``trajectory_msgs/JointTrajectory``.
 
 :func:`sample_times` chooses the times: the plan's own nodes (where its time law changes
-piece), or a uniform grid ``t_k = k/rate`` [s] ending exactly at ``T`` (the last step may be
-shorter; the motion is at rest there). :class:`JointSamples` holds ``q``, ``q̇``, ``q̈`` at
+piece), or a uniform grid ``t_k = k/rate`` [s], ``k = 0 … ⌈T·rate⌉``: every interval exactly
+``1/rate``, the last sample at or just after ``T``, where a planned motion holds its final
+configuration at rest and a track (which ends at the reference's speed, not at rest) goes
+on at its final speed. :class:`JointSamples` holds ``q``, ``q̇``, ``q̈`` at
 those times with the joint names; :meth:`JointSamples.to_csv` and
 :meth:`JointSamples.to_joint_trajectory` write them.
 
@@ -24,8 +26,8 @@ import numpy as np
 from ..errors import InvalidInput
 from ..util.arrays import as_scalar
 
-__all__ = ["JointSamples", "sample_times", "planned_samples", "EXPORT_FORMATS", "FRANKA_JOINTS", "MIN_NODES",
-           "MAX_SAMPLES", "CHECK_RATE"]
+__all__ = ["JointSamples", "sample_times", "planned_samples", "simulated_samples", "EXPORT_FORMATS",
+           "FRANKA_JOINTS", "MIN_NODES", "MAX_SAMPLES", "CHECK_RATE", "NODE_MERGE_GAP", "END_SNAP"]
 
 EXPORT_FORMATS = ("csv", "joint_trajectory", "franka")
 """What ``--export`` writes: ``<name>.csv``, ``<name>.joint_trajectory.json`` and, for a
@@ -47,8 +49,15 @@ MAX_SAMPLES = 2_000_000
 """The most samples one export may hold (e.g. 2000 s at 1 kHz)."""
 
 
+END_SNAP = 1e-9
+"""``T·rate`` within this share of an integer counts as that integer (``T = 1 s`` at 500 Hz
+ends at ``k = 500``, not 501)."""
+
+
 def sample_times(duration: float, rate: float | None = None, nodes: np.ndarray | None = None) -> np.ndarray:
-    """The export times [s]: ``k/rate`` for ``k/rate < T`` then ``T``; or the plan's nodes.
+    """The export times [s]: ``k/rate`` for ``k = 0 … ⌈T·rate⌉`` (every interval exactly
+    ``1/rate``; the last sample at or up to one period after ``T``, where the motion holds
+    its final state, see :func:`planned_samples`), or the plan's nodes.
 
     Args:
         duration: ``T`` [s].
@@ -69,23 +78,71 @@ def sample_times(duration: float, rate: float | None = None, nodes: np.ndarray |
         times = np.unique(np.clip(np.concatenate([[0.0, T], base]), 0.0, T))
         return times
     hz = as_scalar(rate, "--rate", positive=True, allowed="a positive number of samples per second [Hz]")
-    count = math.ceil(T * hz - 1e-9)  # samples strictly before T
+    count = math.ceil(T * hz - END_SNAP * max(1.0, T * hz))  # intervals: the last sample at or after T
     if count + 1 > MAX_SAMPLES:
         raise InvalidInput(f"--rate: {hz:g} Hz over {T:.4g} s is {count + 1} samples, more than {MAX_SAMPLES}; "
                            "allowed: a lower rate", field="--rate")
-    ks = np.arange(count)
-    times = ks / hz
-    return np.concatenate([times[times < T], [T]])
+    return np.arange(count + 1) / hz
 
 
 def planned_samples(trajectory, joint_path, times: np.ndarray, joint_names: tuple[str, ...]) -> JointSamples:
-    """A planned motion ``q(σ(t))`` at ``times``: ``q̇ = q'σ̇``, ``q̈ = q''σ̇² + q'σ̈`` (exact)."""
+    """A planned motion ``q(σ(t))`` at ``times``: ``q̇ = q'σ̇``, ``q̈ = q''σ̇² + q'σ̈`` (exact);
+    after its end ``T`` it holds its final configuration at rest (``q̇ = q̈ = 0``)."""
     times = np.asarray(times, float)
-    law = trajectory.time_law.evaluate_many(times)
+    T = float(trajectory.duration)
+    inside = np.minimum(times, T)
+    law = trajectory.time_law.evaluate_many(inside)
     q, q1, q2 = joint_path.evaluate_many(law[:, 0])
     sd, sdd = law[:, 1:2], law[:, 2:3]
-    x, xd, _ = trajectory.sample_many(times)
-    return JointSamples(times, q, q1 * sd, q2 * sd**2 + q1 * sdd, x, xd, tuple(joint_names))
+    qd, qdd = q1 * sd, q2 * sd**2 + q1 * sdd
+    after = times > T
+    qd[after] = 0.0
+    qdd[after] = 0.0
+    x, xd, _ = trajectory.sample_many(inside)
+    xd[after] = 0.0
+    return JointSamples(times, q, qd, qdd, x, xd, tuple(joint_names))
+
+
+NODE_MERGE_GAP = 1e-9
+"""Simulation nodes closer than this [s] are one node (the later kept): the verifying
+simulation of a track may land two nodes 1e−16 s apart, and a spline through both divides
+by that gap (a q̈ of 1e16 rad/s² in the export)."""
+
+
+def simulated_samples(t_sim: np.ndarray, q_sim: np.ndarray, qd_sim: np.ndarray, times: np.ndarray | None,
+                      trajectory, joint_names: tuple[str, ...]) -> JointSamples:
+    """A simulated motion (a track) at ``times`` (``None``: its own nodes).
+
+    ``q`` is the cubic Hermite spline of the nodes' ``(q, q̇)`` (so ``q̇`` is the simulated
+    one at every node); ``q̈`` is the derivative of the cubic spline through the nodes' ``q̇``
+    (C¹, fourth-order accurate on smooth motions), nodes nearer than
+    :data:`NODE_MERGE_GAP` merged first.
+
+    Args:
+        t_sim: node times, shape ``(N,)`` [s], non-decreasing.
+        q_sim, qd_sim: shape ``(N, n)`` [rad], [rad/s].
+        times: the sample times [s] (clipped to the nodes' span).
+        trajectory: the task reference (``sample_many(t) → (ξ, ξ̇, ξ̈)``).
+        joint_names: ``n`` names.
+    """
+    from scipy.interpolate import CubicHermiteSpline, CubicSpline  # lazily (start-up)
+
+    t_sim = np.asarray(t_sim, float)
+    keep = np.append(np.diff(t_sim) > NODE_MERGE_GAP, True)  # the last of each cluster
+    t_n, q_n, qd_n = t_sim[keep], np.asarray(q_sim)[keep], np.asarray(qd_sim)[keep]
+    t = t_n if times is None else np.asarray(times, float)
+    inside = np.clip(t, t_n[0], t_n[-1])
+    x, xd, _ = trajectory.sample_many(inside)
+    if t_n.size < 2:
+        zeros = np.zeros((t.size, q_n.shape[1]))
+        return JointSamples(t, np.repeat(q_n, t.size, axis=0), zeros + qd_n, zeros, x, xd, tuple(joint_names))
+    position = CubicHermiteSpline(t_n, q_n, qd_n)
+    q, qd, qdd = position(inside), position(inside, 1), CubicSpline(t_n, qd_n).derivative()(inside)
+    after = t > t_n[-1]  # a track ends at the reference's speed: it goes on at that speed
+    q[after] += (t[after] - t_n[-1])[:, None] * qd_n[-1]
+    x[after] += (t[after] - t_n[-1])[:, None] * xd[after]
+    qdd[after] = 0.0
+    return JointSamples(t, q, qd, qdd, x, xd, tuple(joint_names))
 
 
 @dataclass(frozen=True)

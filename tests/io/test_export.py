@@ -27,27 +27,32 @@ def jerk_plan():
 
 
 def plan_at(res, t: np.ndarray) -> np.ndarray:
-    """q(σ(t)) from the plan's own joint path and time law, one time at a time."""
+    """q(σ(t)) from the plan's own joint path and time law, one time at a time (held at q(T)
+    after the end)."""
     law, path = res.trajectory.time_law, res.timeline.joint_path
-    return np.array([path.evaluate(law.evaluate(float(ti))[0])[0] for ti in t])
+    return np.array([path.evaluate(law.evaluate(min(float(ti), res.duration))[0])[0] for ti in t])
 
 
-def test_uniform_times_end_exactly_at_T():
+def test_uniform_times_are_k_over_rate_to_the_first_at_or_after_T():
+    """Every interval exactly 1/rate (t_k = k/rate, not a float accumulation): ⌈0.9368·500⌉ =
+    469 intervals, the last sample 1.2 ms after T; T·rate an integer ends at T itself."""
     t = sample_times(0.9368, 500)
-    np.testing.assert_array_equal(t[:-1], np.arange(t.size - 1) / 500)
-    assert t[-1] == 0.9368 and t[-2] < 0.9368 and t.size == 470
+    np.testing.assert_array_equal(t, np.arange(470) / 500)
+    assert t[-2] < 0.9368 <= t[-1] < 0.9368 + 1 / 500
     assert sample_times(1.0, 4).tolist() == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert sample_times(1.0, 500).size == 501
     with pytest.raises(InvalidInput, match="--rate"):
         sample_times(1.0, -5)
 
 
 def test_samples_at_500_hz_follow_the_plan(jerk_plan):
-    """2 ms steps exactly (UR servoj), the last at T; q̈ is the derivative of q̇ (finite
-    differences); the motion starts and ends at rest with q̈ = 0 (Franka's condition)."""
+    """2 ms steps exactly (UR servoj), every one, the last sample at or after T; q̈ is the
+    derivative of q̇ (finite differences); the motion starts and ends at rest with q̈ = 0
+    (Franka's condition)."""
     s = jerk_plan.sample(rate=500)
     assert s.joint_names == ("q1", "q2")
-    np.testing.assert_allclose(np.diff(s.t)[:-1], 0.002, rtol=0, atol=1e-15)
-    assert s.t[-1] == jerk_plan.duration
+    np.testing.assert_array_equal(s.t, np.arange(s.t.size) / 500)
+    assert s.t[-2] < jerk_plan.duration <= s.t[-1]
     np.testing.assert_allclose(s.q, plan_at(jerk_plan, s.t), atol=1e-12)
     fd = np.gradient(s.qd, s.t, axis=0)
     assert np.max(np.abs(fd[1:-2] - s.qdd[1:-2])) < 1e-2 * np.max(np.abs(s.qdd))
@@ -175,3 +180,28 @@ def test_a_panda_exports_libfranka_poses_with_its_elbow(tmp_path, capsys):
     np.testing.assert_array_equal(data[:, 17], q[:, 2])
     np.testing.assert_array_equal(data[:, 18], -1.0)
     assert len(list(out.glob("*.joint_trajectory.json"))) > 1  # the 2R plans exported, without franka
+
+
+def test_a_tracks_exported_acceleration_is_its_closed_form(tmp_path, capsys):
+    """problems/paper-section6.yaml at 500 Hz through the real command: t_k = k/500 exactly,
+    q and q̈ equal the closed form ±(−2, 4)·asin(t/2) and its second derivative (q̈ ≤ 0.77
+    rad/s²; the simulation's two nodes 1e−16 s apart once put 1.5e16 there), and the
+    verification reports the exported q̈ against the limits."""
+    from paths import PROBLEMS
+
+    out = tmp_path / "out"
+    code = main(["plan", str(PROBLEMS / "paper-section6.yaml"), "--out", str(out), "--rate", "500",
+                 "--export", "csv", "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    doc = json.loads((out / "paper-section6.json").read_text())
+    assert doc["status"] == "ok" and "joint_acceleration" in doc["verification"]["checks"]
+    rows = list(csv.reader(io.StringIO((out / "paper-section6.csv").read_text())))
+    data = np.array(rows[1:], float)
+    t = data[:, 0]
+    np.testing.assert_array_equal(t, np.arange(501) / 500)
+    sign = np.sign(data[-1, 2])
+    exact_q = section6_joints(t, int(sign))
+    exact_qdd = sign * np.c_[-2 * np.ones_like(t), 4 * np.ones_like(t)] * (t / 8 / (1 - t**2 / 4) ** 1.5)[:, None]
+    np.testing.assert_allclose(data[:, 1:3], exact_q, atol=1e-8)
+    np.testing.assert_allclose(data[:, 5:7], exact_qdd, atol=2e-3)  # the spline's end: 1.2e-3 at t = 0
+    assert np.max(np.abs(data[:, 5:7])) <= 0.78

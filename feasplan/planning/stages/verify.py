@@ -19,8 +19,9 @@ when every :class:`~feasplan.checks.Check` passes:
                    the task-error tolerance
 ``at_rest_between_phases`` (plans with phases) ``‖q̇‖`` where one phase hands over to the
                    next, within ``CONTINUITY_RTOL·max v_i``
-``joint_acceleration`` (planned paths) the exported ``q̈``, sampled at ``CHECK_RATE``,
-                   within ``1 + LIMIT_SLACK`` of the acceleration limits
+``joint_acceleration`` the exported ``q̈`` (of the planned path; of a track, the simulated
+                   motion's), sampled at ``CHECK_RATE``, within ``1 + LIMIT_SLACK`` of the
+                   acceleration limits
 ``joint_jerk``     (with jerk limits) its finite-difference jerk within the jerk limits
 =================  =========================================================================
 
@@ -45,7 +46,7 @@ from ...request.tasks import ApproachRequest
 from ...robots.robot import Robot
 from ...simulation.simulator import SimulationResult, simulate
 from ...trajectory.paths import Path
-from ...trajectory.samples import CHECK_RATE, planned_samples, sample_times
+from ...trajectory.samples import CHECK_RATE, planned_samples, sample_times, simulated_samples
 from ...util.arrays import fmt_vec
 from ..options import DEFAULT_OPTIONS, PlanOptions
 from ..timeline import Phase, PhaseKind, Timeline
@@ -242,7 +243,13 @@ def verify(request: Request, timeline: Timeline, *, path_size: float,
         arrival_gap = float(np.linalg.norm(sim.q[-1] - request.q_singular))
         checks.append(Check.at_most("arrival", arrival_gap, ARRIVAL_TOLERANCE, "rad"))
     if joint_path is not None:
-        checks.extend(_exported_checks(request, trajectory, joint_path))
+        times = sample_times(trajectory.duration, CHECK_RATE)
+        checks.extend(_exported_checks(request, planned_samples(trajectory, joint_path, times,
+                                                                 request.robot.joint_names)))
+    elif sim.t.size > 1 and sim.success:  # a track exports its simulated motion: check that
+        times = sample_times(float(sim.t[-1] - sim.t[0]), CHECK_RATE) + sim.t[0]
+        checks.extend(_exported_checks(request, simulated_samples(sim.t, sim.q, sim.qd, times, trajectory,
+                                                                   request.robot.joint_names)))
     if joint_path is not None and v.initial_error is None and sim.t.size:
         checks.append(_joint_reference_check(request, timeline, trajectory, joint_path, sim))
     return Verification(tuple(checks), sim)
@@ -289,12 +296,12 @@ def _joint_reference_check(request: Request, timeline: Timeline, trajectory, joi
     return Check.at_most("joint_reference", value, JOINT_REFERENCE_TOLERANCE, "rad")
 
 
-def _exported_checks(request: Request, trajectory, joint_path) -> list[Check]:
-    """The exported motion at :data:`~feasplan.trajectory.samples.CHECK_RATE`: its ``q̈`` within the
-    acceleration limits and, with jerk limits, its finite-difference jerk within them."""
+def _exported_checks(request: Request, samples) -> list[Check]:
+    """The exported motion (``samples`` at :data:`~feasplan.trajectory.samples.CHECK_RATE`: the
+    plan's, or a track's simulated one): its ``q̈`` within the acceleration limits and, with
+    jerk limits, its finite-difference jerk within them."""
     limits = request.limits
-    times = sample_times(trajectory.duration, CHECK_RATE)
-    samples = planned_samples(trajectory, joint_path, times, request.robot.joint_names)
+    times = samples.t
     out = [Check.at_most("joint_acceleration", float(np.max(np.abs(samples.qdd) / limits.acceleration)),
                          1 + LIMIT_SLACK, "×limit")]
     if limits.jerk is not None and times.size > 1:
