@@ -173,6 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="feasplan", description=(
         "Plan Cartesian motions out of and into kinematic singularities that the robot can "
         "follow exactly (Chevallereau & Rabah, CESA'96)."))
+    from ._version import __version__
+
+    parser.add_argument("--version", action="version", version=f"feasplan {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 

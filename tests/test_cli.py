@@ -220,11 +220,11 @@ def test_analyze_reports_the_self_motion(run):
     moves and where the lost direction u_n lies in Im J; the JSON carries the same."""
     proc = run("analyze", "--robot", "puma560", "--q", "wrist")
     assert proc.returncode == 0, proc.stderr
-    assert "self-motion joints" in proc.stdout and "q4, q6" in proc.stdout
+    assert "self-motion joints" in proc.stdout and "wrist_rotation, flange" in proc.stdout
     assert proc.stdout.count("u_n in Im J") == 2
     proc = run("analyze", "--robot", "puma560", "--q", "wrist", "--json")
     doc = json.loads(proc.stdout)["self_motion"]
-    assert doc["exists"] and doc["joints"] == ["q4", "q6"]
+    assert doc["exists"] and doc["joints"] == ["wrist_rotation", "flange"]
     assert sorted(round(abs(p["q"][3]), 9) for p in doc["lost_direction_feasible_at"]) == [1.570796327] * 2
     proc = run("analyze", "--robot", "planar2r", "--q", "0", "0", "--json")
     assert "self_motion" not in json.loads(proc.stdout)  # a ≠ 0: nothing to trace
@@ -249,3 +249,11 @@ def test_analyze_several_lost_directions_and_a_direction(run):
     assert proc.returncode == 2 and "--direction" in proc.stderr and "6" in proc.stderr
     text = run("analyze", "--robot", "ur5", "--q", *home).stdout
     assert "k = 3, d = 3" in text and "A1 = V0ᵀS1V0" in text
+
+
+def test_version(run):
+    from feasplan import __version__
+
+    proc = run("--version")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == f"feasplan {__version__}"

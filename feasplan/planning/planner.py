@@ -103,7 +103,8 @@ def plan_exit(robot: Robot, q_singular: object, goal: object, *, path: object = 
         q_singular: the singular configuration, shape ``(n,)`` [rad], or its name.
         goal: task-space goal ``x_g``, shape ``(m,)``.
         path: ``"line"``, ``"free"`` or ``{"waypoints": [[...], ...]}``.
-        velocity: joint speed limits, shape ``(n,)`` [rad/s] (required).
+        velocity: joint speed limits, shape ``(n,)`` or one number [rad/s] (default: the
+            robot's, as a problem file without ``limits.joint_velocity``).
         acceleration: joint acceleration limits [rad/s²] (default: the robot's).
         jerk: joint jerk limits [rad/s³] (optional; selects the jerk-limited timing).
         branch: ``+1``/``−1`` (the root of eq. 7) or ``None`` for the shorter.
@@ -119,7 +120,7 @@ def plan_exit(robot: Robot, q_singular: object, goal: object, *, path: object = 
         InvalidInput: a bad value (the message names the field).
     """
     return plan(ExitRequest(robot=robot, q_singular=q_singular, goal=goal, path=path,
-                            limits=limits_from(robot, velocity, acceleration, jerk),
+                            limits=limits_from(robot, velocity, acceleration, jerk, robot_velocity=True),
                             verify=_verify_settings(controller, gains, initial_error, tolerance),
                             branch=branch, name=name), options)
 
@@ -136,7 +137,7 @@ def plan_approach(robot: Robot, q_singular: object, q_start: object, *, path: ob
     of the goal; the motion ends at rest exactly at ``q_singular``.
     """
     return plan(ApproachRequest(robot=robot, q_singular=q_singular, q_start=q_start, path=path,
-                                limits=limits_from(robot, velocity, acceleration, jerk),
+                                limits=limits_from(robot, velocity, acceleration, jerk, robot_velocity=True),
                                 verify=_verify_settings(controller, gains, initial_error, tolerance),
                                 branch=branch, name=name), options)
 

@@ -9,7 +9,9 @@ Every built-in model takes two more keys (:mod:`feasplan.robots.modifiers`), in 
 form of a spec:
 
 - ``lock: {joint: value, …}``: joints held at constants [rad] or [m], by name or 1-based
-  index (``{3: 0.0}`` or ``{"3": 0.0}``; ``q1 … qn`` are the names of the non-URDF models).
+  index (``{3: 0.0}`` or ``{"3": 0.0}``); ``q<i>`` always means joint ``i`` (the names of
+  planar2r, planar3r, elbow3 and dh; the UR5's are UR's, ``shoulder_pan_joint`` …, the
+  PUMA's ``waist`` …, :data:`~feasplan.robots.models.UR5_JOINT_NAMES`).
   They are substituted in the chain before the task map is built; the robot's joints, limits
   and named configurations are the free ones (a named configuration whose locked entries
   differ from the lock is dropped). The free joints must be as many as the task coordinates:

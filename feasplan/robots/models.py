@@ -37,7 +37,15 @@ from .modifiers import MODIFIER_PARAMETERS, Lock, Tool, chain_robot, elbow3_fram
 from .robot import Robot, symbols
 from .spec import ModelParameter, catalog_model
 
-__all__ = ["planar2r", "planar3r", "elbow3", "puma560", "ur5", "dh", "PUMA560_DH", "UR5_DH"]
+__all__ = ["planar2r", "planar3r", "elbow3", "puma560", "ur5", "dh", "PUMA560_DH", "UR5_DH",
+           "UR5_JOINT_NAMES", "PUMA560_JOINT_NAMES"]
+
+UR5_JOINT_NAMES = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
+                   "wrist_2_joint", "wrist_3_joint")
+"""Universal Robots' joint names (ur_description, ur_robot_driver), joints 1–6."""
+
+PUMA560_JOINT_NAMES = ("waist", "shoulder", "elbow", "wrist_rotation", "wrist_bend", "flange")
+"""The PUMA 560's conventional joint names (Unimation's), joints 1–6."""
 
 _REFERENCE = ModelParameter(None, "where the orientation chart is centred: a named "
                                   "configuration or n joint values [rad] (default q = 0)", "any")
@@ -245,7 +253,7 @@ def puma560(reference: object = None, lock: object = None, tool: object = None) 
     origins: list = []
     T = dh_chain(q, PUMA560_DH, origins=origins)
     return chain_robot("puma560", q, T, task="pose", model="puma560", skeleton=skeleton_of(origins),
-                       joint_names=_names(6), limits=limits, params=_centre(reference),
+                       joint_names=PUMA560_JOINT_NAMES, limits=limits, params=_centre(reference),
                        named_configurations=_puma_named(), reference=reference, lock=lock, tool=tool)
 
 
@@ -300,7 +308,7 @@ def ur5(reference: object = None, lock: object = None, tool: object = None) -> R
     origins: list = []
     T = dh_chain(q, UR5_DH, origins=origins)
     return chain_robot("ur5", q, T, task="pose", model="ur5", skeleton=skeleton_of(origins),
-                       joint_names=_names(6), limits=limits, params=_centre(reference),
+                       joint_names=UR5_JOINT_NAMES, limits=limits, params=_centre(reference),
                        named_configurations=_ur5_named(), reference=reference, lock=lock, tool=tool)
 
 

@@ -268,7 +268,9 @@ def _error(message: str, field: str = "robot.lock") -> InvalidRobotSpec:
 
 
 def _joint_index(key: object, names: tuple[str, ...], model: str, allowed: str) -> int:
-    """The 0-based index of a ``lock`` key (a joint name or a 1-based index)."""
+    """The 0-based index of a ``lock`` key (a joint name, a 1-based index, or ``q<i>`` for
+    joint ``i`` of a model whose joints have other names, e.g. the UR5's ``q3`` =
+    ``elbow_joint``)."""
     if isinstance(key, str) and key in names:
         return names.index(key)
     index: int | None = None
@@ -276,6 +278,8 @@ def _joint_index(key: object, names: tuple[str, ...], model: str, allowed: str) 
         index = int(key)
     elif isinstance(key, str) and key.strip().lstrip("+-").isdigit():
         index = int(key.strip())
+    elif isinstance(key, str) and key[:1] == "q" and key[1:].isdigit():  # q3: the third joint
+        index = int(key[1:])
     if index is None:
         raise _error(f"{key!r} is not a joint of {model}{did_you_mean(str(key), names)}; "
                      f"allowed: {allowed}")

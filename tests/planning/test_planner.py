@@ -238,7 +238,7 @@ def test_ur5_elbow_exit_and_wrist_exit():
     sw = analyze(robot.centred_at(qw), qw)
     wrist = plan_exit(robot, qw, sw.x + 0.2 * sw.u_n, velocity=np.full(6, np.pi))
     assert wrist.status == "ok", wrist.message
-    assert wrist.phases[0]["kind"] == "self_motion" and wrist.phases[0]["joints"] == ["q2", "q3", "q4", "q6"]
+    assert wrist.phases[0]["kind"] == "self_motion" and wrist.phases[0]["joints"] == ["shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_3_joint"]
 
 
 @pytest.mark.parametrize("branch", [1, -1])
@@ -386,3 +386,14 @@ def test_an_approach_from_next_to_the_singular_set(model, q_name, start):
     assert res.status == "ok", res.message
     assert res.verification.check("arrival").value < 1e-6
     np.testing.assert_allclose(res.joint_reference()["q"][0], start, atol=1e-6)
+
+
+def test_plan_exit_without_velocity_takes_the_robots_speeds():
+    """As a problem file without limits.joint_velocity: the UR5's π rad/s, and the plan keeps it."""
+    from feasplan import make_robot
+
+    robot = make_robot("ur5")
+    res = plan_exit(robot, "elbow", [-0.5847, -0.0414, 0.626, 0.0419, 0.0014, 0.1988])
+    assert res.status == "ok", res.message
+    np.testing.assert_array_equal(res.request.limits.velocity, robot.limits.velocity)
+    assert res.verification.simulation.max_velocity_ratio <= 1 + 1e-3

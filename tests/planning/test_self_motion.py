@@ -53,7 +53,7 @@ def test_puma_wrist_self_motion_is_a_straight_joint_line():
     lost axis n = z4 × z5 turns by π/2 when q4 does (the rotation about φx lands in Im J)."""
     robot, q0, s = _centred("puma560", "wrist")
     motion = trace_self_motion(robot, q0)
-    assert motion.exists and motion.joints == ("q4", "q6")
+    assert motion.exists and motion.joints == ("wrist_rotation", "flange")
     for trace in motion.traces.values():
         dq = trace.q - q0
         np.testing.assert_allclose(dq[:, 3], -dq[:, 5], atol=1e-12)
@@ -70,7 +70,7 @@ def test_ur5_wrist_self_motion_is_curved():
     along v_n leaves the pose); the traced samples keep the pose and stay singular."""
     robot, q0, s = _centred("ur5", "wrist")
     motion = trace_self_motion(robot, q0)
-    assert motion.exists and motion.joints == ("q2", "q3", "q4", "q6")
+    assert motion.exists and motion.joints == ("shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_3_joint")
     trace = motion.traces[1]
     assert np.max(np.linalg.norm(robot.fk_many(trace.q) - s.x, axis=1)) < 1e-12
     sv = np.linalg.svd(robot.jacobian_many(trace.q), compute_uv=False)
@@ -125,7 +125,7 @@ def test_puma_wrist_exit_and_approach_along_the_lost_axis():
     res = plan_exit(robot, q0, goal, velocity=v)
     assert res.status == "ok", res.message
     motion, exit_ = res.phases
-    assert motion["joints"] == ["q4", "q6"] and exit_["joints"] == ["q5"]
+    assert motion["joints"] == ["wrist_rotation", "flange"] and exit_["joints"] == ["wrist_bend"]
     assert abs(abs(motion["q_end"][3] - q0[3]) - np.pi / 2) < 1e-9
     assert res.verification.simulation.max_task_error < 1e-9
     q_end = res.joint_reference()["q"][-1]
@@ -175,7 +175,7 @@ def test_ur5_wrist_exit_and_approach():
     v, a = [3.14] * 6, [15.0] * 6
     res = plan_exit(robot, q0, goal, velocity=v, acceleration=a)
     assert res.status == "ok", res.message
-    assert res.phases[0]["joints"] == ["q2", "q3", "q4", "q6"]
+    assert res.phases[0]["joints"] == ["shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_3_joint"]
     assert res.verification.simulation.max_task_error < 1e-9
     back = plan_approach(robot, q0, res.joint_reference()["q"][-1], velocity=v, acceleration=a)
     assert back.status == "ok", back.message
