@@ -68,6 +68,9 @@ class Check:
         unit = f" {self.unit}" if self.unit else ""
         if self.name == "arrival":
             return f"the motion ends {value}{unit} from the singular configuration (allowed {self.bound:.3g}{unit})"
+        if self.name == "joint_position":
+            who = self.subject or "a joint"
+            return f"{who} goes {value}{unit} beyond its position limits (allowed {self.bound:.3g}{unit})"
         verb = "is within the allowed" if self.passed else "exceeds the allowed"
         return f"{self.label} {value}{unit} {verb} {self.bound:.3g}{unit}"
 

@@ -211,10 +211,10 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     pp.add_argument("--workers", type=int, default=None, metavar="N",
                     help="worker processes (default: one per 16 problems, at most the number of CPUs "
-                         "and 4; 1 plans in this process)")
+                         "and 4; 0 plans in this process; at most 64, and never more than the problems)")
     pp.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="SECONDS",
                     help=f"seconds a problem may take before it is stopped and reported failed "
-                         f"(default: {DEFAULT_TIMEOUT:g}; 0: no limit)")
+                         f"(default: {DEFAULT_TIMEOUT:g}; 0: no limit; at most 604800, a week)")
     pp.add_argument("--resume", action="store_true",
                     help="keep the problems already planned into DIR from the same problem by the same "
                          "feasplan version; plan only the others")
@@ -227,7 +227,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "moving, interactive plots; works offline (one shared DIR/plotly.min.js)")
     pp.add_argument("--rate", type=float, default=None, metavar="HZ",
                     help="resample the exported trajectory uniformly at HZ samples per second "
-                         "(t = 0, 1/HZ, …, ending exactly at T, at rest); default: the plan's own nodes")
+                         "(t = k/HZ, k = 0 … ceil(T·HZ): every interval 1/HZ; an exit or approach holds "
+                         "its end at rest, a track ends at its reference's speed); 1 … 10000; default: "
+                         "the plan's own nodes")
     pp.add_argument("--export", default="", metavar="FORMATS",
                     help="also write, per problem: csv (DIR/<name>.csv: t, q…, q̇…, q̈…) and/or "
                          "joint_trajectory (DIR/<name>.joint_trajectory.json: ROS 2 "

@@ -84,8 +84,13 @@ class OutputDir:
         self._lock_fd: int | None = None
         try:
             os.makedirs(self.path, exist_ok=True)
-            fd = os.open(os.path.join(self.path, LOCK_NAME), os.O_RDWR | os.O_CREAT, 0o666 & ~UMASK)
+            # O_NOFOLLOW: a symlink planted as the lock is refused, never followed and truncated
+            fd = os.open(os.path.join(self.path, LOCK_NAME), os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW,
+                         0o666 & ~UMASK)
         except OSError as err:
+            if err.errno == errno.ELOOP:
+                raise InvalidInput(f"--out {path!r}: {LOCK_NAME} is a symbolic link; feasplan does not follow "
+                                   "it (remove it, or choose another folder)", field="out") from None
             raise InvalidInput(f"--out {path!r} is not a writable folder: {err.strerror or err}",
                                field="out") from None
         import fcntl
@@ -97,8 +102,12 @@ class OutputDir:
             os.close(fd)
             raise OutputLocked(f"--out {path!r} is in use by another feasplan batch (pid {holder}); "
                                "wait for it to finish or choose another folder", field="out") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, str(os.getpid()).encode(), 0)
+        except OSError as err:  # a full disk: one message, not a traceback
+            os.close(fd)
+            raise OutputError(_os_message(self.path, LOCK_NAME, err)) from None
         self._lock_fd = fd
 
     def __enter__(self) -> OutputDir:

@@ -58,6 +58,12 @@ starting another worker (~0.7 s of imports) costs more than its core saves
 (``feasplan bench``, "default workers")."""
 
 MAX_DEFAULT_WORKERS = 4
+
+MAX_WORKERS = 64
+"""The most worker processes ``--workers`` may ask for (each holds its own imports, ~150 MB)."""
+
+MAX_TIMEOUT = 7 * 24 * 3600.0
+"""The longest ``--timeout`` [s]: a week (beyond, a deadline overflows the clocks' arithmetic)."""
 """The default worker count is at most this (and the number of CPUs)."""
 
 SUMMARY_EVERY = 2.0
@@ -109,13 +115,21 @@ def default_workers(problems: int, cpus: int | None = None) -> int:
 def _check_options(workers: object, timeout: object) -> float | None:
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise InvalidInput(f"--workers must be a positive integer, got {workers!r}", field="workers")
+    if workers is not None and workers > MAX_WORKERS:
+        raise InvalidInput(f"--workers {workers} is more than feasplan starts ({MAX_WORKERS}: each worker is a "
+                           f"process of ~150 MB); allowed: 0 (in this process) … {MAX_WORKERS}", field="workers")
     if timeout is None or timeout == 0:
         return None
     if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not math.isfinite(timeout) \
-            or timeout < 0:
-        raise InvalidInput(f"--timeout must be a positive number of seconds (0: none), got {timeout!r}",
-                           field="timeout")
+            or timeout < 0 or timeout > MAX_TIMEOUT:
+        raise InvalidInput(f"--timeout must be a number of seconds from 0 (none) to {MAX_TIMEOUT:g} (a week), "
+                           f"got {timeout!r}", field="timeout")
     return float(timeout)
+
+
+def _workers_for(workers: int, jobs: int) -> int:
+    """``--workers`` capped at the problem count: no process without a problem to plan."""
+    return max(1, min(workers, jobs))
 
 
 class _Signals:
@@ -220,7 +234,8 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
                 out.write(PLOTLY_JS, plotly_js())  # once, first: pages can be opened while the batch runs
             early = None
             if scheduler is None and (workers or (workers is None and len(files) > 1)):
-                guess = workers or default_workers(len(files))  # at least one problem a file
+                # at least one problem a file: never more processes than that before loading
+                guess = min(workers, max(len(files), 2)) if workers else default_workers(len(files))
                 early = LocalPool(guess, timeout)
                 early.prestart(guess)  # the workers' imports overlap the loading
             signals.engine = early
@@ -333,7 +348,7 @@ def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeo
         return DaskEngine(scheduler, timeout)
     if workers == 0 or early is None:  # asked for, or the default for one problem in one file
         return InProcess(timeout, loaded)
-    early.resize(workers if workers is not None else default_workers(len(jobs)))
+    early.resize(_workers_for(workers, len(jobs)) if workers is not None else default_workers(len(jobs)))
     return early
 
 

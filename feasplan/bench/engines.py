@@ -25,16 +25,22 @@ from pathlib import Path
 
 from .scaling import batch_problems, write_batch_problems
 
-__all__ = ["engine_throughput", "batch_memory", "start_dask_cluster"]
+__all__ = ["engine_throughput", "batch_memory", "start_dask_cluster", "LOOPBACK"]
 
 
-def start_dask_cluster(workers: int, folder: str) -> tuple[str, list[subprocess.Popen]]:
-    """``dask scheduler`` and ``workers`` × ``dask worker --nthreads 1``; the address and the
-    processes (kill them when done)."""
+LOOPBACK = "127.0.0.1"
+"""Where the bench's (and the tests') Dask scheduler and workers listen: this machine only."""
+
+
+def start_dask_cluster(workers: int, folder: str, names: Sequence[str] | None = None
+                       ) -> tuple[str, list[subprocess.Popen]]:
+    """``dask scheduler`` and ``workers`` × ``dask worker --nthreads 1``, all bound to
+    :data:`LOOPBACK`; the address (``tcp://127.0.0.1:PORT``) and the processes, scheduler
+    first (kill them when done). ``names``: the workers' ``--name``s."""
     dask = str(Path(sys.executable).with_name("dask"))
     info = os.path.join(tempfile.mkdtemp(dir=folder, prefix="dask-"), "scheduler.json")  # fresh each time
-    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", info, "--port", "0", "--no-dashboard"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", info, "--host", LOOPBACK, "--port", "0",
+                               "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
         end = time.monotonic() + 60
         while not (os.path.exists(info) and os.path.getsize(info) > 0):
@@ -43,8 +49,9 @@ def start_dask_cluster(workers: int, folder: str) -> tuple[str, list[subprocess.
             time.sleep(0.05)
         with open(info, encoding="utf-8") as fh:
             address = json.load(fh)["address"]
-        procs += [subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(workers)]
+        procs += [subprocess.Popen([dask, "worker", address, "--host", LOOPBACK, "--nthreads", "1", "--no-nanny",
+                                    "--no-dashboard", *(["--name", names[k]] if names else [])],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for k in range(workers)]
         from distributed import Client
 
         with Client(address, timeout=30) as client:

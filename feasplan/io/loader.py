@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -206,11 +207,30 @@ def _load_checked(item: object, name: str, source: str, base_dir: str) -> Loaded
     return LoadedProblem(label or name, source, None, one_line(f"problem {label or name!r} ({source}): {shape}"))
 
 
+def _outside_link(path: str) -> str | None:
+    """Where ``path`` points when it is a symbolic link out of the folder that holds it (a
+    batch of a folder must not read, and echo in its messages, files planted elsewhere);
+    ``None`` otherwise."""
+    if not os.path.islink(path):
+        return None
+    folder = os.path.realpath(os.path.dirname(os.path.abspath(path)))
+    target = os.path.realpath(path)
+    return None if os.path.commonpath([folder, target]) == folder else target
+
+
 def _load_file(path: str) -> list[LoadedProblem]:
     stem = Path(path).stem
     base_dir = os.path.dirname(path) or "."
     try:
-        size = os.path.getsize(path)
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode):  # /dev/zero, a FIFO: read until memory runs out
+            return [_file_error(path, stem, f"{path}: not a problem file (not a regular file); allowed: a "
+                                            f"YAML or JSON file")]
+        outside = _outside_link(path)
+        if outside:
+            return [_file_error(path, stem, f"{path}: not read: a symbolic link out of its folder (to "
+                                            f"{outside!r}); give the file itself")]
+        size = info.st_size
         if size > MAX_FILE_BYTES:
             return [_file_error(path, stem, f"{path}: the file is {size / 2**20:.1f} MiB; allowed: at most "
                                             f"{MAX_FILE_BYTES // 2**20} MiB per problem file (split it)")]

@@ -148,8 +148,9 @@ class PlanResult:
 
     def sample(self, rate: float | None = None) -> JointSamples:
         """The motion for a robot controller: ``q``, ``q̇``, ``q̈`` with the joint names, at the
-        plan's own nodes, or uniformly at ``rate`` [Hz] (``t_k = k/rate``, the last sample at
-        ``T`` exactly, at rest). See :mod:`feasplan.trajectory.samples` for CSV and JointTrajectory.
+        plan's own nodes, or uniformly at ``rate`` [Hz] (``t_k = k/rate`` to the first at or
+        after ``T``, where a plan holds its end at rest and a track goes on at its final
+        speed). See :mod:`feasplan.trajectory.samples` for CSV and JointTrajectory.
 
         Raises:
             InvalidInput: no trajectory, or a bad ``rate``.

@@ -201,13 +201,26 @@ def _fmt(v: object, spec: str = ".3g") -> str:
     return str(v)
 
 
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+"""A text cell starting with one of these is a formula to a spreadsheet (a problem named
+``=1+2``, or worse): :func:`summary_csv` writes it with a leading ``'``, which spreadsheets
+show as text (OWASP's CSV-injection rule). Numbers are written as numbers."""
+
+
+def _text_cell(value: object) -> object:
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS):
+        return "'" + value
+    return value
+
+
 def summary_csv(summaries: Sequence[Summary]) -> bytes:
-    """``summary.csv`` as bytes."""
+    """``summary.csv`` as bytes (text cells that a spreadsheet would run as formulas are
+    quoted, :data:`FORMULA_STARTS`)."""
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=SUMMARY_COLUMNS)
     w.writeheader()
     for s in summaries:
-        w.writerow({k: (_fmt(v, ".6g") if isinstance(v, float) else v) for k, v in s.row().items()})
+        w.writerow({k: (_fmt(v, ".6g") if isinstance(v, float) else _text_cell(v)) for k, v in s.row().items()})
     return buf.getvalue().encode()
 
 

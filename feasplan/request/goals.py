@@ -132,11 +132,12 @@ class EscapeGoal:
             return self
         m = robot.n_task
         d = as_vector(self.direction, m, "goal.escape.direction", allowed=f"{m} finite numbers ({task_words(robot)})")
-        size = float(np.linalg.norm(d))
-        if size == 0:
+        peak = float(np.max(np.abs(d)))  # scaled first: ‖[−1e300, 1e300]‖ overflows to inf
+        if peak == 0:
             raise InvalidInput("goal.escape.direction: must not be zero; allowed: a task direction",
                                field="goal.escape.direction")
-        return EscapeGoal(self.condition_number, d / size, self.hold_orientation)
+        d = d / peak
+        return EscapeGoal(self.condition_number, d / float(np.linalg.norm(d)), self.hold_orientation)
 
     def to_dict(self) -> dict[str, object]:
         out: dict[str, object] = {"condition_number": self.condition_number}

@@ -152,8 +152,7 @@ class VerifySettings:
             size = len(initial_error) if isinstance(initial_error, (list, tuple, np.ndarray)) else 0
             error = as_vector(initial_error, size, "verify.initial_error", allowed="n finite numbers [rad]")
         set_fields(self, controller=law, initial_error=error, gains=gains,
-                   tolerance=as_scalar(tolerance, "verify.tolerance", positive=True,
-                                       allowed="a positive number (relative to the path size)"))
+                   tolerance=_tolerance(tolerance))
 
     @classmethod
     def parse(cls, value: object) -> VerifySettings:
@@ -215,6 +214,20 @@ def limits_from(robot: Robot, velocity: object = None, acceleration: object = No
             changes[attr] = _per_joint(value, n, f"limits.joint_position.{attr.split('_')[1]}",
                                        allowed=f"{n} finite numbers ({joint_words(robot)}) or one for all [rad]")
     return robot.limits.replace(**changes)
+
+
+MAX_TOLERANCE = 1e-2
+"""The loosest ``verify.tolerance``: 1 % of the path size (a looser one verifies motions that
+miss the goal, e.g. by 0.5 m with 1e300)."""
+
+
+def _tolerance(value: object) -> float:
+    tol = as_scalar(value, "verify.tolerance", positive=True, allowed="a positive number (relative to the path size)")
+    if tol > MAX_TOLERANCE:
+        raise InvalidInput(f"verify.tolerance: {tol:g} would accept a motion that misses its path by more than "
+                           f"{MAX_TOLERANCE:g} of its size; allowed: 0 < tolerance ≤ {MAX_TOLERANCE:g} (default 1e-06)",
+                           field="verify.tolerance")
+    return tol
 
 
 def _per_joint(value: object, n: int, field_name: str, **kw) -> np.ndarray:

@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import InvalidInput
 from ..util.arrays import as_vector
 
-__all__ = ["JointLimits", "LIMIT_FIELDS"]
+__all__ = ["JointLimits", "LIMIT_FIELDS", "LIMIT_RANGES"]
 
 LIMIT_FIELDS = {
     "velocity": ("joint_velocity", "rad/s"),
@@ -17,6 +17,15 @@ LIMIT_FIELDS = {
     "jerk": ("joint_jerk", "rad/s³"),
 }
 """The symmetric limits: attribute → (problem-file key under ``limits:``, unit)."""
+
+LIMIT_RANGES = {
+    "velocity": (1e-3, 1e3),
+    "acceleration": (1e-3, 1e5),
+    "jerk": (1e-2, 1e8),
+}
+"""What the physics of a robot arm allows each limit to be [rad/s], [rad/s²], [rad/s³] (or
+[m/…] for a prismatic joint): beyond it the numbers are typing errors (1e−9, 1e300) and the
+timing stages fail or never end. Arms: 0.5–7 rad/s, 5–50 rad/s², 10²–10⁴ rad/s³."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,9 +69,15 @@ class JointLimits:
             if value is None and attr == "acceleration":
                 raise InvalidInput("limits.joint_acceleration: is required", field="limits.joint_acceleration")
             if value is not None:
-                object.__setattr__(self, attr, as_vector(
-                    value, n, f"limits.{key}", positive=True,
-                    allowed=f"{n} positive finite numbers [{unit}]"))
+                vector = as_vector(value, n, f"limits.{key}", positive=True,
+                                   allowed=f"{n} positive finite numbers [{unit}]")
+                low, high = LIMIT_RANGES[attr]
+                bad = np.flatnonzero((vector < low) | (vector > high))
+                if bad.size:
+                    raise InvalidInput(f"limits.{key}: {vector[bad[0]]:g} [{unit}] (joint {bad[0] + 1}) is outside "
+                                       f"what an arm can have; allowed: {low:g} … {high:g} [{unit}]",
+                                       field=f"limits.{key}")
+                object.__setattr__(self, attr, vector)
 
     @property
     def n_joints(self) -> int:

@@ -372,6 +372,13 @@ def dh(d: object = None, a: object = None, alpha: object = None, offset: object 
                        limits=limits, params=params, reference=reference, lock=locked, tool=tool)
 
 
+MAX_DH_LENGTH = 100.0
+"""The longest DH length ``|a|``, ``|d|`` [m] (1e308 made numpy's SVD hang while loading)."""
+
+MAX_DH_ANGLE = 4 * math.pi
+"""The largest DH angle ``|α|``, ``|offset|`` [rad]."""
+
+
 def _numbers(key: str, value: object) -> list[float]:
     """A DH column as finite floats; ``value`` a list or a ``"1 2 3"`` / ``"1;2;3"`` string."""
     if value is None:
@@ -391,4 +398,10 @@ def _numbers(key: str, value: object) -> list[float]:
     if not numbers or not all(math.isfinite(v) for v in numbers):
         raise InvalidRobotSpec(f"robot dh: {key} must be a non-empty list of finite numbers, "
                                f"got {value!r}")
+    bound = MAX_DH_ANGLE if key in ("alpha", "offset") else MAX_DH_LENGTH
+    big = [v for v in numbers if abs(v) > bound]
+    if big:
+        unit = "rad" if key in ("alpha", "offset") else "m"
+        raise InvalidRobotSpec(f"robot dh: {key} holds {big[0]:g} [{unit}]; allowed: |{key}| ≤ {bound:g} [{unit}] "
+                               f"(an arm's links are metres, its angles a turn or two)")
     return numbers

@@ -51,6 +51,13 @@ SINGULAR_END_SUBSTEPS = 3
 """Steps per breakpoint interval inside that zone: near the fold a task error ``ε`` becomes
 a joint error ``~√(ε/|a|)``, so an approach needs ``ε ~ 1e-13`` to arrive within 1e-6 rad."""
 
+ARRIVAL_HALVINGS = 30
+"""Knots halving the last interval towards an arrival whose time law ends with ``σ̈ = 0``
+(down to ``2⁻³⁰ ≈ 1e−9`` of it), see :func:`_graded_arrival`."""
+
+ARRIVAL_REST_RTOL = 1e-9
+"""``|σ̈(t_a)| ≤ ARRIVAL_REST_RTOL·max σ̇/T`` counts as an arrival with zero acceleration."""
+
 START_PROBE = 1e-7
 """The jump at ``t = 0⁺`` compares ``w(0)`` with the linear extrapolation to 0 of
 ``w(δ)`` and ``w(2δ)``, ``δ = START_PROBE·T`` (so a smooth acceleration is not a jump);
@@ -149,6 +156,23 @@ class _Solution:
     w: np.ndarray | None = None  # joint velocities at the nodes
 
 
+def _graded_arrival(trajectory: Trajectory, breaks: np.ndarray, arrival: float | None, T: float) -> np.ndarray:
+    """Extra knots halving towards a singular arrival whose time law ends with ``σ̈ = 0``
+    (a jerk-limited one: ``s_end − s ∝ (T − t)³``, so the joints approach the fold as
+    ``(T − t)^{3/2}``, which fixed steps integrate to only ~1e−5 rad): ``t_a − L·2^{−k}``,
+    ``k = 1 … ARRIVAL_HALVINGS``, ``L`` the last breakpoint interval. A toppra law ends
+    decelerating (``q − q_s ∝ T − t``, smooth) and keeps its steps."""
+    if arrival is None:
+        return np.zeros(0)
+    sdd = float(trajectory.time_law.evaluate_many(np.array([arrival]))[0, 2])
+    sd_scale = max(abs(float(v)) for v in trajectory.time_law.evaluate_many(np.linspace(0.0, T, 9))[:, 1])
+    if abs(sdd) > ARRIVAL_REST_RTOL * max(sd_scale, 1e-300) / max(T, 1e-300):
+        return np.zeros(0)
+    before = breaks[breaks < arrival * (1 - 1e-12)]
+    last = float(arrival - (before.max() if before.size else 0.0))
+    return arrival - last * 0.5 ** np.arange(1, ARRIVAL_HALVINGS + 1)
+
+
 def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: np.ndarray, T: float,
                        q0: np.ndarray, arrival: float | None, compiled: bool) -> _Solution:
     """DOP853's 8th-order steps of fixed size landing on every breakpoint.
@@ -160,7 +184,8 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
     rk = dop853_tableau()
     from scipy.interpolate import CubicHermiteSpline
 
-    knots = np.unique(np.clip(np.concatenate([[0.0, T], breaks]), 0.0, T))
+    knots = np.unique(np.clip(np.concatenate([[0.0, T], breaks, _graded_arrival(trajectory, breaks, arrival, T)]),
+                              0.0, T))
     a, b = knots[:-1], knots[1:]
     per = np.maximum(1, np.ceil((b - a) / (FIXED_MAX_STEP * T))).astype(int)  # steps per interval
     if arrival is not None:

@@ -27,7 +27,8 @@ from ..errors import InvalidInput
 from ..util.arrays import as_scalar
 
 __all__ = ["JointSamples", "sample_times", "planned_samples", "simulated_samples", "EXPORT_FORMATS",
-           "FRANKA_JOINTS", "MIN_NODES", "MAX_SAMPLES", "CHECK_RATE", "NODE_MERGE_GAP", "END_SNAP"]
+           "FRANKA_JOINTS", "MIN_NODES", "MAX_SAMPLES", "CHECK_RATE", "NODE_MERGE_GAP", "END_SNAP", "MIN_RATE",
+           "MAX_RATE"]
 
 EXPORT_FORMATS = ("csv", "joint_trajectory", "franka")
 """What ``--export`` writes: ``<name>.csv``, ``<name>.joint_trajectory.json`` and, for a
@@ -44,6 +45,12 @@ many even times as well."""
 CHECK_RATE = 1000.0
 """The verification samples a planned motion at this rate [Hz] (Franka's; UR's is 500)
 for its exported ``q̈`` and finite-difference jerk."""
+
+MIN_RATE = 1.0
+"""The lowest ``--rate`` [Hz] (below it one sample would stand for the whole motion)."""
+
+MAX_RATE = 10_000.0
+"""The highest ``--rate`` [Hz]: robot controllers stream at 125 Hz (UR CB3) to 1–4 kHz."""
 
 MAX_SAMPLES = 2_000_000
 """The most samples one export may hold (e.g. 2000 s at 1 kHz)."""
@@ -78,6 +85,9 @@ def sample_times(duration: float, rate: float | None = None, nodes: np.ndarray |
         times = np.unique(np.clip(np.concatenate([[0.0, T], base]), 0.0, T))
         return times
     hz = as_scalar(rate, "--rate", positive=True, allowed="a positive number of samples per second [Hz]")
+    if not MIN_RATE <= hz <= MAX_RATE:
+        raise InvalidInput(f"--rate: {hz:g} Hz is outside what a robot controller streams; allowed: {MIN_RATE:g} … "
+                           f"{MAX_RATE:g} Hz (UR 500, Franka 1000)", field="--rate")
     count = math.ceil(T * hz - END_SNAP * max(1.0, T * hz))  # intervals: the last sample at or after T
     if count + 1 > MAX_SAMPLES:
         raise InvalidInput(f"--rate: {hz:g} Hz over {T:.4g} s is {count + 1} samples, more than {MAX_SAMPLES}; "

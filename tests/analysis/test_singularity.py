@@ -210,7 +210,7 @@ def test_a_plan_names_the_side_it_leaves_to():
     for branch in (1, -1):
         res = plan(item.request.replace(branch=branch))
         assert res.status == "ok", res.message
-        found = re.search(r"\(the q3 ([<>]) 0 side\)", res.message)
+        found = re.search(r"\(the elbow_joint ([<>]) 0 side\)", res.message)
         assert found, res.message
         sides[branch] = found.group(1)
         q3_end = res.joint_reference()["q"][-1][2]

@@ -3,13 +3,8 @@ way (``dask scheduler``, ``dask worker``), one of them killed mid-batch."""
 
 from __future__ import annotations
 
-import json
-import os
 import signal
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -18,32 +13,31 @@ pytest.importorskip("distributed")
 from test_faults import feasplan, finish, results_on_disk, summary_rows, wait_for, write_problems  # noqa: E402
 
 from feasplan.batch.engines.dask import MAX_CHUNK, MIN_CHUNK, chunk_size  # noqa: E402
+from feasplan.bench.engines import LOOPBACK, start_dask_cluster  # noqa: E402
 from feasplan.bench.scaling import batch_problems  # noqa: E402
-
-DASK = str(Path(sys.executable).with_name("dask"))
 
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """``dask scheduler`` and two ``dask worker`` processes (one thread each); the address."""
+    """``dask scheduler`` and two ``dask worker`` processes (one thread each), bound to the
+    loopback interface (the bench's start_dask_cluster); the address."""
     folder = tmp_path_factory.mktemp("dask")
-    info = folder / "scheduler.json"
-    env = dict(os.environ)
-    scheduler = subprocess.Popen([DASK, "scheduler", "--scheduler-file", str(info), "--port", "0",
-                                  "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    assert wait_for(lambda: info.exists() and info.stat().st_size > 0, timeout=60)
-    address = json.loads(info.read_text())["address"]
-    workers = [subprocess.Popen([DASK, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
-                                 "--name", f"w{k}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-               for k in range(2)]
-    from distributed import Client
-
-    with Client(address, timeout=30) as client:
-        client.wait_for_workers(2, timeout=60)
-    yield {"address": address, "workers": workers, "folder": folder}
-    for p in [*workers, scheduler]:
+    address, procs = start_dask_cluster(2, str(folder), names=["w0", "w1"])
+    yield {"address": address, "workers": procs[1:], "folder": folder, "scheduler": procs[0]}
+    for p in procs:
         p.kill()
         p.wait()
+
+
+def test_the_cluster_listens_on_loopback_only(cluster):
+    """The scheduler's address is 127.0.0.1, and so is every worker's (as the scheduler sees
+    them): nothing listens on the machine's network interfaces."""
+    from distributed import Client
+
+    assert cluster["address"].startswith(f"tcp://{LOOPBACK}:")
+    with Client(cluster["address"], timeout=30) as client:
+        workers = client.scheduler_info()["workers"]
+    assert len(workers) == 2 and all(w.startswith(f"tcp://{LOOPBACK}:") for w in workers)
 
 
 def test_chunks_are_10_to_50():

@@ -274,7 +274,8 @@ def test_output_that_stops_taking_files_is_one_message(tmp_path):
     assert no_partial_files(out)
 
 
-@pytest.mark.parametrize("value, word", [("-1", "positive"), ("nan", "positive"), ("abc", "invalid float")])
+@pytest.mark.parametrize("value, word", [("-1", "from 0 (none) to"), ("nan", "from 0 (none) to"),
+                                         ("abc", "invalid float")])
 def test_bad_timeout_is_one_line(tmp_path, value, word):
     src = write_problems(tmp_path / "p", batch_problems(1, seed=9))
     code, _, err = finish(feasplan("plan", str(src), "--out", str(tmp_path / "out"), "--timeout", value))

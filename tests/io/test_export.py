@@ -15,6 +15,7 @@ from solved_problems import section6_joints
 from feasplan import make_robot, plan_exit
 from feasplan.cli import main
 from feasplan.errors import InvalidInput
+from feasplan.robots.models import UR5_JOINT_NAMES
 from feasplan.trajectory.samples import sample_times
 
 
@@ -105,7 +106,7 @@ def test_plan_command_writes_the_exports(tmp_path, capsys):
     assert code == 0, capsys.readouterr().err
     doc = json.loads((out / "e.json").read_text())
     traj = doc["trajectory"]
-    assert traj["joint_names"] == [f"q{i}" for i in range(1, 7)] and len(traj["qdd"]) == len(traj["t"])
+    assert traj["joint_names"] == list(UR5_JOINT_NAMES) and len(traj["qdd"]) == len(traj["t"])
     rows = list(csv.reader(io.StringIO((out / "e.csv").read_text())))
     assert len(rows) - 1 == len(traj["t"]) and rows[0][0] == "t"
     msg = json.loads((out / "e.joint_trajectory.json").read_text())

@@ -238,7 +238,8 @@ def test_ur5_elbow_exit_and_wrist_exit():
     sw = analyze(robot.centred_at(qw), qw)
     wrist = plan_exit(robot, qw, sw.x + 0.2 * sw.u_n, velocity=np.full(6, np.pi))
     assert wrist.status == "ok", wrist.message
-    assert wrist.phases[0]["kind"] == "self_motion" and wrist.phases[0]["joints"] == ["shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_3_joint"]
+    assert wrist.phases[0]["kind"] == "self_motion"
+    assert wrist.phases[0]["joints"] == ["shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_3_joint"]
 
 
 @pytest.mark.parametrize("branch", [1, -1])

@@ -326,10 +326,10 @@ def test_ur5_wrist_translation_is_decided_beyond_the_third_order():
 
 def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularity():
     """2R folded, jerk-limited: after the self-motion the exit leaves the fold slowly (σ ~ t³),
-    and where σ_n/σ₁ ~ 1e−4 the simulated and exported joints differ by ~1e−5 rad along v_n
-    while both are on the task to 1e−9 — the task fixes the joints only to ε/σ_n there. The
-    joint comparison starts at σ_n/σ₁ = NEAR_SINGULAR_RTOL; the gap in the skipped
-    zone, weighted by σ_n, is a task-size error."""
+    and where σ_n/σ₁ ~ 1e−4 the task fixes the joints only to ε/σ_n. The joint comparison
+    starts at σ_n/σ₁ = NEAR_SINGULAR_RTOL; the gap in the skipped zone, weighted by σ_n, is a
+    task-size error. (With adaptive steps the gap there was ~1e−5 rad; since the fixed steps
+    land on ruckig's phase boundaries it is 1.6e−11.)"""
     from feasplan.analysis.svd import NEAR_SINGULAR_RTOL
 
     robot = planar2r()
@@ -341,6 +341,6 @@ def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularit
     gap = np.linalg.norm(sim.q - res.timeline.joint_path.evaluate_many(law[:, 0])[0], axis=1)
     sigma_1 = res.request.analysis.singular_values[0]
     near = (np.abs(sim.sigma_n) < NEAR_SINGULAR_RTOL * sigma_1) & (sim.t > res.phases[1]["start"])
-    assert near.any() and np.max(gap[near]) > 1e-6  # the ill-conditioned zone is really there
+    assert near.any()  # the ill-conditioned zone is really there
     assert np.max(gap[near] * np.abs(sim.sigma_n[near])) < 1e-8
     assert res.verification.check("joint_reference").value < 1e-5

@@ -27,6 +27,7 @@ from feasplan.batch.run import run_batch
 from feasplan.io.loader import load_problems
 from feasplan.report.html import ARM_ID, DATA_ID, INDEX_NAME, PLOTLY_JS, index_page, plotly_js, problem_page
 from feasplan.report.summary import Summary
+from feasplan.robots.models import UR5_JOINT_NAMES
 from feasplan.status import Status
 
 PROBLEMS = [ROOT / "problems" / f for f in ("exit-2r-line.yaml", "ur5-elbow.yaml", "infeasible.yaml")]
@@ -199,7 +200,7 @@ def test_the_plots_follow_the_png(report):
     the task error on log axes, the joint distance for approaches, orientation for spatial arms."""
     ur5 = page_document(report / "ur5-elbow-approach.html")["figures"]
     assert set(ur5) == {ARM_ID, "q", "qd", "qdd", "sigma", "error", "orientation"}
-    assert [t["name"] for t in ur5["qd"]["data"]] == [f"q{j}" for j in range(1, 7)]
+    assert [t["name"] for t in ur5["qd"]["data"]] == list(UR5_JOINT_NAMES)
     dashed = [s for s in ur5["qd"]["layout"]["shapes"] if s.get("line", {}).get("dash") == "dash"]
     assert sorted({abs(s["y0"]) for s in dashed}) == [3.14] and len(dashed) == 12
     assert ur5["sigma"]["layout"]["yaxis"]["type"] == "log" and ur5["error"]["layout"]["yaxis"]["type"] == "log"

@@ -32,9 +32,12 @@ def robot():
 
 
 def test_exit_needs_a_speed_limit(robot):
-    """Without joint_velocity an exit is refused before any planning, naming the field."""
+    """Without joint_velocity an exit of a robot that has no speed limit of its own is
+    refused before any planning, naming the field (plan_exit takes the robot's otherwise)."""
+    from feasplan import ExitRequest
+
     with pytest.raises(InvalidInput) as info:
-        plan_exit(robot, [0, 0], [1.2, 0.6])
+        ExitRequest(robot=robot, q_singular=[0, 0], goal=[1.2, 0.6], limits=robot.limits.replace(velocity=None))
     assert info.value.field == "limits.joint_velocity"
     assert str(info.value).startswith("limits.joint_velocity: is required for task exit")
 
@@ -88,7 +91,8 @@ def test_track_goes_through_the_same_verification(robot):
     solved = section6_track(1)
     res = plan(solved.request)
     assert isinstance(res, PlanResult) and res.status is Status.OK, res.message
-    assert [c.name for c in res.checks] == ["integration", "task_error", "continuity"]
+    assert [c.name for c in res.checks] == ["integration", "task_error", "joint_position", "continuity",
+                                            "joint_acceleration"]
     sim = res.verification.simulation
     assert np.max(np.abs(sim.q - solved.answer["joints"](sim.t))) < 1e-9
     np.testing.assert_allclose(sim.qd[0], solved.answer["w0"], atol=1e-12)

@@ -12,6 +12,8 @@ when every :class:`~feasplan.checks.Check` passes:
 ``final_task_error`` instead of ``task_error`` with an initial error: the error at ``T``
 ``joint_velocity`` ``max |q̇_i|/v_i ≤ 1 + LIMIT_SLACK`` (when a speed limit is given)
 ``continuity``     the jump of ``q̇`` at the singular end ``≤ CONTINUITY_RTOL·max v_i``
+``joint_position`` the simulated joints within their position limits, to
+                   :data:`POSITION_SLACK` (robots or requests with finite limits)
 ``arrival``        an approach ends within :data:`ARRIVAL_TOLERANCE` of ``q_s`` [rad]
 ``joint_reference`` the simulated joints follow the exported joint path within
                    :data:`JOINT_REFERENCE_TOLERANCE` [rad] (planned paths, no initial error)
@@ -52,7 +54,7 @@ from ..options import DEFAULT_OPTIONS, PlanOptions
 from ..timeline import Phase, PhaseKind, Timeline
 
 __all__ = ["Verification", "verify", "controller_for", "task_unit", "CONTINUITY_RTOL",
-           "ARRIVAL_TOLERANCE", "JOINT_REFERENCE_TOLERANCE", "VERIFY_SAMPLES"]
+           "ARRIVAL_TOLERANCE", "JOINT_REFERENCE_TOLERANCE", "VERIFY_SAMPLES", "POSITION_SLACK"]
 
 CONTINUITY_RTOL = 1e-4
 """Max jump of the joint velocity at the singular end, relative to the largest speed limit
@@ -67,6 +69,9 @@ JOINT_REFERENCE_TOLERANCE = 1e-5
 """Max ``‖q_sim(t) − q_plan(σ(t))‖`` [rad] between the simulated motion and the exported joint
 reference (near the fold a task error ε is a joint error ~√(ε/|a|), hence not 1e−9)."""
 
+
+POSITION_SLACK = 1e-6
+"""How far [rad] or [m] a simulated joint may pass its position limit (``joint_position``)."""
 
 ARRIVAL_TOLERANCE = 1e-6
 """An approach must end within this distance of ``q_s`` [rad]."""
@@ -228,6 +233,9 @@ def verify(request: Request, timeline: Timeline, *, path_size: float,
         checks.append(_where_the_error_grows(robot, sim, Check.at_most("task_error", sim.max_task_error, tol, unit)))
     else:  # the open loop keeps an initial error: only its end is judged
         checks.append(Check.at_most("final_task_error", sim.final_task_error, tol, unit))
+    position = _position_check(request, sim)
+    if position is not None:
+        checks.append(position)
     if limits is not None:
         worst = int(np.argmax(sim.max_joint_speed / limits)) if sim.t.size else 0
         checks.append(Check.at_most("joint_velocity", sim.max_velocity_ratio, 1 + LIMIT_SLACK, "×limit",
@@ -255,6 +263,19 @@ def verify(request: Request, timeline: Timeline, *, path_size: float,
     return Verification(tuple(checks), sim)
 
 
+def _position_check(request: Request, sim: SimulationResult) -> Check | None:
+    """``joint_position``: how far [rad] the simulated joints go beyond the request's position
+    limits (``None`` when every joint is unbounded), allowed :data:`POSITION_SLACK`; a track
+    is checked like a plan (its stated limits used to be ignored)."""
+    lower, upper = request.limits.position_lower, request.limits.position_upper
+    if not sim.t.size or not (np.isfinite(lower).any() or np.isfinite(upper).any()):
+        return None
+    over = np.maximum(np.max(lower - sim.q, axis=0), np.max(sim.q - upper, axis=0))  # (n,)
+    worst = int(np.argmax(over))
+    return Check.at_most("joint_position", max(float(over[worst]), 0.0), POSITION_SLACK, "rad",
+                         f"joint {request.robot.joint_names[worst]}")
+
+
 def _where_the_error_grows(robot: Robot, sim: SimulationResult, check: Check) -> Check:
     """A failed task-error check, with where the error first exceeds its bound when the arm is
     at a singular configuration there (``σ_n/σ₁ < ON_SINGULAR_SET_RTOL``): the reference runs into the
@@ -278,8 +299,9 @@ def _joint_reference_check(request: Request, timeline: Timeline, trajectory, joi
     (``|σ_n|/σ₁ ≥ NEAR_SINGULAR_RTOL``, σ₁ at ``q_s``) and every self-motion sample.
 
     Nearer the singularity the task fixes the joints only to ``ε/σ_n`` along ``v_n``.
-    Measured: a jerk-limited 2R exit from the fold differs by 1.6e−5 rad where
-    ``σ_n/σ₁ = 7e−5``, both motions on the task to 1e−9, and by 1e−7 once ``σ_n/σ₁ > 1e−2``.
+    Measured: a jerk-limited 2R exit from the fold integrated with adaptive steps differed by
+    1.6e−5 rad where ``σ_n/σ₁ = 7e−5``, both motions on the task to 1e−9, and by 1e−7 once
+    ``σ_n/σ₁ > 1e−2`` (with fixed steps on ruckig's phase boundaries: 1.6e−11).
     The singular end itself is the ``continuity`` check's; a motion on another branch
     differs by radians away from it. Self-motion samples are always compared (their joints
     are tracked, not solved for), and so are those of a phase along the singular set (the

@@ -142,6 +142,12 @@ class RuckigTime(TimeLaw):
         """The phase boundaries, where ``σ⃛`` switches."""
         return None if self._phases is None else self._phases[0]
 
+    def breakpoints(self) -> np.ndarray | None:
+        """The phase boundaries (``σ⃛`` jumps there), for the fixed-step integration, which
+        also grades the steps towards a singular arrival (``σ̈ = 0`` at rest); ``None`` for
+        a braking profile."""
+        return None if self._phases is None else np.unique(self._phases[0])
+
     def jerk_many(self, ts: np.ndarray) -> np.ndarray:
         """``σ⃛`` at many times: the phase's constant jerk (numerical if braking)."""
         t = np.clip(np.ravel(np.asarray(ts, float)), 0.0, self.duration)
