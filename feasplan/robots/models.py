@@ -357,7 +357,8 @@ def dh(d: object = None, a: object = None, alpha: object = None, offset: object 
     kinds = kinds.upper()
     bound = np.array([1.0 if k == "P" else 2 * np.pi for k in kinds])
     limits = JointLimits(-bound, bound, np.full(n, 2.0), np.full(n, 20.0))
-    locked = Lock.resolve(lock, _names(n), limits, "dh", ["m" if k == "P" else "rad" for k in kinds])
+    units = ["m" if k == "P" else "rad" for k in kinds]
+    locked = Lock.resolve(lock, _names(n), limits, "dh", units)
     task = locked.task(task, "dh")
     links = [DHLink(table["d"][i], table["a"][i], table["alpha"][i], offsets[i], kinds[i])
              for i in range(n)]
@@ -369,7 +370,7 @@ def dh(d: object = None, a: object = None, alpha: object = None, offset: object 
     origins: list = []
     T = dh_chain(q, links, origins=origins)
     return chain_robot("dh", q, T, task=task, model="dh", joint_names=_names(n), skeleton=skeleton_of(origins),
-                       limits=limits, params=params, reference=reference, lock=locked, tool=tool)
+                       limits=limits, params=params, reference=reference, lock=locked, tool=tool, units=units)
 
 
 MAX_DH_LENGTH = 100.0

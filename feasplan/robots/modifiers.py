@@ -440,6 +440,8 @@ def chain_robot(name: str, q: ca.SX, T: ca.SX, *, task: str | None, model: str,
     if bones is not None and frame is not None:
         bones = ca.horzcat(bones, T_tool[:3, 3])
     extra = {**locked.params(), **(frame.params() if frame is not None else {})}
+    if units is not None and any(u != "rad" for u in units):  # the exports' column units
+        extra["joint_units"] = dict(zip(joint_names, units, strict=True))
     return task_robot(name, reduced.q, T_tool, task=task, joint_names=reduced.joint_names,
                       limits=reduced.limits, params={**(params or {}), **extra},
                       named_configurations=reduced.named_configurations, reference=reference, skeleton=bones)

@@ -130,6 +130,11 @@ class Robot:
             out[..., j] = q[..., free[name]] if name in free else float(locked[name])
         return tuple(names), out
 
+    def joint_unit(self, name: str) -> str:
+        """The unit of joint ``name`` (locked ones too): ``"m"`` for a prismatic joint, else
+        ``"rad"``."""
+        return str(dict(self.params.get("joint_units", {})).get(name, "rad"))
+
     def check_q(self, q: object, name: str = "q") -> np.ndarray:
         """Return ``q`` as a finite ``(n,)`` float array, or raise InvalidInput."""
         return as_vector(q, self.n_joints, name)

@@ -334,8 +334,8 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
     limits = JointLimits(np.array([j.lower for j in movable]), np.array([j.upper for j in movable]),
                          speed, ACCELERATION_PER_VELOCITY * speed if acceleration is None
                          else np.asarray(acceleration, dtype=float))
-    locked = Lock.resolve(lock, names, limits, f"urdf ({model.source}, chain {base} → {tip})",
-                          ["m" if j.type == "prismatic" else "rad" for j in movable])
+    units = ["m" if j.type == "prismatic" else "rad" for j in movable]
+    locked = Lock.resolve(lock, names, limits, f"urdf ({model.source}, chain {base} → {tip})", units)
     task = locked.task(task, label)
     q = symbols(n)
     origins: list = []
@@ -347,7 +347,7 @@ def load_urdf(urdf: str | Path, base: str | None = None, tip: str | None = None,
     return chain_robot(name or f"urdf:{model.name}", q, T, task=task, model=label,
                        joint_names=names, skeleton=skeleton_of(origins), limits=limits,
                        params=params, named_configurations=named_configurations,
-                       reference=reference, lock=locked, tool=tool)
+                       reference=reference, lock=locked, tool=tool, units=units)
 
 
 @catalog_model("urdf", {"urdf": ModelParameter(None, "path of the URDF file", "any"),

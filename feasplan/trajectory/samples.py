@@ -173,10 +173,14 @@ class JointSamples:
     x: np.ndarray
     xd: np.ndarray
     joint_names: tuple[str, ...]
+    joint_units: tuple[str, ...] | None = None
 
     def columns(self) -> list[str]:
-        """The CSV header: ``t``, then ``q.<joint>``, ``qd.<joint>``, ``qdd.<joint>``."""
-        return ["t", *(f"{kind}.{name}" for kind in ("q", "qd", "qdd") for name in self.joint_names)]
+        """The CSV header with units: ``t [s]``, then ``q.<joint> [rad]``, ``qd.<joint> [rad/s]``,
+        ``qdd.<joint> [rad/s²]`` (``[m]``, ``[m/s]``, ``[m/s²]`` for a prismatic joint)."""
+        units = self.joint_units or ("rad",) * len(self.joint_names)
+        return ["t [s]", *(f"{kind}.{name} [{unit}{suffix}]" for kind, suffix in (("q", ""), ("qd", "/s"), ("qdd", "/s²"))
+                           for name, unit in zip(self.joint_names, units, strict=True))]
 
     def to_csv(self) -> bytes:
         """A header row, then one row per sample: ``t, q…, q̇…, q̈…`` (full precision)."""
@@ -208,14 +212,15 @@ class JointSamples:
         (ROS 2's joint_trajectory_controller refuses a partial goal by default; libfranka
         wants seven joints)."""
         names, q = robot.every_joint(self.q)
+        units = tuple(robot.joint_unit(name) for name in names)
         if names == self.joint_names:
-            return self
+            return JointSamples(self.t, self.q, self.qd, self.qdd, self.x, self.xd, names, units)
         qd = robot.every_joint(self.qd)[1]
         qdd = robot.every_joint(self.qdd)[1]
         moving = np.array([name in self.joint_names for name in names])
         qd[:, ~moving] = 0.0
         qdd[:, ~moving] = 0.0
-        return JointSamples(self.t, q, qd, qdd, self.x, self.xd, names)
+        return JointSamples(self.t, q, qd, qdd, self.x, self.xd, names, units)
 
     def to_franka_csv(self, robot) -> bytes | None:
         """libfranka's Cartesian stream of these samples (of ``robot``'s free joints), or
@@ -232,7 +237,7 @@ class JointSamples:
             return None
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(["t", *(f"O_T_EE[{i}]" for i in range(16)), "elbow[0]", "elbow[1]"])
+        writer.writerow(["t [s]", *(f"O_T_EE[{i}]" for i in range(16)), "elbow[0] [rad]", "elbow[1]"])
         for t, q, q7 in zip(self.t, self.q, q_all, strict=True):
             p, R = robot.tip_pose(q)
             T = np.eye(4)

@@ -98,7 +98,7 @@ def test_a_failed_plan_is_exported_only_when_asked_and_says_so(tmp_path, capsys)
     _plan(capsys, src, out, "--rate", "100", "--export", "csv,joint_trajectory", "--export-unverified")
     assert _problem_files(out) == {"exit.json", "exit.unverified.csv", "exit.unverified.joint_trajectory.json"}
     rows = list(csv.reader(io.StringIO((out / "exit.unverified.csv").read_text())))
-    assert rows[0][0] == "t" and len(rows) > 10
+    assert rows[0][0] == "t [s]" and len(rows) > 10
     src.write_text(EXIT.format(goal="[1.2, 0.6]", more=""))
     _plan(capsys, src, out, "--rate", "100", "--export", "csv,joint_trajectory", "--export-unverified")
     assert _problem_files(out) == {"exit.json", "exit.csv", "exit.joint_trajectory.json"}

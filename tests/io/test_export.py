@@ -65,7 +65,8 @@ def test_samples_at_500_hz_follow_the_plan(jerk_plan):
 def test_csv_parses_back_and_matches_the_plan(jerk_plan):
     s = jerk_plan.sample(rate=1000)
     rows = list(csv.reader(io.StringIO(s.to_csv().decode())))
-    assert rows[0] == ["t", "q.q1", "q.q2", "qd.q1", "qd.q2", "qdd.q1", "qdd.q2"]
+    assert rows[0] == ["t [s]", "q.q1 [rad]", "q.q2 [rad]", "qd.q1 [rad/s]", "qd.q2 [rad/s]", "qdd.q1 [rad/s²]",
+                       "qdd.q2 [rad/s²]"]
     data = np.array(rows[1:], dtype=float)
     assert data.shape == (s.t.size, 7)
     np.testing.assert_allclose(data[:, 1:3], plan_at(jerk_plan, data[:, 0]), atol=1e-9)
@@ -108,7 +109,7 @@ def test_plan_command_writes_the_exports(tmp_path, capsys):
     traj = doc["trajectory"]
     assert traj["joint_names"] == list(UR5_JOINT_NAMES) and len(traj["qdd"]) == len(traj["t"])
     rows = list(csv.reader(io.StringIO((out / "e.csv").read_text())))
-    assert len(rows) - 1 == len(traj["t"]) and rows[0][0] == "t"
+    assert len(rows) - 1 == len(traj["t"]) and rows[0][0] == "t [s]"
     msg = json.loads((out / "e.joint_trajectory.json").read_text())
     np.testing.assert_allclose([p["positions"] for p in msg["points"]], traj["q"], atol=1e-12)
     assert main(["plan", str(problem), "--out", str(out), "--export", "cvs"]) == 2
@@ -149,7 +150,7 @@ def test_a_locked_panda_exports_all_seven_joints(tmp_path, capsys):
     free = [names.index(n) for n in traj["joint_names"]]
     np.testing.assert_allclose(q[:, free], traj["q"], atol=1e-12)
     rows = list(csv.reader(io.StringIO((out / f"{stem}.csv").read_text())))
-    assert rows[0][1:8] == [f"q.{n}" for n in names]
+    assert rows[0][1:8] == [f"q.{n} [rad]" for n in names]
 
 
 def test_a_panda_exports_libfranka_poses_with_its_elbow(tmp_path, capsys):
@@ -166,7 +167,7 @@ def test_a_panda_exports_libfranka_poses_with_its_elbow(tmp_path, capsys):
     (franka,) = out.glob("*.franka.csv")
     stem = franka.name[:-len(".franka.csv")]
     rows = list(csv.reader(io.StringIO(franka.read_text())))
-    assert rows[0] == ["t", *(f"O_T_EE[{i}]" for i in range(16)), "elbow[0]", "elbow[1]"]
+    assert rows[0] == ["t [s]", *(f"O_T_EE[{i}]" for i in range(16)), "elbow[0] [rad]", "elbow[1]"]
     data = np.array(rows[1:], float)
     msg = json.loads((out / f"{stem}.joint_trajectory.json").read_text())
     q = np.array([p["positions"] for p in msg["points"]])
@@ -206,3 +207,17 @@ def test_a_tracks_exported_acceleration_is_its_closed_form(tmp_path, capsys):
     np.testing.assert_allclose(data[:, 1:3], exact_q, atol=1e-8)
     np.testing.assert_allclose(data[:, 5:7], exact_qdd, atol=2e-3)  # the spline's end: 1.2e-3 at t = 0
     assert np.max(np.abs(data[:, 5:7])) <= 0.78
+
+
+def test_a_prismatic_joint_exports_in_metres():
+    """The CSV header carries each joint's unit: a DH arm with a prismatic third joint (RRP)
+    writes q.q3 [m], qd.q3 [m/s], qdd.q3 [m/s²] and radians for the others."""
+    from feasplan.trajectory.samples import JointSamples
+
+    robot = make_robot({"model": "dh", "d": [0.3, 0, 0], "a": [0, 0.4, 0], "alpha": [1.5708, 0, 0],
+                        "joint_types": "RRP", "task": "position"})
+    z = np.zeros((2, 3))
+    samples = JointSamples(np.array([0.0, 0.1]), z, z, z, z, z, robot.joint_names).every_joint(robot)
+    header = samples.columns()
+    assert "q.q3 [m]" in header and "qd.q3 [m/s]" in header and "qdd.q3 [m/s²]" in header
+    assert "q.q1 [rad]" in header and "qdd.q2 [rad/s²]" in header
