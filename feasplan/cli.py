@@ -57,6 +57,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         results.append((None, analyze(robot, qv)))
     from .analysis.corank import lost_directions_report
     from .analysis.self_motion import trace_self_motion
+    from .analysis.start_state import near_singular_report
     from .util.arrays import as_vector
 
     motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.a_zero}
@@ -65,7 +66,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         direction = None if args.direction is None else as_vector(
             [_number(v, "--direction") for v in args.direction], s.x.shape[0], "--direction",
             allowed=f"{s.x.shape[0]} numbers (a task displacement)")
-        reports[id(s)] = lost_directions_report(s, direction)
+        lost_doc, lost_rows = lost_directions_report(s, direction)
+        near_doc, near_rows = near_singular_report(s)
+        reports[id(s)] = ({**lost_doc, **near_doc}, [*lost_rows, *near_rows])
     if args.json:
         payload = []
         for name, s in results:
@@ -164,6 +167,19 @@ def _cmd_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _named_models() -> str:
+    """One line a catalog model: its named configurations (or how it is given)."""
+    from .robots.catalog import NAMED_CONFIGURATIONS, catalog
+
+    lines = []
+    for name in sorted(catalog()):
+        named = NAMED_CONFIGURATIONS.get(name)
+        what = ", ".join(named) if named else ("a DH table in the spec" if name == "dh" else
+                                               "a chain of a URDF file" if name == "urdf" else "none")
+        lines.append(f"  {name:<10} {what}")
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``feasplan`` command."""
     from .batch.engines.local import DEFAULT_TIMEOUT
@@ -206,7 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "DIR/<name>.html; prints a table.",
         epilog="exit code: 0 when every problem shows its expected outcome (ok unless it says "
                "expect:), 1 when one is infeasible or fails verification unexpectedly, 2 when an "
-               f"input is invalid (the valid ones are still planned).\n\nproblem fields:\n{fields}")
+               f"input is invalid (the valid ones are still planned).\n\nrobot models and their named "
+               f"configurations (q_singular: NAME, q_start: NAME):\n{_named_models()}\n\nproblem fields:\n{fields}")
     pp.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
     pp.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     pp.add_argument("--workers", type=int, default=None, metavar="N",

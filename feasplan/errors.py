@@ -100,6 +100,16 @@ class BatchInterrupted(FeasplanError):
 
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
-    """Return ``" (did you mean 'x'?)"`` for the closest choice, or ``""``."""
-    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    """Return ``" (did you mean 'x'?)"`` for the closest choice, or ``""``: the choice equal up
+    to case first (``UR5`` → ``ur5``), else the closest by spelling (case ignored). A word
+    equal to a choice suggests nothing."""
+    options = list(choices)
+    text = str(word)
+    if text in options:
+        return ""
+    by_case = [c for c in options if c.lower() == text.lower()]
+    if by_case:
+        return f" (did you mean {by_case[0]!r}?)"
+    lowered = {c.lower(): c for c in options}
+    close = difflib.get_close_matches(text.lower(), list(lowered), n=1, cutoff=0.6)
+    return f" (did you mean {lowered[close[0]]!r}?)" if close else ""

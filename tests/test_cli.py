@@ -257,3 +257,23 @@ def test_version(run):
     proc = run("--version")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == f"feasplan {__version__}"
+
+
+def test_analyze_labels_its_vectors_and_says_near_singular(run):
+    """UR5 at q5 = 0.002 (κ ≈ 1.2e4): `analyze` names the joints and task coordinates, says
+    near-singular (not "every trajectory can be followed") with the nearest singular
+    configuration 0.002 rad away; the JSON carries the same; the plan's help lists the models'
+    named configurations."""
+    q = ["0", "-0.785", "-1.57", "0", "0.002", "0"]
+    proc = run("analyze", "--robot", "ur5", "--q", *q)
+    assert proc.returncode == 0, proc.stderr
+    assert "shoulder_pan_joint, shoulder_lift_joint" in proc.stdout and "x [m], y [m], z [m], φx [rad]" in proc.stdout
+    assert "near-singular: κ = 1.18e+04" in proc.stdout and "every trajectory can be followed" not in proc.stdout
+    doc = json.loads(run("analyze", "--robot", "ur5", "--q", *q, "--json").stdout)
+    assert doc["joint_names"][0] == "shoulder_pan_joint" and doc["task_names"][3] == "φx [rad]"
+    near = doc["near_singular"]
+    assert near["distance"] == pytest.approx(0.002, rel=1e-3) and near["condition_number"] > 1e4
+    regular = json.loads(run("analyze", "--robot", "ur5", "--q", "0", "-0.785", "-1.57", "0", "1", "0", "--json").stdout)
+    assert "near_singular" not in regular
+    help_text = run("plan", "--help").stdout
+    assert "panda      elbow, ready" in help_text and "ur5        wrist, elbow, shoulder" in help_text

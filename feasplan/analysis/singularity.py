@@ -41,7 +41,7 @@ from ..reasons import Reason, Why
 from ..robots.robot import Robot
 from ..util.arrays import as_vector, fmt_vec
 from .cases import Case
-from .svd import RANK_RTOL, canonical_svd, sigma_n_gradient
+from .svd import NEAR_SINGULAR_RTOL, RANK_RTOL, canonical_svd, sigma_n_gradient
 
 __all__ = ["COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL", "Singularity", "Feasibility", "analyze", "analyze_in_chart"]
 
@@ -369,6 +369,8 @@ class Singularity:
         return {
             "robot": self.robot.name,
             "robot_params": dict(self.robot.params),
+            "joint_names": list(self.robot.joint_names),
+            "task_names": list(self.robot.task_names),
             "q": self.q.tolist(),
             "x": self.x.tolist(),
             "singular_values": self.singular_values.tolist(),
@@ -388,12 +390,19 @@ class Singularity:
         """A readable multi-line table (``extra`` rows appended, e.g. the self-motion)."""
         rows = [
             ("robot", repr(self.robot)),
+            ("joints (q, v)", ", ".join(self.robot.joint_names)),
+            ("task coordinates (x, u)", ", ".join(self.robot.task_names)),
             ("q", fmt_vec(self.q, 6)),
             ("x = f(q)", fmt_vec(self.x, 6)),
             ("singular values", fmt_vec(self.singular_values, 6)),
             ("rank (tolerance)", f"{self.rank} of {self.n} (σ ≤ {self.tolerance:.3g} counts as 0)"),
             ("case", f"{self.case}: {self.case.meaning}"),
         ]
+        s = self.singular_values
+        if not self.is_singular and s[-1] < NEAR_SINGULAR_RTOL * s[0]:
+            rows[-1] = ("case", f"near-singular: κ = {s[0] / s[-1]:.3g} (σ_min/σ₁ = {s[-1] / s[0]:.3g} < "
+                                f"{NEAR_SINGULAR_RTOL:g}): J is invertible, but J⁻¹ẋ needs up to κ times the "
+                                "joint speed a regular arm needs")
         for i, (u, v) in enumerate(zip(self.degenerate_directions, self.null_directions)):
             tag = "" if self.rank == self.n - 1 else f" #{i + 1}"
             rows.append((f"degenerate direction u{tag}", fmt_vec(u, 6)))

@@ -73,13 +73,26 @@ def _generic(path: list[str | int]) -> str:
 _PRIORITY = ("union_tag_not_found", "union_tag_invalid", "extra_forbidden", "missing")
 
 
+def _for_the_goal_given(errors: list, data: Mapping) -> list:
+    """The errors of the goal form the problem wrote: a goal mapping with ``escape`` is an
+    escape, any other mapping a pose (so ``frame: tcp`` is reported as the frame's value,
+    not as the escape form's "unknown key 'position'")."""
+    goal = data.get("goal") if isinstance(data, Mapping) else None
+    if not isinstance(goal, Mapping):
+        return errors
+    wrong = "PoseGoalModel" if "escape" in goal else "EscapeGoalModel"
+    kept = [e for e in errors if wrong not in e["loc"] and not (len(e["loc"]) > 1 and e["loc"][0] == "goal"
+                                                                and str(e["loc"][1]).startswith("list["))]
+    return kept or errors
+
+
 def validation_message(error: ValidationError, data: Mapping) -> tuple[str, str]:
     """The first thing wrong as ``(field, one line)``."""
     def rank(e: dict) -> tuple[int, int]:  # unknown keys and missing fields first, then the deepest
         first = _PRIORITY.index(e["type"]) if e["type"] in _PRIORITY else len(_PRIORITY)
         return first, -len(_walk(data, tuple(e["loc"]))[0])
 
-    e = min(error.errors(), key=rank)
+    e = min(_for_the_goal_given(error.errors(), data), key=rank)
     kind, loc = e["type"], tuple(e["loc"])
     tasks = ", ".join(TASK_MODELS)
     if kind == "union_tag_not_found":

@@ -117,6 +117,9 @@ class Request:
             if isinstance(given, str) and given in robot.named_configurations:
                 named += f"; '{given}' is named for the bare {base.name} and is not singular with its tool or lock"
             what = "starts a track" if self.task is Task.TRACK else "ends an approach"
+            if start.nearest is not None and start.distance > 0:
+                named += (f"; the nearest singular configuration is q* = {fmt_vec(start.nearest, 6)}, "
+                          f"{start.distance:.3g} rad away")
             raise NotSingular(f"q_singular: {describe_configuration(given, q0)} is not singular: σ_min = "
                               f"{s.sigma_min:.3g} > tolerance {s.tolerance:.3g} (κ = {start.condition_number:.3g}); "
                               f"it {what}, so it must be singular; allowed: a singular configuration of "

@@ -34,7 +34,20 @@ from .modifiers import MODIFIER_PARAMETERS
 from .robot import Robot
 from .spec import CatalogEntry, check_parameter, parse_robot_spec
 
-__all__ = ["catalog", "make_robot", "register"]
+__all__ = ["catalog", "make_robot", "register", "NAMED_CONFIGURATIONS"]
+
+NAMED_CONFIGURATIONS = {
+    "planar2r": ("stretched", "folded"),
+    "planar3r": ("stretched", "folded"),
+    "elbow3": ("elbow", "shoulder", "folded"),
+    "puma560": ("wrist", "elbow", "shoulder"),
+    "ur5": ("wrist", "elbow", "shoulder"),
+    "panda": ("elbow", "ready"),
+    "iiwa14": ("elbow", "aligned", "ready"),
+}
+"""Each built-in model's named configurations (``q_singular: elbow``), for help texts without
+building the robots (``tests/robots/test_catalog.py`` checks them against the built ones;
+``elbow3`` has ``folded`` only when ``l2 ≠ l3``)."""
 
 _CATALOG: dict[str, CatalogEntry] = {
     build.catalog_entry.name: build.catalog_entry  # type: ignore[attr-defined]

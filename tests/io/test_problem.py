@@ -529,3 +529,23 @@ def test_anchors_and_merge_keys(tmp_path):
     assert [i.ok for i in items[:2]] == [True, True]
     np.testing.assert_array_equal(items[1].request.goal, [1.0, 0.5])
     assert "expands to more than 200,000 values" in items[-1].error and len(items[-1].error) < 400
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    # the frame's value is what is wrong, not the escape form's keys
+    ("robot: ur5\ntask: exit\nq_singular: elbow\ngoal: {position: [-0.05, 0, 0], relative: true, frame: tcp}\n",
+     "goal.frame: unknown value 'tcp'; allowed: base | tool"),
+    ("robot: UR5\ntask: exit\nq_singular: elbow\ngoal: {position: [-0.05, 0, 0], relative: true}\n",
+     "unknown robot model 'UR5' (did you mean 'ur5'?)"),
+    ("robot: pandaa\ntask: exit\nq_singular: elbow\ngoal: {position: [-0.05, 0, 0], relative: true}\n",
+     "(did you mean 'panda'?)"),
+    # an approach into a near-singular q: its own σ_min, and the nearest singular configuration
+    ("robot: ur5\ntask: approach\nq_singular: [0, -0.785, -1.57, 0, 0.002, 0]\n"
+     "q_start: [0.3, -0.6, -1.2, 0.2, 0.5, 0.1]\n",
+     "σ_min = 0.000175 > tolerance"),
+    ("robot: ur5\ntask: approach\nq_singular: [0, -0.785, -1.57, 0, 0.002, 0]\n"
+     "q_start: [0.3, -0.6, -1.2, 0.2, 0.5, 0.1]\n",
+     "the nearest singular configuration is q* = [0, -0.785024, -1.57001, 6.66353e-07, 0, 0], 0.002 rad away"),
+])
+def test_messages_point_at_what_is_wrong(tmp_path, text, words):
+    assert words in error(tmp_path, text)

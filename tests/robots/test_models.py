@@ -388,3 +388,15 @@ def test_bad_specs_are_rejected(spec, message):
     """Bad parameters raise InvalidRobotSpec naming the field, the value and what is allowed."""
     with pytest.raises(InvalidRobotSpec, match=message):
         make_robot(spec)
+
+
+def test_the_help_texts_named_configurations_are_the_robots():
+    """NAMED_CONFIGURATIONS (what `feasplan plan --help` lists) equals what each built-in model
+    builds, so the help cannot drift from the models."""
+    from feasplan.robots.catalog import NAMED_CONFIGURATIONS, catalog
+
+    for name in catalog():
+        if name in ("dh", "urdf"):
+            assert name not in NAMED_CONFIGURATIONS
+            continue
+        assert tuple(make_robot(name).named_configurations) == NAMED_CONFIGURATIONS[name], name
