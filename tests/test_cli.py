@@ -273,7 +273,8 @@ def test_analyze_labels_its_vectors_and_says_near_singular(run):
     assert doc["joint_names"][0] == "shoulder_pan_joint" and doc["task_names"][3] == "φx [rad]"
     near = doc["near_singular"]
     assert near["distance"] == pytest.approx(0.002, rel=1e-3) and near["condition_number"] > 1e4
-    regular = json.loads(run("analyze", "--robot", "ur5", "--q", "0", "-0.785", "-1.57", "0", "1", "0", "--json").stdout)
+    regular = json.loads(run("analyze", "--robot", "ur5", "--q", "0", "-0.785", "-1.57", "0", "1", "0",
+                             "--json").stdout)
     assert "near_singular" not in regular
     help_text = run("plan", "--help").stdout
     assert "panda      elbow, ready" in help_text and "ur5        wrist, elbow, shoulder" in help_text

@@ -179,7 +179,8 @@ class JointSamples:
         """The CSV header with units: ``t [s]``, then ``q.<joint> [rad]``, ``qd.<joint> [rad/s]``,
         ``qdd.<joint> [rad/s²]`` (``[m]``, ``[m/s]``, ``[m/s²]`` for a prismatic joint)."""
         units = self.joint_units or ("rad",) * len(self.joint_names)
-        return ["t [s]", *(f"{kind}.{name} [{unit}{suffix}]" for kind, suffix in (("q", ""), ("qd", "/s"), ("qdd", "/s²"))
+        kinds = (("q", ""), ("qd", "/s"), ("qdd", "/s²"))
+        return ["t [s]", *(f"{kind}.{name} [{unit}{suffix}]" for kind, suffix in kinds
                            for name, unit in zip(self.joint_names, units, strict=True))]
 
     def to_csv(self) -> bytes:
