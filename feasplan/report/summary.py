@@ -167,11 +167,21 @@ def result_document(result: PlanResult, source: str, expect: str,
         "expect": expect, "as_expected": result.status.value == expect, "reason": result.reason.value,
         "message": result.message,
         "analysis": result.analysis.to_dict(), "start": result.request.start_state.to_dict(),
-        "duration": result.duration, "branch": result.branch,
+        "duration": result.duration, "branch": result.branch, "branch_of": _branch_of(result),
         "alternatives": list(result.alternatives), "phases": result.phases, "trajectory": trajectory,
         "verification": None if result.verification is None else result.verification.to_dict(),
         "timing": dict(result.timings), "problem": problem,
     })
+
+
+def _branch_of(result) -> str | None:
+    """What ``branch`` counts: ``"self_motion"`` (the way along ``v_n``, ``+1`` the canonical
+    one) for a plan through the self-motion, whose exit phase has its own ``branch`` (the root
+    of eq. 7) in ``phases``; else ``"eq7_root"``; ``None`` without a branch."""
+    if result.branch is None:
+        return None
+    kinds = [p.get("kind") for p in result.phases or ()]
+    return "self_motion" if "self_motion" in kinds else "eq7_root"
 
 
 def invalid_document(summary: Summary, traceback: str | None = None) -> dict[str, object]:

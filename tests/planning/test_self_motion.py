@@ -221,6 +221,10 @@ def test_phases_in_the_json_document():
     doc = json.loads(json.dumps(result_document(res, "memory", "ok"), allow_nan=False))
     assert [p["kind"] for p in doc["phases"]] == ["self_motion", "exit"]
     assert doc["phases"][0]["joints"] == ["q1"] and doc["phases"][1]["start"] == doc["phases"][0]["duration"]
+    # "branch" names apart the way along v_n (the candidate) and the exit's root of eq. 7
+    assert doc["branch_of"] == "self_motion" and doc["branch"] == doc["phases"][0]["branch"]
+    assert f"branch {doc['branch']:+d}: " in doc["message"]
+    assert f"root {doc['phases'][1]['branch']:+d} of eq. 7" in doc["message"]
     assert doc["verification"]["checks"]["self_motion_pose"]["passed"]
     assert doc["trajectory"]["t"][-1] == pytest.approx(doc["duration"])
 

@@ -113,9 +113,13 @@ def _candidate(request: ExitRequest | ApproachRequest, joint_path, point: SelfMo
     first = Phase(PhaseKind.SELF_MOTION, ConstantPath(s.x), joint_path, motion_timing.time_law, s.q, point.direction)
     second = exit_.timeline.pieces[0]
     timeline = Timeline((first, second), isinstance(request, ApproachRequest))
-    moved = [n for n, m in zip(robot.joint_names, np.abs(point.q - s.q) > 1e-6) if m]
-    motion_text = f"the self-motion ({_way(point.direction)}, {point.arc:.4g} rad: {', '.join(moved)})"
-    line_text = f"along a line on branch {exit_.branch:+d}{side_text(s_star, exit_.joint_plan.path)}"
+    grid = np.linspace(joint_path.s_start, joint_path.s_end, 201)
+    travel = np.ptp(joint_path.evaluate_many(grid)[0], axis=0)  # how far each joint swings [rad]
+    moved = [f"{n} {t:.3g} rad" for n, t in zip(robot.joint_names, travel, strict=True) if t > 1e-6]
+    motion_text = (f"the self-motion (branch {point.direction:+d}: {_way(point.direction)}, {point.arc:.4g} rad: "
+                   f"{', '.join(moved)} while the tool holds its pose)")
+    side = side_text(s_star, exit_.joint_plan.path).strip().removeprefix("(").removesuffix(")")
+    line_text = f"along a line (root {exit_.branch:+d} of eq. 7 at q*{', ' + side if side else ''})"
     if isinstance(request, ApproachRequest):
         motion = (f"approach {line_text}, then {motion_text}: {exit_.timing.duration:.4g} + "
                   f"{motion_timing.duration:.4g} s")
