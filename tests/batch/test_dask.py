@@ -87,3 +87,15 @@ def test_unreachable_scheduler_is_one_line(tmp_path):
     code, _, err = finish(feasplan("plan", str(src), "--out", str(tmp_path / "out"),
                                    "--scheduler", "tcp://127.0.0.1:9"), timeout=120)
     assert code == 2 and "--scheduler" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("address", ["tls://127.0.0.1:9", "foo://127.0.0.1:9"])
+def test_a_scheduler_address_it_cannot_use_is_one_line(tmp_path, address):
+    """tls:// without Dask's TLS settings (was a TypeError traceback, then a TimeoutError one at
+    exit) and an unknown scheme: one line naming --scheduler, exit 2, quickly."""
+    src = write_problems(tmp_path / "p", batch_problems(1, seed=3))
+    t0 = time.monotonic()
+    code, _, err = finish(feasplan("plan", str(src), "--out", str(tmp_path / "out"), "--scheduler", address),
+                          timeout=120)
+    assert code == 2 and "--scheduler" in err and "Traceback" not in err, err
+    assert len(err.strip().splitlines()) == 1 and time.monotonic() - t0 < 30

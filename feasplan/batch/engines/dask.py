@@ -66,6 +66,14 @@ def _reachable(address: str) -> None:
     from urllib.parse import urlsplit
 
     parts = urlsplit(address)
+    if parts.scheme == "tls":
+        import dask
+
+        if not dask.config.get("distributed.comm.tls.client.cert", None):
+            raise ValueError("a tls:// scheduler needs Dask's TLS settings (distributed.comm.tls.ca-file and "
+                             "client cert/key in the Dask configuration); none are set")
+    if parts.scheme not in ("tcp", "tls", "inproc", "ucx", "ws", "wss", ""):
+        raise ValueError(f"unknown scheme {parts.scheme!r}")
     if parts.scheme != "tcp" or parts.hostname is None or parts.port is None:
         return
     with socket.create_connection((parts.hostname, parts.port), timeout=CONNECT_TIMEOUT):
@@ -90,7 +98,7 @@ class DaskEngine:
         try:
             _reachable(address)
             self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as err:
+        except (OSError, TimeoutError, ValueError, TypeError) as err:
             raise InvalidInput(f"--scheduler {address!r}: cannot reach a Dask scheduler there ({err}); "
                                "allowed: the address a running `dask scheduler` prints, e.g. "
                                "tcp://HOST:8786", field="scheduler") from None
