@@ -189,7 +189,7 @@ def _exports(result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
         if franka is not None:
             files.append((base + ".franka.csv", franka))
         if samples is not None and "csv" in outputs.exports:
-            files.append((base + ".csv", samples.to_csv()))
+            files.append((base + ".csv", samples.to_csv().encode()))
         if samples is not None and "joint_trajectory" in outputs.exports:
             files.append((base + ".joint_trajectory.json", json.dumps(samples.to_joint_trajectory()).encode()))
     if outputs.plots:

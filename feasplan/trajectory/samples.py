@@ -19,6 +19,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -183,14 +184,20 @@ class JointSamples:
         return ["t [s]", *(f"{kind}.{name} [{unit}{suffix}]" for kind, suffix in kinds
                            for name, unit in zip(self.joint_names, units, strict=True))]
 
-    def to_csv(self) -> bytes:
-        """A header row, then one row per sample: ``t, q…, q̇…, q̈…`` (full precision)."""
+    def to_csv(self, path: str | os.PathLike | None = None) -> str:
+        """A header row (:meth:`columns`), then one row per sample: ``t, q…, q̇…, q̈…`` (full
+        precision); the text, also written to ``path`` (whole or not at all) when given."""
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         writer.writerow(self.columns())
         for row in np.column_stack([self.t, self.q, self.qd, self.qdd]) + 0.0:  # no -0.0
             writer.writerow([repr(float(v)) for v in row])
-        return buf.getvalue().encode()
+        text = buf.getvalue()
+        if path is not None:
+            from ..util.files import write_atomic
+
+            write_atomic(os.fspath(path), text.encode())
+        return text
 
     def to_joint_trajectory(self) -> dict[str, object]:
         """The ROS 2 ``trajectory_msgs/JointTrajectory`` fields: ``joint_names`` and

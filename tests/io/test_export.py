@@ -62,9 +62,12 @@ def test_samples_at_500_hz_follow_the_plan(jerk_plan):
         np.testing.assert_allclose(s.qdd[k], 0.0, atol=1e-9)
 
 
-def test_csv_parses_back_and_matches_the_plan(jerk_plan):
+def test_csv_parses_back_and_matches_the_plan(jerk_plan, tmp_path):
+    """to_csv() is the text (str) and, given a path, writes the same text there."""
     s = jerk_plan.sample(rate=1000)
-    rows = list(csv.reader(io.StringIO(s.to_csv().decode())))
+    text = s.to_csv(tmp_path / "plan.csv")
+    assert isinstance(text, str) and (tmp_path / "plan.csv").read_text() == text
+    rows = list(csv.reader(io.StringIO(text)))
     assert rows[0] == ["t [s]", "q.q1 [rad]", "q.q2 [rad]", "qd.q1 [rad/s]", "qd.q2 [rad/s]", "qdd.q1 [rad/s²]",
                        "qdd.q2 [rad/s²]"]
     data = np.array(rows[1:], dtype=float)
