@@ -9,33 +9,48 @@ The pipeline: build a request (:class:`TrackRequest`, :class:`ExitRequest`,
 :func:`plan_track` do both from plain arguments.
 """
 
+import importlib
 import logging
 
 from ._version import __version__
-from .analysis.cases import CASES
-from .analysis.self_motion import SelfMotion, trace_self_motion
-from .analysis.singularity import Feasibility, Singularity, analyze
-from .checks import Check
-from .errors import (
-    FeasplanError,
-    InvalidFormula,
-    InvalidInput,
-    InvalidProblem,
-    InvalidRobotSpec,
-    NotSingular,
-    PlanningError,
-)
-from .planning import PlanOptions, PlanResult, Verification, plan, plan_approach, plan_exit, plan_track
-from .reasons import Reason, Why
-from .request.base import Request
-from .request.path_spec import PathSpec
-from .request.settings import Gains, Law, PathKind, Task, VerifySettings
-from .request.tasks import ApproachRequest, ExitRequest, TrackRequest
-from .robots import JointLimits, Robot, catalog, make_robot
-from .status import Status
-from .trajectory.reference import formula_trajectory
+
+_HOMES = {
+    ".analysis.cases": ("CASES",),
+    ".analysis.self_motion": ("SelfMotion", "trace_self_motion"),
+    ".analysis.singularity": ("Feasibility", "Singularity", "analyze"),
+    ".checks": ("Check",),
+    ".errors": ("FeasplanError", "InvalidFormula", "InvalidInput", "InvalidProblem", "InvalidRobotSpec",
+                "NotSingular", "PlanningError"),
+    ".planning": ("PlanOptions", "PlanResult", "Verification", "plan", "plan_approach", "plan_exit", "plan_track"),
+    ".reasons": ("Reason", "Why"),
+    ".request.base": ("Request",),
+    ".request.path_spec": ("PathSpec",),
+    ".request.settings": ("Gains", "Law", "PathKind", "Task", "VerifySettings"),
+    ".request.tasks": ("ApproachRequest", "ExitRequest", "TrackRequest"),
+    ".robots": ("JointLimits", "Robot", "catalog", "make_robot"),
+    ".status": ("Status",),
+    ".trajectory.reference": ("formula_trajectory",),
+}
+"""Where each public name lives; imported on first use (PEP 562), so ``import feasplan`` and
+the command line's start cost what they use (casadi, numpy, pydantic load with the first
+name that needs them)."""
+
+_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+
+def __getattr__(name: str) -> object:
+    module = _HOME_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module 'feasplan' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
 
 
 __all__ = [

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 
@@ -24,6 +26,10 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_INVALID, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def _fail(prog: str, err: Exception) -> int:
@@ -283,16 +289,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``feasplan`` console script; returns the exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Entry point of the ``feasplan`` console script; returns the exit code. A Ctrl-C at any
+    point — the imports the parser needs included (``import feasplan`` itself imports
+    nothing heavy) — is one line and exit code 130."""
     try:
-        return args.func(args)
-    except FeasplanError as err:
-        return _fail(f"feasplan {args.command}", err)
+        if threading.current_thread() is threading.main_thread():
+            # SIGTERM like Ctrl-C until a batch takes over; Ctrl-C even where the parent left it
+            # ignored (pytest-xdist's workers do, and a batch handles both from its start anyway)
+            signal.signal(signal.SIGTERM, _interrupt)
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        try:
+            return args.func(args)
+        except FeasplanError as err:
+            return _fail(f"feasplan {args.command}", err)
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+        print("feasplan: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -161,6 +161,14 @@ class _Signals:
         self.received = name
         raise _Stop(name)
 
+    def check(self) -> None:
+        """Raise :class:`_Stop` if a stop signal came: the handler's own raise is lost when it
+        runs inside a finalizer (a casadi object's ``__del__`` during garbage collection
+        swallows it — SIGTERM was "lost" in 1 of 8 loadings), so the batch also checks here,
+        once a problem."""
+        if self.received is not None:
+            raise _Stop(self.received)
+
 
 class _Stop(KeyboardInterrupt):
     """The first stop signal, raised where the batch is (a KeyboardInterrupt: no ``except
@@ -240,7 +248,8 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
                 early.prestart(guess)  # the workers' imports overlap the loading
             signals.engine = early
             jobs, loaded, resumed = _prepare(iter_files(files), out, outputs, rows, stems, resume,
-                                             keep=workers == 0 or (workers is None and early is None))
+                                             keep=workers == 0 or (workers is None and early is None),
+                                             check=signals.check)
             ours = set(stems.values())
             for stem in out.result_stems():  # results of problems this batch does not hold
                 if stem not in ours:
@@ -263,6 +272,7 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
             last_summary = time.monotonic()
             try:
                 for result in engine.run(jobs, outputs):
+                    signals.check()
                     with _Quiet():
                         _write_result(out, result, report)
                         rows[result.index] = result.summary
@@ -272,11 +282,15 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
                     record(result.summary)
             finally:
                 engine.close()
-        except _Stop as stop:
+        except (_Stop, Exception) as stop:
+            # a stop signal's raise inside casadi comes back as another error (its Function
+            # returns None: "'NoneType' object has no attribute 'ravel'"): still the stop
+            if not isinstance(stop, _Stop) and (signals.received is None or isinstance(stop, OutputError)):
+                raise
             with _Quiet():
                 summaries = [rows[i] for i in sorted(rows)]
                 _write_summary(out, rows, stems, report)
-            name = str(stop)
+            name = str(stop) if isinstance(stop, _Stop) else str(signals.received)
             raise BatchInterrupted(f"interrupted by {name}", summaries, name) from None
         except OutputError:
             with _Quiet():
@@ -294,7 +308,8 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
 
 
 def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs, rows: dict[int, Summary],
-             stems: dict[int, str], resume: bool, keep: bool) -> tuple[list[Job], dict[int, LoadedProblem], int]:
+             stems: dict[int, str], resume: bool, keep: bool,
+             check: Callable[[], None] = lambda: None) -> tuple[list[Job], dict[int, LoadedProblem], int]:
     """Jobs of the valid problems (requests dropped unless ``keep``), invalid ones written
     at once, resumed ones kept: fills ``rows`` and ``stems``."""
     used: set[str] = set()
@@ -302,6 +317,7 @@ def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs
     loaded: dict[int, LoadedProblem] = {}
     resumed = 0
     for index, item in enumerate(problems):
+        check()  # a stop signal whose raise a finalizer swallowed
         stem = stems[index] = file_stem(item.name, used)
         if item.request is None:
             summary = Summary.failure(item.name, item.source, Status.INVALID, item.error or "invalid", item.expect)

@@ -315,3 +315,26 @@ def test_single_problem_runs_in_process_with_its_timeout_and_ctrl_c(tmp_path):
     code, _, err = finish(proc, timeout=20)
     assert code == 130 and "interrupted by SIGINT" in err
     assert summary_rows(out) == [] and not results_on_disk(out)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_stop_signal_at_any_moment_of_start_up_and_loading_stops_the_batch(tmp_path, sig):
+    """SIGINT/SIGTERM during the imports, the early workers' start and the loading of 400
+    problems: every time exit 130 within seconds and one line, never a traceback, never lost
+    (a raise inside a casadi call or a finalizer used to be swallowed or come back as
+    AttributeError 'ravel')."""
+    from feasplan.bench.scaling import write_batch_problems
+
+    src = write_batch_problems(batch_problems(400, seed=5), str(tmp_path / "p"))
+    def like_a_terminal() -> None:  # pytest-xdist's workers ignore SIGINT, and children inherit that
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    for k, delay in enumerate((0.1, 0.4, 0.9, 1.4)):  # (before 0.05 s the interpreter itself starts)
+        proc = feasplan("plan", src, "--out", str(tmp_path / f"out{k}"), "--quiet", preexec_fn=like_a_terminal)
+        time.sleep(delay)
+        proc.send_signal(sig)
+        code, _, err = finish(proc, timeout=30)
+        # 130, or ended by the signal itself (-2, which a shell also reports as 130)
+        assert code in (130, -2), (delay, code, err[-800:])
+        assert "interrupted" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, \
+            (delay, err[-800:])

@@ -36,17 +36,20 @@ def main(read_fd: int, write_fd: int) -> None:
     from ..jobs import run_job
     from ..warmup import warm_imports
 
-    warm_imports()
-    outbox.send("ready")
-    while True:
-        try:
-            message = inbox.recv()
-        except EOFError:
-            return
-        if message is None:
-            return
-        job, outputs = message
-        outbox.send(run_job(job, outputs))
+    try:
+        warm_imports()
+        outbox.send("ready")
+        while True:
+            try:
+                message = inbox.recv()
+            except EOFError:
+                return
+            if message is None:
+                return
+            job, outputs = message
+            outbox.send(run_job(job, outputs))
+    except (BrokenPipeError, ConnectionResetError):  # the batch is gone (Ctrl-C, kill): leave quietly
+        os._exit(0)
 
 
 if __name__ == "__main__":
