@@ -172,17 +172,19 @@ def parse_urdf(path: str | Path) -> UrdfModel:
         raise InvalidRobotSpec(f"robot urdf: {source!r}: the root element must be <robot>, "
                                f"got <{root.tag}>")
     links: list[str] = []
+    known: set[str] = set()  # membership in O(1): a 5,000-link file took a minute with the list
     for element in root.findall("link"):
         name = element.get("name")
         if not name:
             raise InvalidRobotSpec(f"robot urdf: {source!r}: a <link> has no name")
-        if name in links:
+        if name in known:
             raise InvalidRobotSpec(f"robot urdf: {source!r}: link {name!r} is defined twice")
         links.append(name)
+        known.add(name)
     joints: dict[str, UrdfJoint] = {}
     names: set[str] = set()
     for element in root.findall("joint"):
-        joint = _parse_joint(element, source, links)
+        joint = _parse_joint(element, source, known)
         if joint.name in names:
             raise InvalidRobotSpec(f"robot urdf: {source!r}: joint {joint.name!r} is defined twice")
         if joint.child in joints:
@@ -196,14 +198,23 @@ def parse_urdf(path: str | Path) -> UrdfModel:
     if len(roots) != 1:
         raise InvalidRobotSpec(f"robot urdf: {source!r}: the links must form one tree with one "
                                f"root, found roots: {_list(roots)}")
-    for link in links:  # with one root, a link off the tree sits on a cycle
-        if len(model._ancestors(link)) > len(links):
+    children: dict[str, list[str]] = {}
+    for child, joint in joints.items():
+        children.setdefault(joint.parent, []).append(child)
+    reached, stack = {roots[0]}, [roots[0]]
+    while stack:  # every link below the one root, in O(links)
+        for child in children.get(stack.pop(), ()):
+            if child not in reached:
+                reached.add(child)
+                stack.append(child)
+    for link in links:  # with one root, a link off the tree sits on (or below) a cycle
+        if link not in reached:
             raise InvalidRobotSpec(f"robot urdf: {source!r}: the joints form a cycle "
                                    f"through {link!r}")
     return model
 
 
-def _parse_joint(element: ET.Element, source: str, links: list[str]) -> UrdfJoint:
+def _parse_joint(element: ET.Element, source: str, links: set[str]) -> UrdfJoint:
     name = element.get("name")
     where = f"robot urdf: {source!r}: joint {name!r}"
     if not name:
@@ -218,7 +229,7 @@ def _parse_joint(element: ET.Element, source: str, links: list[str]) -> UrdfJoin
         link = None if sub is None else sub.get("link")
         if link not in links:
             raise InvalidRobotSpec(f"{where}: <{tag} link={link!r}> is not a link of the file"
-                                   f"{did_you_mean(str(link), links)}")
+                                   f"{did_you_mean(str(link), sorted(links))}")
         ends[tag] = link
     origin = element.find("origin")
     xyz = _triple(origin, "xyz", (0.0, 0.0, 0.0), where + " <origin>")

@@ -242,3 +242,29 @@ def test_malformed_kinematics(tmp_path, joints, message):
     """Bad limits, origins, axes, links and non-tree structures are rejected by joint name."""
     with pytest.raises(InvalidRobotSpec, match=message):
         make_robot({"urdf": write_urdf(tmp_path, joints), "tip": "b"})
+
+
+def test_a_5000_link_urdf_is_checked_in_linear_time(tmp_path):
+    """A 5,000-link chain (fixed joints) and the same with a cycle: parsed or refused in well
+    under a second each (the link and cycle checks were quadratic: 37–72 s)."""
+    import time
+
+    from feasplan.robots.urdf import parse_urdf
+
+    n = 5000
+    links = "".join(f'<link name="l{i}"/>' for i in range(n))
+    joints = "".join(f'<joint name="j{i}" type="fixed"><parent link="l{i}"/><child link="l{i + 1}"/></joint>'
+                     for i in range(n - 1))
+    (tmp_path / "long.urdf").write_text(f'<robot name="long">{links}{joints}</robot>')
+    t0 = time.perf_counter()
+    model = parse_urdf(tmp_path / "long.urdf")
+    assert len(model.links) == n and time.perf_counter() - t0 < 1.0
+    # l0 → … → l4999 plus l4999 → l2500 would give l2500 two parents; a cycle off the root instead:
+    cyc = "".join(f'<joint name="c{i}" type="fixed"><parent link="m{i}"/><child link="m{(i + 1) % 3}"/></joint>'
+                  for i in range(3))
+    (tmp_path / "cycle.urdf").write_text(f'<robot name="c">{links}<link name="m0"/><link name="m1"/>'
+                                         f'<link name="m2"/>{joints}{cyc}</robot>')
+    t0 = time.perf_counter()
+    with pytest.raises(InvalidRobotSpec, match="the joints form a cycle through 'm0'"):
+        parse_urdf(tmp_path / "cycle.urdf")
+    assert time.perf_counter() - t0 < 1.0
