@@ -31,6 +31,7 @@ from ..report.summary import Summary, invalid_document, plain, result_document
 from ..request.base import Request
 from ..status import Status
 from ..trajectory.samples import EXPORT_FORMATS, sample_times
+from ..util.json_bytes import json_bytes
 
 __all__ = ["Job", "JobResult", "Outputs", "run_job", "problem_digest", "failed_result", "document_bytes"]
 
@@ -122,9 +123,9 @@ def problem_digest(request: Request, expect: str, outputs: Outputs) -> str:
 
 
 def document_bytes(document: dict[str, object]) -> bytes:
-    """Strict JSON (no NaN) on one line: ``indent=`` would force the pure-Python encoder
-    (3.6 ms a result); ``python -m json.tool FILE`` shows it indented."""
-    return json.dumps(document, separators=(",", ":"), allow_nan=False).encode()
+    """Strict JSON on one line (:func:`~feasplan.util.json_bytes.json_bytes`: orjson, 0.18 ms
+    a 2R result against 3.6 ms); ``python -m json.tool FILE`` shows it indented."""
+    return json_bytes(document)
 
 
 def _with_batch_fields(document: dict[str, object], summary: Summary, digest: str) -> dict[str, object]:
@@ -191,7 +192,7 @@ def _exports(result, stem: str, outputs: Outputs) -> list[tuple[str, bytes]]:
         if samples is not None and "csv" in outputs.exports:
             files.append((base + ".csv", samples.to_csv().encode()))
         if samples is not None and "joint_trajectory" in outputs.exports:
-            files.append((base + ".joint_trajectory.json", json.dumps(samples.to_joint_trajectory()).encode()))
+            files.append((base + ".joint_trajectory.json", json_bytes(samples.to_joint_trajectory())))
     if outputs.plots:
         try:
             from ..report.png import plot_png

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -20,6 +19,7 @@ from ..planning.result import PlanResult
 from ..reasons import Reason
 from ..status import Status
 from ..util.files import write_atomic
+from ..util.json_bytes import json_bytes
 
 __all__ = ["Summary", "result_document", "invalid_document", "write_atomic", "write_json",
            "summary_csv", "format_table", "SUMMARY_COLUMNS", "plain"]
@@ -197,10 +197,9 @@ def invalid_document(summary: Summary, traceback: str | None = None) -> dict[str
 
 
 def write_json(path: str, document: dict[str, object]) -> None:
-    """``path`` ← the document as strict JSON (no NaN), atomically, on one line: ``indent=``
-    would force the pure-Python encoder (3.6 ms a result, a quarter of a 2R plan);
-    ``python -m json.tool FILE`` shows it indented."""
-    write_atomic(path, json.dumps(document, separators=(",", ":"), allow_nan=False).encode())
+    """``path`` ← the document as strict JSON (:func:`~feasplan.util.json_bytes.json_bytes`),
+    atomically, on one line; ``python -m json.tool FILE`` shows it indented."""
+    write_atomic(path, json_bytes(document))
 
 
 def _fmt(v: object, spec: str = ".3g") -> str:
