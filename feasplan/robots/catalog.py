@@ -26,6 +26,7 @@ both keys), so ``make_robot(robot.spec)`` rebuilds the same robot.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Callable, Mapping
 
 from ..errors import InvalidRobotSpec, did_you_mean
@@ -114,10 +115,57 @@ def make_robot(spec: object, **overrides: object) -> Robot:
         values[key] = check_parameter(name, key, value, entry.parameters[key])
     for key, p in entry.parameters.items():
         values.setdefault(key, p.default)
+    key = _cache_key(name, {k: values[k] for k in params})
+    if key is not None and key in _BUILT:
+        _BUILT.move_to_end(key)
+        return _BUILT[key]
     robot = entry.build(**values)
     spec = {"model": name, **{k: values[k] for k in params}}
-    for key in MODIFIER_PARAMETERS:  # canonical, JSON-ready: lock by joint name, tool in full
-        if key in spec and key in robot.params:
-            spec[key] = robot.params[key]
+    for mod in MODIFIER_PARAMETERS:  # canonical, JSON-ready: lock by joint name, tool in full
+        if mod in spec and mod in robot.params:
+            spec[mod] = robot.params[mod]
     robot.spec = spec
+    if key is not None:
+        _BUILT[key] = robot
+        while len(_BUILT) > ROBOT_CACHE_SIZE:
+            _BUILT.popitem(last=False)
     return robot
+
+
+ROBOT_CACHE_SIZE = 32
+"""Robots kept by :func:`make_robot`, the least recently used dropped first: a batch builds the
+same robot for every problem (the loader, the request, a worker each), and a UR5 costs
+~36 ms, a 2R 2.4 ms."""
+
+_BUILT: OrderedDict[str, Robot] = OrderedDict()
+
+
+def _cache_key(name: str, given: Mapping[str, object]) -> str | None:
+    """What identifies a build: the model and its given parameters as canonical JSON, with a
+    URDF file's size and modification time (an edited file is read again); ``None`` (no
+    caching) for values JSON cannot hold."""
+    import json
+    import os
+
+    try:
+        text = json.dumps({"model": name, **given}, sort_keys=True, default=_plain_value)
+    except (TypeError, ValueError):
+        return None
+    urdf = given.get("urdf")
+    if isinstance(urdf, (str, os.PathLike)):
+        try:
+            info = os.stat(urdf)
+        except OSError:
+            return None  # the build reports the missing file
+        text += f"|{os.path.abspath(urdf)}|{info.st_size}|{info.st_mtime_ns}"
+    return text
+
+
+def _plain_value(value: object) -> object:
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(type(value).__name__)

@@ -25,6 +25,10 @@ from .limits import JointLimits
 
 __all__ = ["Robot", "symbols"]
 
+CENTRED_CACHE_SIZE = 16
+"""Charts centred at distinct configurations a robot keeps (:meth:`Robot.centred_at`)."""
+
+
 
 @dataclass(eq=False)
 class Robot:
@@ -230,9 +234,16 @@ class Robot:
         named configuration), or itself when its chart has no centre."""
         if self.recentre is None:
             return self
-        robot = self.recentre(self.configuration(q_ref, "q_ref"))
-        robot.spec = self.spec
-        return robot
+        q = self.configuration(q_ref, "q_ref")
+        key = q.tobytes()
+        cache = self.__dict__.setdefault("_centred", {})
+        if key not in cache:  # a batch centres the same robot at the same q for each problem
+            if len(cache) >= CENTRED_CACHE_SIZE:
+                cache.pop(next(iter(cache)))
+            robot = self.recentre(q)
+            robot.spec = self.spec
+            cache[key] = robot
+        return cache[key]
 
     def geometric_jacobian(self, q: object) -> np.ndarray:
         """The geometric Jacobian ``[J_v; J_ω]`` (6, n) of the tip in the base frame: linear

@@ -61,3 +61,38 @@ def test_bad_configurations(q):
 
 def test_parse_spec():
     assert parse_robot_spec("planar2r: l1 = 2 , l2=0.5") == ("planar2r", {"l1": 2.0, "l2": 0.5})
+
+
+def test_robots_are_built_once_per_spec_and_centred_once_per_q(tmp_path):
+    """make_robot returns the robot it built for the same spec (the model and its parameters,
+    in any order), a new one for another spec or an edited URDF; centred_at returns the robot
+    it centred at the same q."""
+    import importlib
+    import shutil
+
+    from paths import ROBOT_DATA
+
+    from feasplan import make_robot
+
+    cat = importlib.import_module("feasplan.robots.catalog")  # (feasplan.robots.catalog is also a function)
+
+    a = make_robot({"model": "planar2r", "l1": 1.0, "l2": 0.6})
+    assert make_robot({"l2": 0.6, "model": "planar2r", "l1": 1.0}) is a
+    assert make_robot({"model": "planar2r", "l1": 1.0, "l2": 0.7}) is not a
+    ur5 = make_robot("ur5")
+    q = ur5.named_configurations["elbow"]
+    assert ur5.centred_at(q) is ur5.centred_at(q.copy())
+    assert ur5.centred_at(q + 0.1) is not ur5.centred_at(q)
+    np.testing.assert_allclose(ur5.centred_at(q).chart_centre, ur5.tip_pose(q)[1], atol=1e-15)
+    urdf = tmp_path / "arm.urdf"
+    shutil.copy(ROBOT_DATA / "panda.urdf", urdf)
+    first = make_robot({"urdf": str(urdf), "task": "pose"})
+    assert make_robot({"urdf": str(urdf), "task": "pose"}) is first
+    text = urdf.read_text().replace('velocity="2.175"', 'velocity="1.0"', 1)
+    urdf.write_text(text)
+    import os
+
+    os.utime(urdf, ns=(os.stat(urdf).st_atime_ns, os.stat(urdf).st_mtime_ns + 1_000_000))
+    again = make_robot({"urdf": str(urdf), "task": "pose"})
+    assert again is not first and again.limits.velocity[0] == 1.0
+    assert len(cat._BUILT) <= cat.ROBOT_CACHE_SIZE
