@@ -172,6 +172,9 @@ class Reason(str, Enum):
     CONTINUATION_STOPS = ("continuation_stops", "the joint path stops at σ = {sigma:.3g}: no configuration near "
                           "q = {q} meets the path there (relative residual {residual:.3g}); the line leaves the "
                           "workspace, or the singular set it runs along", "a nearer goal")
+    SELF_MOTION_TRAVEL = ("self_motion_travel", "the self-motion {way} swings {joint} {travel:.3g} rad, more than "
+                          "self_motion.max_joint_travel = {bound:.3g} rad",
+                          "a larger self_motion.max_joint_travel, the other way (branch), or another goal")
     CONTINUATION_CREEPS = ("continuation_creeps", "the joint path creeps: {steps} continuation steps by σ = "
                            "{sigma:.3g} (at q = {q}; the corrector keeps sliding along the kernel)",
                            "a nearer goal, or a lock that removes the redundancy")

@@ -169,8 +169,10 @@ def _request(model: TrackProblem | ExitProblem | ApproachProblem, base_dir: str,
         elif isinstance(goal, PoseGoalModel):
             goal = PoseGoal.from_model(goal, angle_scale=deg)
         # chart goals in a file are written in the chart centred at q_singular
-        return ExitRequest(goal=goal, goal_chart=GoalChart.Q_SINGULAR, path=path, **common)
-    return ApproachRequest(q_start=_configuration(model.q_start, "q_start", deg), path=path, **common)
+        return ExitRequest(goal=goal, goal_chart=GoalChart.Q_SINGULAR, path=path,
+                           max_self_motion_travel=_scaled(model.self_motion.max_joint_travel, deg), **common)
+    return ApproachRequest(q_start=_configuration(model.q_start, "q_start", deg), path=path,
+                           max_self_motion_travel=_scaled(model.self_motion.max_joint_travel, deg), **common)
 
 
 def problem_from_mapping(data: object, *, name: str, source: str,

@@ -88,6 +88,14 @@ class VerifyModel(Section):
                                                              f"size, > 0 (default {DEFAULT_TOLERANCE:g})")
 
 
+class SelfMotionModel(Section):
+    """``self_motion:`` — bounds on a plan through the self-motion (``a = 0``, docs/method.md §7)."""
+
+    max_joint_travel: Number | None = Field(None, description="exit/approach: the most any joint may swing "
+                                                              "during the self-motion [rad] (default: no "
+                                                              "bound)")
+
+
 class TrajectoryModel(Section):
     """``trajectory:`` — a track's prescribed ``ξ(t)``."""
 
@@ -142,6 +150,8 @@ class ExitProblem(_ProblemBase):
     """Leave the singular configuration (or a measured one near it) for a task-space goal."""
 
     task: Literal["exit"] = Field(description="track | exit | approach (required)")
+    self_motion: SelfMotionModel = Field(default_factory=SelfMotionModel, description="exit only: bounds on "
+                                         "a plan through the self-motion ({max_joint_travel: rad})")
     goal: Vector | EscapeGoalModel | PoseGoalModel = Field(
         description="exit only: a pose {position: [x, y, z], rpy | quaternion | rotvec: […], relative, frame}, "
                     "the task coordinates (m numbers; 6-DOF orientation in the chart centred at q_singular), "
@@ -156,6 +166,8 @@ class ApproachProblem(_ProblemBase):
     task: Literal["approach"] = Field(description="track | exit | approach (required)")
     q_start: Configuration = Field(description="approach only: the regular start configuration (n "
                                                "numbers or a name)")
+    self_motion: SelfMotionModel = Field(default_factory=SelfMotionModel, description="approach only: bounds "
+                                         "on a plan through the self-motion ({max_joint_travel: rad})")
     path: Path = Field("line", description="exit/approach: line | free | {waypoints: [[…], …]} "
                                            "(default line)")
 
@@ -192,7 +204,7 @@ def json_schema() -> dict[str, Any]:
 def problem_keys() -> tuple[str, ...]:
     """Every key a problem may have, in the order of the README."""
     order = ("name", "robot", "task", "unit", "q_singular", "trajectory", "goal", "path", "q_start", "branch",
-             "limits", "verify", "expect")
+             "limits", "self_motion", "verify", "expect")
     known = {k for model in TASK_MODELS.values() for k in model.model_fields}
     return tuple(k for k in order if k in known)
 
@@ -201,7 +213,7 @@ SECTIONS: dict[str, type[BaseModel]] = {"limits": LimitsModel, "verify": VerifyM
                                          "limits.joint_position": PositionLimitsModel,
                                          "verify.gains": GainsModel, "trajectory": TrajectoryModel,
                                          "path": WaypointsModel, "goal": EscapeGoalModel,
-                                         "goal.escape": EscapeModel}
+                                         "goal.escape": EscapeModel, "self_motion": SelfMotionModel}
 
 
 POSE_KEYS = tuple(PoseGoalModel.model_fields)

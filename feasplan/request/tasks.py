@@ -40,7 +40,7 @@ from ..robots.limits import JointLimits
 from ..robots.robot import Robot
 from ..trajectory.paths import FormulaPath
 from ..trajectory.reference import Trajectory
-from ..util.arrays import entries, fmt_vec, short_repr
+from ..util.arrays import as_scalar, entries, fmt_vec, short_repr
 from ..util.values import set_fields
 from .base import Request, checked_configuration, describe_configuration
 from .goals import START_RTOL, EscapeGoal, GoalChart, goal_in_chart, is_escape_mapping
@@ -146,6 +146,8 @@ class ExitRequest(Request):
         escape: the :class:`~feasplan.request.goals.EscapeGoal`, or ``None``.
         path: the :class:`~feasplan.request.path_spec.PathSpec`.
         measured_start: shape ``(n,)``, or ``None``.
+        max_self_motion_travel: the most any joint may swing during a self-motion phase
+            [rad] (``self_motion: {max_joint_travel}`` in a problem file), or ``None``.
     """
 
     task: ClassVar[Task] = Task.EXIT
@@ -153,13 +155,15 @@ class ExitRequest(Request):
     escape: EscapeGoal | None
     path: PathSpec
     measured_start: np.ndarray | None
+    max_self_motion_travel: float | None
 
     def __init__(self, *, robot: Robot, q_singular: object, goal: object, goal_chart: GoalChart | str = "robot",
                  path: PathSpec | str | Mapping[str, object] = PathKind.LINE.value,
                  measured_start: object | None = None, limits: JointLimits | None = None,
                  verify: VerifySettings | Mapping[str, object] | None = None, branch: int | None = None,
-                 name: str = "") -> None:
+                 name: str = "", max_self_motion_travel: object | None = None) -> None:
         self._store_common(robot, q_singular, limits, verify, branch, name)
+        set_fields(self, max_self_motion_travel=_travel(max_self_motion_travel))
         chart = GoalChart.parse(goal_chart, "goal_chart", "goal chart")
         escape = EscapeGoal.from_mapping(goal) if is_escape_mapping(goal) else goal
         if isinstance(escape, EscapeGoal):
@@ -180,7 +184,8 @@ class ExitRequest(Request):
 
     def _arguments(self) -> dict[str, object]:
         return {**super()._arguments(), "goal": self.escape if self.escape is not None else self.goal,
-                "goal_chart": GoalChart.Q_SINGULAR, "path": self.path, "measured_start": self.measured_start}
+                "goal_chart": GoalChart.Q_SINGULAR, "path": self.path, "measured_start": self.measured_start,
+                "max_self_motion_travel": self.max_self_motion_travel}
 
     def with_goal(self, goal: np.ndarray, branch: int | None) -> ExitRequest:
         """The same exit to another goal (task coordinates in this request's chart), on ``branch``."""
@@ -200,7 +205,7 @@ class ExitRequest(Request):
 
     def _task_fields(self) -> dict[str, object]:
         goal = self.escape.to_dict() if self.escape is not None else self.goal.tolist()
-        return {"goal": goal, "path": self.path.to_value()}
+        return {"goal": goal, "path": self.path.to_value(), **_travel_field(self.max_self_motion_travel)}
 
 
 @dataclass(frozen=True, eq=False, init=False)
@@ -217,12 +222,14 @@ class ApproachRequest(Request):
     task: ClassVar[Task] = Task.APPROACH
     q_start: np.ndarray
     path: PathSpec
+    max_self_motion_travel: float | None
 
     def __init__(self, *, robot: Robot, q_singular: object, q_start: object,
                  path: PathSpec | str | Mapping[str, object] = PathKind.LINE.value, limits: JointLimits | None = None,
                  verify: VerifySettings | Mapping[str, object] | None = None, branch: int | None = None,
-                 name: str = "") -> None:
+                 name: str = "", max_self_motion_travel: object | None = None) -> None:
         self._store_common(robot, q_singular, limits, verify, branch, name)
+        set_fields(self, max_self_motion_travel=_travel(max_self_motion_travel))
         start = checked_configuration(self.robot, q_start, "q_start")
         check_configuration_in_chart(self.robot, start, "q_start")
         regular = analyze_in_chart(self.robot, start)
@@ -238,7 +245,25 @@ class ApproachRequest(Request):
         return self.q_start
 
     def _arguments(self) -> dict[str, object]:
-        return {**super()._arguments(), "q_start": self.q_start, "path": self.path}
+        return {**super()._arguments(), "q_start": self.q_start, "path": self.path,
+                "max_self_motion_travel": self.max_self_motion_travel}
 
     def _task_fields(self) -> dict[str, object]:
-        return {"q_start": self.q_start.tolist(), "path": self.path.to_value()}
+        return {"q_start": self.q_start.tolist(), "path": self.path.to_value(),
+                **_travel_field(self.max_self_motion_travel)}
+
+
+MAX_TRAVEL_FIELD = "self_motion.max_joint_travel"
+
+
+def _travel(value: object | None) -> float | None:
+    """``self_motion.max_joint_travel`` [rad] checked: ``None`` (no bound) or a positive number."""
+    if value is None:
+        return None
+    return as_scalar(value, MAX_TRAVEL_FIELD, positive=True,
+                     allowed="a positive number of radians (the most any joint may swing during the self-motion)")
+
+
+def _travel_field(value: float | None) -> dict[str, object]:
+    """The problem-file entry of the bound (nothing when there is none)."""
+    return {} if value is None else {"self_motion": {"max_joint_travel": value}}

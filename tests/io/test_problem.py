@@ -300,7 +300,7 @@ def test_field_help_covers_every_key_of_the_schema():
             prefix = {"LimitsModel": "limits.", "VerifyModel": "verify.", "GainsModel": "verify.gains.",
                       "TrajectoryModel": "trajectory.", "WaypointsModel": "path.", "EscapeGoalModel": "goal.",
                       "EscapeModel": "goal.escape.", "PoseGoalModel": "goal.",
-                      "PositionLimitsModel": "limits.joint_position."}.get(name, "")
+                      "PositionLimitsModel": "limits.joint_position.", "SelfMotionModel": "self_motion."}.get(name, "")
             assert prefix + key in help_, (name, key)
 
 

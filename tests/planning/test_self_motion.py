@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from factories import planar2r, planar2r_fk_numpy
 
-from feasplan import analyze, make_robot, plan_approach, plan_exit
+from feasplan import analyze, make_robot, plan, plan_approach, plan_exit
 from feasplan.analysis.self_motion import trace_self_motion
 from feasplan.analysis.third_order import third_order, third_order_rate
 from feasplan.reasons import Reason
@@ -348,3 +348,27 @@ def test_jerk_limited_exit_from_the_fold_compares_joints_clear_of_the_singularit
     assert near.any()  # the ill-conditioned zone is really there
     assert np.max(gap[near] * np.abs(sim.sigma_n[near])) < 1e-8
     assert res.verification.check("joint_reference").value < 1e-5
+
+
+@pytest.mark.parametrize(("bound", "status"), [(1.0, "infeasible"), (2.0, "ok")])
+def test_a_problem_can_bound_how_far_the_self_motion_swings_a_joint(tmp_path, bound, status):
+    """The PUMA wrist exit turns wrist_rotation and flange by π/2 each while the tool holds
+    its pose: `self_motion: {max_joint_travel: 1.0}` refuses both ways, naming the joint and
+    its swing; 2.0 lets it plan as without a bound. The bound round-trips through to_dict."""
+    from feasplan.io.loader import load_problems
+
+    (tmp_path / "p.yaml").write_text(
+        "name: wrist\nrobot: puma560\ntask: exit\nq_singular: wrist\n"
+        "goal: [0.3256, -0.1500, 1.4091, 0.2, 0.0, 0.0]\nlimits: {joint_velocity: [2.5, 2.5, 2.5, 5, 5, 5]}\n"
+        f"self_motion: {{max_joint_travel: {bound}}}\n")
+    (item,) = load_problems([str(tmp_path / "p.yaml")])
+    assert item.error is None, item.error
+    assert item.request.max_self_motion_travel == bound
+    assert item.request.to_dict()["self_motion"] == {"max_joint_travel": bound}
+    res = plan(item.request)
+    assert res.status == status, res.message
+    if status == "infeasible":
+        assert res.reason is Reason.SELF_MOTION_TRAVEL, res.message
+        assert "swings wrist_rotation 1.57 rad, more than self_motion.max_joint_travel = 1 rad" in res.message
+    else:
+        assert res.phases[0]["kind"] == "self_motion"

@@ -95,6 +95,15 @@ def _candidate(request: ExitRequest | ApproachRequest, joint_path, point: SelfMo
     """The self-motion to ``point``, then stages 1–3 from there; one candidate."""
     s, robot = request.analysis, request.robot
     at = fmt_vec(point.q)
+    grid = np.linspace(joint_path.s_start, joint_path.s_end, 201)
+    travel = np.ptp(joint_path.evaluate_many(grid)[0], axis=0)  # how far each joint swings [rad]
+    bound = request.max_self_motion_travel
+    if bound is not None and float(np.max(travel)) > bound:  # refused before anything is planned
+        worst = int(np.argmax(travel))
+        return Candidate(point.direction, Status.INFEASIBLE,
+                         Why(Reason.SELF_MOTION_TRAVEL, {"way": f"({_way(point.direction)})",
+                                                         "joint": robot.joint_names[worst],
+                                                         "travel": float(travel[worst]), "bound": bound}))
     with clock.stage("self_motion"):
         s_star = analyze_in_chart(robot, point.q, assume_rank=robot.n_joints - 1)
         line = plan_line(s_star, target)
@@ -113,8 +122,7 @@ def _candidate(request: ExitRequest | ApproachRequest, joint_path, point: SelfMo
     first = Phase(PhaseKind.SELF_MOTION, ConstantPath(s.x), joint_path, motion_timing.time_law, s.q, point.direction)
     second = exit_.timeline.pieces[0]
     timeline = Timeline((first, second), isinstance(request, ApproachRequest))
-    grid = np.linspace(joint_path.s_start, joint_path.s_end, 201)
-    travel = np.ptp(joint_path.evaluate_many(grid)[0], axis=0)  # how far each joint swings [rad]
+
     moved = [f"{n} {t:.3g} rad" for n, t in zip(robot.joint_names, travel, strict=True) if t > 1e-6]
     motion_text = (f"the self-motion (branch {point.direction:+d}: {_way(point.direction)}, {point.arc:.4g} rad: "
                    f"{', '.join(moved)} while the tool holds its pose)")
