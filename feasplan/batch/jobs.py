@@ -8,10 +8,11 @@ bytes of every file to write. Files are written by the batch's own process
 (:class:`~feasplan.batch.outdir.OutputDir`), never by workers, so ``summary.csv`` and the files
 always agree and a killed worker leaves nothing behind.
 
-The digest (:func:`problem_digest`) is a SHA-256 of the problem *as understood* — the
-request's canonical mapping (defaults filled in, named configurations resolved), the
-URDF's bytes for a URDF robot, the expected outcome — and of the feasplan version and
-the output options. ``--resume`` skips a problem whose JSON carries the same digest.
+The digest (:func:`problem_digest`) is a SHA-256 of the problem *as written* — its parsed
+mapping in canonical JSON, the URDF's bytes for a URDF robot, the expected outcome — and
+of the feasplan version and the output options: the batch's own process computes it
+without building the request (the workers build). ``--resume`` skips a problem whose JSON
+carries the same digest.
 """
 
 from __future__ import annotations
@@ -28,7 +29,6 @@ from ..errors import FeasplanError, InvalidInput, did_you_mean
 from ..io.loader import LoadedProblem, ProblemOrigin, rebuild
 from ..reasons import Reason
 from ..report.summary import Summary, invalid_document, plain, result_document
-from ..request.base import Request
 from ..status import Status
 from ..trajectory.samples import EXPORT_FORMATS, sample_times
 from ..util.json_bytes import json_bytes
@@ -109,16 +109,20 @@ class JobResult:
     attempts: int = 1
 
 
-def problem_digest(request: Request, expect: str, outputs: Outputs) -> str:
-    """SHA-256 (hex) of the problem as understood, the feasplan version and the outputs."""
-    canonical = {"request": plain(request.to_dict()), "expect": expect, "version": __version__,
+def problem_digest(origin: ProblemOrigin, expect: str, outputs: Outputs) -> str:
+    """SHA-256 (hex) of the problem as written (its parsed mapping, canonical JSON, and its
+    default name), the bytes of a URDF it names, the feasplan version and the outputs."""
+    canonical = {"problem": plain(origin.document), "name": origin.name, "expect": expect, "version": __version__,
                  "outputs": [outputs.plots, outputs.rate, list(outputs.exports), outputs.report,
                              outputs.export_unverified]}
-    digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":")).encode())
-    urdf = (request.robot.spec or {}).get("urdf") if isinstance(request.robot.spec, dict) else None
-    if isinstance(urdf, str) and os.path.isfile(urdf):
-        with open(urdf, "rb") as fh:
-            digest.update(fh.read())
+    digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"), default=str).encode())
+    robot = origin.document.get("robot") if isinstance(origin.document, dict) else None
+    urdf = robot.get("urdf") if isinstance(robot, dict) else None
+    if isinstance(urdf, str):
+        path = urdf if os.path.isabs(urdf) else os.path.join(origin.base_dir, urdf)
+        if os.path.isfile(path):
+            with open(path, "rb") as fh:
+                digest.update(fh.read())
     return digest.hexdigest()
 
 

@@ -17,9 +17,12 @@ batch.
   :class:`~feasplan.errors.BatchInterrupted` is raised (the command exits 130). A second
   signal ends the process at once.
 - **Resume** (``resume=True``): a problem whose JSON in the folder carries the same digest
-  (:func:`~feasplan.batch.jobs.problem_digest`: the problem as understood, the feasplan version,
+  (:func:`~feasplan.batch.jobs.problem_digest`: the problem as written, the feasplan version,
   the outputs) is not planned again and keeps its row; a problem that timed out or lost
   its worker is.
+- **Loading**: this process parses the files and makes the jobs (names, stems, digests);
+  each problem's request — its validation, its robot — is built where the job runs, under
+  the job's timeout, so a problem that is slow or hostile to build costs only itself.
 - **Memory**: only the summary rows and the small jobs are held, never the results.
 
 Exit codes (:func:`exit_code`): 0 when every problem shows its expected outcome (``ok``
@@ -39,7 +42,7 @@ from dataclasses import dataclass
 
 from .._version import __version__
 from ..errors import BatchInterrupted, InvalidInput, OutputError
-from ..io.loader import LoadedProblem, iter_files, problem_files
+from ..io.loader import LoadedProblem, PendingProblem, iter_pending, problem_files
 from ..report.summary import Summary, invalid_document, summary_csv
 from ..status import Status
 from .engines.base import Engine
@@ -247,9 +250,7 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
                 early = LocalPool(guess, timeout)
                 early.prestart(guess)  # the workers' imports overlap the loading
             signals.engine = early
-            jobs, loaded, resumed = _prepare(iter_files(files), out, outputs, rows, stems, resume,
-                                             keep=workers == 0 or (workers is None and early is None),
-                                             check=signals.check)
+            jobs, resumed = _prepare(iter_pending(files), out, outputs, rows, stems, resume, check=signals.check)
             ours = set(stems.values())
             for stem in out.result_stems():  # results of problems this batch does not hold
                 if stem not in ours:
@@ -267,7 +268,7 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
 
             for index in sorted(rows):
                 record(rows[index])
-            engine = _engine(early, jobs, workers, timeout, scheduler, loaded)
+            engine = _engine(early, jobs, workers, timeout, scheduler)
             signals.engine = engine
             last_summary = time.monotonic()
             try:
@@ -307,19 +308,18 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
     return BatchResult(summaries, out.path, files, time.perf_counter() - started, resumed)
 
 
-def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs, rows: dict[int, Summary],
-             stems: dict[int, str], resume: bool, keep: bool,
-             check: Callable[[], None] = lambda: None) -> tuple[list[Job], dict[int, LoadedProblem], int]:
-    """Jobs of the valid problems (requests dropped unless ``keep``), invalid ones written
-    at once, resumed ones kept: fills ``rows`` and ``stems``."""
+def _prepare(problems: Iterator[LoadedProblem | PendingProblem], out: OutputDir, outputs: Outputs,
+             rows: dict[int, Summary], stems: dict[int, str], resume: bool,
+             check: Callable[[], None] = lambda: None) -> tuple[list[Job], int]:
+    """Jobs of the problems that parsed (their requests are built where they run, under the
+    timeout), invalid ones written at once, resumed ones kept: fills ``rows`` and ``stems``."""
     used: set[str] = set()
     jobs: list[Job] = []
-    loaded: dict[int, LoadedProblem] = {}
     resumed = 0
     for index, item in enumerate(problems):
         check()  # a stop signal whose raise a finalizer swallowed
         stem = stems[index] = file_stem(item.name, used)
-        if item.request is None:
+        if isinstance(item, LoadedProblem):  # a file-level, shape or duplicate-name error
             summary = Summary.failure(item.name, item.source, Status.INVALID, item.error or "invalid", item.expect)
             doc = {**invalid_document(summary), "summary": summary.to_dict(), "digest": None,
                    "feasplan_version": __version__}
@@ -332,17 +332,15 @@ def _prepare(problems: Iterator[LoadedProblem], out: OutputDir, outputs: Outputs
                 out.replace_set(stem, files)
                 rows[index] = summary
             continue
-        job = Job(index, item.origin, item.name, item.source, item.expect, item.request.task.value, stem,
-                  problem_digest(item.request, item.expect, outputs))
+        job = Job(index, item.origin, item.name, item.source, item.expect, item.task, stem,
+                  problem_digest(item.origin, item.expect, outputs))
         kept = _resumable(out, job) if resume else None
         if kept is not None:
             rows[index] = kept
             resumed += 1
             continue
         jobs.append(job)
-        if keep:
-            loaded[index] = item
-    return jobs, loaded, resumed
+    return jobs, resumed
 
 
 def _resumable(out: OutputDir, job: Job) -> Summary | None:
@@ -357,13 +355,13 @@ def _resumable(out: OutputDir, job: Job) -> Summary | None:
 
 
 def _engine(early: LocalPool | None, jobs: list[Job], workers: int | None, timeout: float | None,
-            scheduler: str | None, loaded: dict[int, LoadedProblem]) -> Engine:
+            scheduler: str | None) -> Engine:
     if scheduler is not None:
         from .engines.dask import DaskEngine
 
         return DaskEngine(scheduler, timeout)
     if workers == 0 or early is None:  # asked for, or the default for one problem in one file
-        return InProcess(timeout, loaded)
+        return InProcess(timeout)
     early.resize(_workers_for(workers, len(jobs)) if workers is not None else default_workers(len(jobs)))
     return early
 

@@ -29,8 +29,8 @@ from .messages import one_line
 from .problem import problem_from_mapping
 from .schema import usable_name
 
-__all__ = ["LoadedProblem", "ProblemOrigin", "load_problems", "iter_problems", "iter_files", "problem_files",
-           "rebuild", "MAX_FILE_BYTES",
+__all__ = ["LoadedProblem", "PendingProblem", "ProblemOrigin", "load_problems", "iter_problems", "iter_files",
+           "iter_pending", "problem_files", "rebuild", "MAX_FILE_BYTES",
            "MAX_DEPTH", "MAX_NODES", "parse_yaml", "YAML_SUFFIXES", "FILE_KEYS"]
 
 YAML_SUFFIXES = (".yaml", ".yml")
@@ -139,6 +139,38 @@ def _yaml_message(path: str, exc: yaml.YAMLError) -> str:
     return one_line(f"{path}: malformed YAML{where}: {problem}{hint}")
 
 
+@dataclass(frozen=True)
+class PendingProblem:
+    """A problem parsed but not yet built (:func:`iter_pending`): what a batch needs to make a
+    job of it — the builder of the request (validation, the robot) runs where the job runs,
+    under its timeout.
+
+    Attributes:
+        name: its ``name:`` if usable, else the default from the file name.
+        source: ``"file.yaml"`` or ``"file.yaml#3"``.
+        expect: its ``expect:`` if a string, else ``ok`` (the build checks it).
+        task: its ``task:`` if a string, else ``""``.
+        origin: what the worker builds it from (:func:`rebuild`).
+    """
+
+    name: str
+    source: str
+    expect: str
+    task: str
+    origin: ProblemOrigin
+
+
+def _pending_checked(item: object, name: str, source: str, base_dir: str) -> LoadedProblem | PendingProblem:
+    """The problem as a :class:`PendingProblem` after the shape limits (an error item past
+    them, or when it is not a mapping at all)."""
+    if _shape_error(item) is not None or not isinstance(item, Mapping):
+        return _load_checked(item, name, source, base_dir)
+    label = usable_name(item.get("name")) or name
+    expect = item.get("expect") if isinstance(item.get("expect"), str) else "ok"
+    task = item.get("task") if isinstance(item.get("task"), str) else ""
+    return PendingProblem(label, source, expect, task, ProblemOrigin(item, name, source, base_dir))
+
+
 def _file_error(path: str, stem: str, message: str) -> LoadedProblem:
     return LoadedProblem(stem, path, None, one_line(message))
 
@@ -218,7 +250,10 @@ def _outside_link(path: str) -> str | None:
     return None if os.path.commonpath([folder, target]) == folder else target
 
 
-def _load_file(path: str) -> list[LoadedProblem]:
+def _load_file(path: str, pending: bool = False) -> list[LoadedProblem] | list[LoadedProblem | PendingProblem]:
+    """The problems of one file: built (:class:`LoadedProblem`), or with ``pending`` parsed
+    only (:class:`PendingProblem`; file-level and shape errors are error items either way)."""
+    check = _pending_checked if pending else _load_checked
     stem = Path(path).stem
     base_dir = os.path.dirname(path) or "."
     try:
@@ -257,10 +292,10 @@ def _load_file(path: str) -> list[LoadedProblem]:
             return [_file_error(path, stem, f"{path}: problems must be a non-empty list of "
                                             f"problems, got {short_repr(items)}; allowed: "
                                             f"{allowed}")]
-        return [_load_checked(item, f"{stem}-{i}", f"{path}#{i}", base_dir)
+        return [check(item, f"{stem}-{i}", f"{path}#{i}", base_dir)
                 for i, item in enumerate(items, start=1)]
     if isinstance(data, Mapping):
-        return [_load_checked(data, stem, path, base_dir)]
+        return [check(data, stem, path, base_dir)]
     return [_file_error(path, stem, f"{path}: expected a mapping, got {short_repr(data)}; "
                                     f"allowed: {allowed}")]
 
@@ -342,13 +377,25 @@ def iter_problems(paths: Sequence[str | os.PathLike] | str | os.PathLike) -> Ite
 def iter_files(files: Sequence[str]) -> Iterator[LoadedProblem]:
     """The problems of ``files`` (from :func:`problem_files`), one at a time, names checked
     for uniqueness across them."""
+    return _unique_names(files, pending=False)  # type: ignore[return-value]
+
+
+def iter_pending(files: Sequence[str]) -> Iterator[LoadedProblem | PendingProblem]:
+    """:func:`iter_files` without building: each valid-looking problem as a
+    :class:`PendingProblem` (a batch's workers build them), every file-level, shape or
+    duplicate-name error as an error :class:`LoadedProblem`."""
+    return _unique_names(files, pending=True)
+
+
+def _unique_names(files: Sequence[str], pending: bool) -> Iterator[LoadedProblem | PendingProblem]:
     first: dict[str, str] = {}
     for f in files:
-        for item in _load_file(f):
+        for item in _load_file(f, pending):
             if item.name in first:
                 duplicate = (f"duplicate problem name {item.name!r} (also in {first[item.name]}); "
                              "names must be unique in a batch")
-                error = (f"problem {item.name!r} ({item.source}): {duplicate}" if item.ok
+                valid = isinstance(item, PendingProblem) or item.ok
+                error = (f"problem {item.name!r} ({item.source}): {duplicate}" if valid
                          else f"{item.error}; also: {duplicate}")
                 item = LoadedProblem(item.name, item.source, None, error, item.expect, item.origin)
             else:

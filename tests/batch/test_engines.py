@@ -26,7 +26,7 @@ def test_in_process_runs_a_job_through_the_protocol(tmp_path):
 
     item = next(p for p in load_problems([str(PROBLEMS / "exit-2r-line.yaml")]) if p.ok)
     job = Job(0, item.origin, item.name, item.source, item.expect, item.request.task.value, "one",
-              problem_digest(item.request, item.expect, Outputs()))
+              problem_digest(item.origin, item.expect, Outputs()))
     engine: Engine = InProcess(None, {0: item})
     try:
         (result,) = list(engine.run([job], Outputs()))

@@ -329,7 +329,8 @@ def test_a_stop_signal_at_any_moment_of_start_up_and_loading_stops_the_batch(tmp
     def like_a_terminal() -> None:  # pytest-xdist's workers ignore SIGINT, and children inherit that
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
-    for k, delay in enumerate((0.1, 0.4, 0.9, 1.4)):  # (before 0.05 s the interpreter itself starts)
+    finish(feasplan("--version"))  # byte-compiled once: in a fresh clone the first start compiles for a second
+    for k, delay in enumerate((0.3, 0.6, 1.0, 1.4)):  # (the first ~0.1 s is the interpreter's own start-up)
         proc = feasplan("plan", src, "--out", str(tmp_path / f"out{k}"), "--quiet", preexec_fn=like_a_terminal)
         time.sleep(delay)
         proc.send_signal(sig)

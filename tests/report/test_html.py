@@ -243,7 +243,7 @@ def test_report_is_an_output_option():
     """The report flag is part of the digest (``--resume`` with and without it differ);
     no problem takes the index's file name."""
     item = next(i for i in load_problems([str(PROBLEMS[0])]) if i.ok)
-    assert problem_digest(item.request, "ok", Outputs()) != problem_digest(item.request, "ok", Outputs(report=True))
+    assert problem_digest(item.origin, "ok", Outputs()) != problem_digest(item.origin, "ok", Outputs(report=True))
     used: set[str] = set()
     assert file_stem("report", used) == "report~2" and file_stem("Report", used) == "Report~3"
 
