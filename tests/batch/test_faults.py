@@ -317,8 +317,7 @@ def test_single_problem_runs_in_process_with_its_timeout_and_ctrl_c(tmp_path):
     assert summary_rows(out) == [] and not results_on_disk(out)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_a_stop_signal_at_any_moment_of_start_up_and_loading_stops_the_batch(tmp_path, sig):
+def test_a_stop_signal_at_any_moment_of_start_up_and_loading_stops_the_batch(tmp_path):
     """SIGINT/SIGTERM during the imports, the early workers' start and the loading of 400
     problems: every time exit 130 within seconds and one line, never a traceback, never lost
     (a raise inside a casadi call or a finalizer used to be swallowed or come back as
@@ -330,7 +329,9 @@ def test_a_stop_signal_at_any_moment_of_start_up_and_loading_stops_the_batch(tmp
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
     finish(feasplan("--version"))  # byte-compiled once: in a fresh clone the first start compiles for a second
-    for k, delay in enumerate((0.3, 0.6, 1.0, 1.4)):  # (the first ~0.1 s is the interpreter's own start-up)
+    moments = [(0.3, signal.SIGINT), (0.6, signal.SIGTERM), (1.0, signal.SIGINT), (1.4, signal.SIGTERM),
+               (0.45, signal.SIGTERM), (0.8, signal.SIGINT)]  # (the first ~0.1 s is the interpreter's start-up)
+    for k, (delay, sig) in enumerate(moments):
         proc = feasplan("plan", src, "--out", str(tmp_path / f"out{k}"), "--quiet", preexec_fn=like_a_terminal)
         time.sleep(delay)
         proc.send_signal(sig)
