@@ -99,3 +99,27 @@ def test_a_scheduler_address_it_cannot_use_is_one_line(tmp_path, address):
                           timeout=120)
     assert code == 2 and "--scheduler" in err and "Traceback" not in err, err
     assert len(err.strip().splitlines()) == 1 and time.monotonic() - t0 < 30
+
+
+def test_a_scheduler_lost_mid_batch_is_one_line_and_transient(tmp_path):
+    """The scheduler killed once results come in: one line on stderr (the client's tracebacks
+    and reconnection errors silenced), exit 1, every problem on disk and in summary.csv, the
+    lost ones failed and transient (--resume plans them again)."""
+    address, procs = start_dask_cluster(2, str(tmp_path), names=["x0", "x1"])
+    try:
+        src = write_problems(tmp_path / "p", batch_problems(80, seed=6))
+        out = tmp_path / "out"
+        proc = feasplan("plan", str(src), "--out", str(out), "--quiet", "--scheduler", address)
+        assert wait_for(lambda: len(list(out.glob("*.json"))) >= 1, timeout=120)
+        procs[0].kill()  # the scheduler
+        code, _, err = finish(proc, timeout=180)
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+    assert code == 1 and "Traceback" not in err and len(err.strip().splitlines()) == 1, err[-2000:]
+    assert "the Dask scheduler at" in err and "--resume" in err
+    docs = results_on_disk(out)
+    assert len(docs) == 80 and len(summary_rows(out)) == 80
+    lost = [d for d in docs.values() if d["status"] == "failed"]
+    assert lost and all(d.get("transient") for d in lost)

@@ -15,8 +15,10 @@ mid-batch loses no problem: the scheduler runs its chunks elsewhere.
 
 from __future__ import annotations
 
+import logging
 import math
 import socket
+import sys
 import threading
 from collections.abc import Iterator, Sequence
 
@@ -95,6 +97,8 @@ class DaskEngine:
                                field="scheduler") from None
         self.timeout = timeout
         self.chunk = chunk
+        self.address = address
+        self._client_log_level = logging.getLogger("distributed.client").level
         try:
             _reachable(address)
             self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
@@ -119,12 +123,19 @@ class DaskEngine:
             future = self.client.submit(plan_chunk, chunk, outputs, self.timeout, pure=False)
             owner[future.key] = chunk
             self._futures.append(future)
+        logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # until close(): a lost scheduler
+        lost = False  # is our one line, not the client's tracebacks and reconnection errors
         try:
             for future in as_completed(self._futures, loop=self.client.loop):
                 try:
                     results = future.result()
-                except Exception as err:  # the task itself failed (after the scheduler's retries)
-                    results = [failed_result(job, f"Dask task failed: {type(err).__name__}: {err}", Reason.WORKER_LOST)
+                except Exception as err:  # the task failed (after the scheduler's retries), or the scheduler
+                    text = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+                    if "connection" in text.lower() and not lost:
+                        lost = True
+                        print(f"feasplan plan: the Dask scheduler at {self.address} was lost; the problems it "
+                              "held are failed (transient: --resume plans them again)", file=sys.stderr)
+                    results = [failed_result(job, f"Dask task failed: {text}", Reason.WORKER_LOST)
                                for job in owner[future.key]]
                 yield from results
         finally:
@@ -149,3 +160,4 @@ class DaskEngine:
             self.client.close()
         except Exception:
             pass
+        logging.getLogger("distributed.client").setLevel(self._client_log_level)
