@@ -20,7 +20,7 @@ from ..trajectory.samples import JointSamples, planned_samples, sample_times, si
 from .stages.lift import JointPathPlan
 from .stages.path import TaskPathPlan
 from .stages.verify import Verification
-from .timeline import Timeline
+from .timeline import PhaseSummary, Timeline
 from .timing.toppra import Timing
 
 __all__ = ["PlanResult", "TIMING_KEYS"]
@@ -111,8 +111,9 @@ class PlanResult:
         return self.timeline.trajectory if self.timeline is not None else None
 
     @property
-    def phases(self) -> list[dict[str, object]]:
-        """The phases in time order (kind, start, duration, branch, ends, joints moved)."""
+    def phases(self) -> list[PhaseSummary]:
+        """The phases in time order (:class:`~feasplan.planning.timeline.PhaseSummary`: kind,
+        start, duration, branch, ends, joints moved; attributes, or keys as in the JSON)."""
         if self.timeline is None:
             return []
         return self.timeline.describe(self.request.robot.joint_names)

@@ -15,6 +15,7 @@ one phase is its own trajectory, unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from enum import Enum
 
@@ -24,7 +25,7 @@ from ..trajectory.paths import ConcatenatedPath, Path
 from ..trajectory.reference import Trajectory
 from ..trajectory.time_laws import ConcatenatedTime, ReversedLaw, TimeLaw
 
-__all__ = ["PhaseKind", "Phase", "Timeline", "SingularContact", "MOVED_TOLERANCE"]
+__all__ = ["PhaseKind", "Phase", "PhaseSummary", "Timeline", "SingularContact", "MOVED_TOLERANCE"]
 
 MOVED_TOLERANCE = 1e-6
 """A joint whose position changes by more than this [rad] during a phase is reported as moved."""
@@ -150,9 +151,9 @@ class Timeline:
         run_starts = np.concatenate([[0.0], np.cumsum([p.duration for p in ordered])])[:-1]
         return [(float(t), p) for t, p in zip(run_starts, ordered)]
 
-    def describe(self, joint_names: tuple[str, ...]) -> list[dict[str, object]]:
-        """One JSON-ready entry per phase in time order: ``kind``, ``start``, ``duration`` [s],
-        ``branch``, ``q_start`` and ``q_end`` [rad] (as the motion runs), ``joints`` moved."""
+    def describe(self, joint_names: tuple[str, ...]) -> list[PhaseSummary]:
+        """One :class:`PhaseSummary` per phase in time order: ``kind``, ``start``, ``duration``
+        [s], ``branch``, ``q_start`` and ``q_end`` [rad] (as the motion runs), ``joints`` moved."""
         out = []
         for start, phase in self.in_time_order():
             ends = []
@@ -165,8 +166,48 @@ class Timeline:
             if phase.joint_path is not None:
                 qs = phase.joint_path.evaluate_many(np.linspace(0.0, 1.0, 101))[0]
                 moved = tuple(n for n, m in zip(joint_names, np.ptp(qs, axis=0) > MOVED_TOLERANCE) if m)
-            out.append({"kind": phase.kind.value, "start": start, "duration": phase.duration,
-                        "branch": phase.branch,
-                        "q_start": None if ends[0] is None else ends[0].tolist(),
-                        "q_end": None if ends[1] is None else ends[1].tolist(), "joints": list(moved)})
+            out.append(PhaseSummary(phase.kind.value, float(start), float(phase.duration), phase.branch,
+                                    None if ends[0] is None else ends[0].tolist(),
+                                    None if ends[1] is None else ends[1].tolist(), list(moved)))
         return out
+
+
+@dataclass(frozen=True, eq=False)
+class PhaseSummary(Mapping):
+    """One phase of a plan as :attr:`PlanResult.phases <feasplan.planning.result.PlanResult.phases>`
+    lists it: attributes (``phase.kind``), and a read-only mapping of the same fields
+    (``phase["kind"]``, ``dict(phase)``, the JSON document's entry).
+
+    Attributes:
+        kind: ``"exit"``, ``"approach"``, ``"self_motion"``, … (:class:`PhaseKind` values).
+        start: when it starts [s]; duration: how long it lasts [s].
+        branch: its branch (a self-motion: the way along ``v_n``; else the root of eq. 7).
+        q_start, q_end: the joints where it starts and ends [rad] (``None`` for a track).
+        joints: the names of the joints it moves.
+    """
+
+    kind: str
+    start: float
+    duration: float
+    branch: int | None
+    q_start: list[float] | None
+    q_end: list[float] | None
+    joints: list[str]
+
+    def __getitem__(self, key: str) -> object:
+        if key not in _PHASE_FIELDS:
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_PHASE_FIELDS)
+
+    def __len__(self) -> int:
+        return len(_PHASE_FIELDS)
+
+    def to_dict(self) -> dict[str, object]:
+        """The JSON-ready entry."""
+        return {key: getattr(self, key) for key in _PHASE_FIELDS}
+
+
+_PHASE_FIELDS = ("kind", "start", "duration", "branch", "q_start", "q_end", "joints")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +47,7 @@ def plain(value: object) -> object:
         return f if math.isfinite(f) else None
     if isinstance(value, np.integer):
         return int(value)
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):  # dicts, and read-only mappings such as PhaseSummary
         return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         if value and isinstance(value[0], (float, list)):  # maybe a float table: convert it in one go

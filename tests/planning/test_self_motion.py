@@ -372,3 +372,13 @@ def test_a_problem_can_bound_how_far_the_self_motion_swings_a_joint(tmp_path, bo
         assert "swings wrist_rotation 1.57 rad, more than self_motion.max_joint_travel = 1 rad" in res.message
     else:
         assert res.phases[0]["kind"] == "self_motion"
+
+
+def test_phases_are_objects_and_mappings():
+    """result.phases: attributes (phase.kind, phase.joints) and the JSON's keys, the same values."""
+    res = plan_exit(planar2r(), "folded", [0.3, 0.0], velocity=[2, 2])
+    motion, exit_ = res.phases
+    assert motion.kind == motion["kind"] == "self_motion" and exit_.kind == "exit"
+    assert motion.joints == ["q1"] and exit_.start == motion.duration
+    assert dict(motion) == motion.to_dict() and set(motion) == {"kind", "start", "duration", "branch", "q_start",
+                                                                 "q_end", "joints"}

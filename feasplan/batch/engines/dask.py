@@ -131,7 +131,7 @@ class DaskEngine:
                     results = future.result()
                 except Exception as err:  # the task failed (after the scheduler's retries), or the scheduler
                     text = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
-                    if "connection" in text.lower() and not lost:
+                    if self.client.status != "running" and not lost:  # the scheduler is gone, not one task
                         lost = True
                         print(f"feasplan plan: the Dask scheduler at {self.address} was lost; the problems it "
                               "held are failed (transient: --resume plans them again)", file=sys.stderr)
