@@ -328,7 +328,9 @@ def test_a_stop_signal_at_any_moment_of_start_up_and_loading_stops_the_batch(tmp
     def like_a_terminal() -> None:  # pytest-xdist's workers ignore SIGINT, and children inherit that
         signal.signal(signal.SIGINT, signal.SIG_DFL)
 
-    finish(feasplan("--version"))  # byte-compiled once: in a fresh clone the first start compiles for a second
+    one = write_batch_problems(batch_problems(1, seed=7), str(tmp_path / "one"))
+    finish(feasplan("plan", one, "--out", str(tmp_path / "warm"), "--quiet"))  # every module byte-compiled once:
+    # in a fresh clone the first start compiles for seconds, and the moments below would fall in it
     moments = [(0.3, signal.SIGINT), (0.6, signal.SIGTERM), (1.0, signal.SIGINT), (1.4, signal.SIGTERM),
                (0.45, signal.SIGTERM), (0.8, signal.SIGINT)]  # (the first ~0.1 s is the interpreter's start-up)
     for k, (delay, sig) in enumerate(moments):
