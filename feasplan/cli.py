@@ -61,9 +61,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         q = args.q[0] if len(args.q) == 1 and not _is_number(args.q[0]) else [_number(v) for v in args.q]
         qv = robot.configuration(q, "--q")
         results.append((None, analyze(robot, qv)))
-    from .analysis.corank import lost_directions_report
+    from .analysis.reports import analyze_report
     from .analysis.self_motion import trace_self_motion
-    from .analysis.start_state import near_singular_report
     from .util.arrays import as_vector
 
     motions = {id(s): trace_self_motion(s.robot, s.q) for _, s in results if s.case.a_zero}
@@ -72,9 +71,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         direction = None if args.direction is None else as_vector(
             [_number(v, "--direction") for v in args.direction], s.x.shape[0], "--direction",
             allowed=f"{s.x.shape[0]} numbers (a task displacement)")
-        lost_doc, lost_rows = lost_directions_report(s, direction)
-        near_doc, near_rows = near_singular_report(s)
-        reports[id(s)] = ({**lost_doc, **near_doc}, [*lost_rows, *near_rows])
+        reports[id(s)] = analyze_report(s, direction)
     if args.json:
         payload = []
         for name, s in results:
@@ -291,13 +288,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``feasplan`` console script; returns the exit code. A Ctrl-C at any
     point — the imports the parser needs included (``import feasplan`` itself imports
-    nothing heavy) — is one line and exit code 130."""
+    nothing heavy) — is one line and exit code 130. The caller's signal handlers are restored
+    on return (``main`` is also called in-process, by tests and scripts)."""
+    previous = {}
     try:
         if threading.current_thread() is threading.main_thread():
             # SIGTERM like Ctrl-C until a batch takes over; Ctrl-C even where the parent left it
             # ignored (pytest-xdist's workers do, and a batch handles both from its start anyway)
-            signal.signal(signal.SIGTERM, _interrupt)
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+            previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _interrupt),
+                        signal.SIGINT: signal.signal(signal.SIGINT, signal.default_int_handler)}
         parser = build_parser()
         args = parser.parse_args(argv)
         try:
@@ -307,6 +306,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("feasplan: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -60,7 +60,7 @@ from ..reasons import Reason, Why
 from ..util.arrays import as_vector, fmt_vec
 from .singularity import COEFF_RTOL, Singularity
 
-__all__ = ["LostDirections", "Reach", "ReachKind", "lost_directions", "lost_directions_report", "WITNESS_RTOL",
+__all__ = ["LostDirections", "Reach", "ReachKind", "lost_directions", "WITNESS_RTOL",
            "CERTIFICATE_RTOL",
            "LOST_PART_RTOL", "GROWTH_RTOL", "MAX_BRANCHES"]
 
@@ -468,38 +468,6 @@ class LostDirections:
         ``U0``), ``kernel`` (rows: the columns of ``V0``), ``quadratic_forms`` (the ``A_i``)."""
         return {"corank": self.k, "kernel_dimension": self.d, "lost_directions": self.U0.T.tolist(),
                 "kernel": self.V0.T.tolist(), "quadratic_forms": self.forms.tolist()}
-
-
-def lost_directions_report(s: Singularity, direction: object | None = None) -> tuple[dict[str, object],
-                                                                                   list[tuple[str, str]]]:
-    """What ``feasplan analyze`` adds at a singular configuration: the JSON keys of
-    :meth:`LostDirections.to_dict` (and, with ``direction``, ``direction_verdict``: the
-    :meth:`~LostDirections.reach` of the line along it, at rank ``≤ n − 2``) and the rows of
-    the text summary."""
-    if not s.is_singular:
-        return {}, []
-    lost = lost_directions(s)
-    doc = lost.to_dict()
-    rows = [("lost directions / kernel", f"k = {lost.k}, d = {lost.d}")]
-    if lost.k > 1:
-        for i, form in enumerate(lost.forms):
-            rows.append((f"A{i + 1} = V0ᵀS{i + 1}V0", np.array2string(form, precision=4, suppress_small=True)
-                         .replace("\n", "")))
-    if direction is not None and lost.k > 1:
-        d = np.asarray(direction, float)
-        reach = lost.reach(d)
-        doc["direction_verdict"] = {
-            "direction": d.tolist(), "verdict": reach.kind.value, "reason": reach.why.reason.value,
-            "message": reach.message, "from_rest": reach.from_rest,
-            "branches": {str(b): w.tolist() for b, w in reach.joint_velocities.items()},
-            "restores_every_lost_direction": {str(b): v for b, v in reach.regular.items()},
-            "certificate": None if reach.certificate is None else reach.certificate.tolist(),
-            "lost_direction": None if reach.lost_direction is None else reach.lost_direction.tolist(),
-            "margin": None if reach.certificate is None else reach.margin}
-        rows.append(("line along " + fmt_vec(d), f"{reach.kind}: {reach.message}"))
-        for b, w in reach.joint_velocities.items():
-            rows.append((f"  branch {b:+d}", f"w(0) = {fmt_vec(w)}"))
-    return doc, rows
 
 
 def lost_directions(s: Singularity) -> LostDirections:

@@ -34,8 +34,7 @@ from .cases import Case
 from .singularity import Singularity, analyze_in_chart
 from .svd import FOUND_SINGULAR_RTOL, NEWTON_SIGMA_RTOL, sigma_n_gradient, sigma_ratio, signed_sigma_n
 
-__all__ = ["StartKind", "StartState", "classify_start", "nearest_singular", "near_singular_report",
-           "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
+__all__ = ["StartKind", "StartState", "classify_start", "nearest_singular", "NEAR_SINGULAR_DISTANCE", "NEWTON_STEPS"]
 
 NEAR_SINGULAR_DISTANCE = 0.05
 """A singular configuration within this joint distance [rad] (2-norm) of the measured start
@@ -155,26 +154,3 @@ def classify_start(robot: Robot, q: object) -> StartState:
         return StartState(StartKind.NEAR_SINGULAR, q, ratio, near, distance, s)
     shaped = replace(s_near, q=q.copy(), x=robot.fk(q))
     return StartState(StartKind.NEAR_SINGULAR, q, ratio, near, distance, shaped)
-
-
-def near_singular_report(s: Singularity) -> tuple[dict[str, object], list[tuple[str, str]]]:
-    """What ``feasplan analyze`` adds at a regular but near-singular configuration
-    (``σ_min/σ₁ < NEAR_SINGULAR_RTOL``): the JSON key ``near_singular`` (``condition_number``,
-    ``nearest_singular`` q* and its ``distance`` [rad], or ``None`` when none lies within
-    :data:`NEAR_SINGULAR_DISTANCE`) and the text rows; nothing elsewhere."""
-    from .svd import NEAR_SINGULAR_RTOL
-
-    sv = s.singular_values
-    if s.is_singular or not sv[-1] < NEAR_SINGULAR_RTOL * sv[0]:
-        return {}, []
-    q_star = nearest_singular(s.robot, s.q)
-    kappa = float(sv[0] / sv[-1])
-    doc: dict[str, object] = {"condition_number": kappa, "nearest_singular": None, "distance": None}
-    if q_star is None:
-        row = f"no singular configuration within {NEAR_SINGULAR_DISTANCE:g} rad"
-    else:
-        distance = float(np.linalg.norm(q_star - s.q))
-        doc.update(nearest_singular=q_star.tolist(), distance=distance)
-        row = (f"q* = {np.round(q_star, 6).tolist()}, {distance:.3g} rad away (a plan from q is a measured "
-               "start: it goes through q*, or leaves directly when that is shorter)")
-    return {"near_singular": doc}, [("nearest singular", row)]

@@ -2,7 +2,7 @@
 
 A :class:`Job` is small and picklable — the parsed mapping (:class:`~feasplan.io.loader.ProblemOrigin`),
 the file stem, the digest — so any engine (this process, local worker processes, a Dask
-cluster) can carry it; the request, which holds casadi objects, is rebuilt where the job
+cluster) can carry it; the request, which holds casadi objects, is built where the job
 runs. :func:`run_job` plans it and returns a :class:`JobResult`: the summary row and the
 bytes of every file to write. Files are written by the batch's own process
 (:class:`~feasplan.batch.outdir.OutputDir`), never by workers, so ``summary.csv`` and the files
@@ -147,11 +147,11 @@ def failed_result(job: Job, message: str, reason: Reason, attempts: int = 1, tra
 
 
 def run_job(job: Job, outputs: Outputs, loaded: LoadedProblem | None = None) -> JobResult:
-    """Plan ``job`` (its request rebuilt from the origin unless ``loaded`` is given) and
+    """Plan ``job`` (its request built from the origin unless ``loaded`` is given) and
     return the files to write. Never raises for a problem: bad input found late is
     ``invalid``, a stage's error or a bug is ``failed`` (with the traceback in the JSON)."""
     item = loaded if loaded is not None else rebuild(job.origin)
-    if item.request is None:  # cannot happen for a job the loader accepted; a guard
+    if item.request is None:  # invalid, found here where the request is built (the batch only parsed it)
         summary = Summary.failure(job.name, job.source, Status.INVALID, item.error or "invalid", job.expect)
         doc = _with_batch_fields(invalid_document(summary), summary, job.digest)
         files = [(job.stem + ".json", document_bytes(doc)), *_page(summary, None, job.stem, outputs)]

@@ -283,23 +283,23 @@ def run_batch(paths: Sequence[str], out_dir: str = "results", workers: int | Non
                     record(result.summary)
             finally:
                 engine.close()
-        except (_Stop, Exception) as stop:
-            # a stop signal's raise inside casadi comes back as another error (its Function
-            # returns None: "'NoneType' object has no attribute 'ravel'"): still the stop
-            if not isinstance(stop, _Stop) and (signals.received is None or isinstance(stop, OutputError)):
-                raise
-            with _Quiet():
-                summaries = [rows[i] for i in sorted(rows)]
-                _write_summary(out, rows, stems, report)
-            name = str(stop) if isinstance(stop, _Stop) else str(signals.received)
-            raise BatchInterrupted(f"interrupted by {name}", summaries, name) from None
-        except OutputError:
+        except OutputError:  # first: an exception re-raised by the next clause skips this one
             with _Quiet():
                 try:
                     _write_summary(out, rows, stems, report)
                 except OutputError:
                     pass
             raise
+        except (_Stop, Exception) as stop:
+            # a stop signal's raise inside casadi comes back as another error (its Function
+            # returns None: "'NoneType' object has no attribute 'ravel'"): still the stop
+            if not isinstance(stop, _Stop) and signals.received is None:
+                raise
+            with _Quiet():
+                summaries = [rows[i] for i in sorted(rows)]
+                _write_summary(out, rows, stems, report)
+            name = str(stop) if isinstance(stop, _Stop) else str(signals.received)
+            raise BatchInterrupted(f"interrupted by {name}", summaries, name) from None
         summaries = [rows[i] for i in sorted(rows)]
         _write_summary(out, rows, stems, report)
     files: dict[str, str] = {}

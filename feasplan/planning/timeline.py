@@ -16,7 +16,7 @@ one phase is its own trajectory, unchanged.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from enum import Enum
 
 import numpy as np
@@ -210,4 +210,4 @@ class PhaseSummary(Mapping):
         return {key: getattr(self, key) for key in _PHASE_FIELDS}
 
 
-_PHASE_FIELDS = ("kind", "start", "duration", "branch", "q_start", "q_end", "joints")
+_PHASE_FIELDS = tuple(f.name for f in fields(PhaseSummary))

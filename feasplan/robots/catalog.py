@@ -26,8 +26,12 @@ both keys), so ``make_robot(robot.spec)`` rebuilds the same robot.
 
 from __future__ import annotations
 
+import json
+import os
 from collections import OrderedDict
 from collections.abc import Callable, Mapping
+
+import numpy as np
 
 from ..errors import InvalidRobotSpec, did_you_mean
 from . import arms, models, urdf
@@ -144,9 +148,6 @@ def _cache_key(name: str, given: Mapping[str, object]) -> str | None:
     """What identifies a build: the model and its given parameters as canonical JSON, with a
     URDF file's size and modification time (an edited file is read again); ``None`` (no
     caching) for values JSON cannot hold."""
-    import json
-    import os
-
     try:
         text = json.dumps({"model": name, **given}, sort_keys=True, default=_plain_value)
     except (TypeError, ValueError):
@@ -162,8 +163,6 @@ def _cache_key(name: str, given: Mapping[str, object]) -> str | None:
 
 
 def _plain_value(value: object) -> object:
-    import numpy as np
-
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
