@@ -87,6 +87,7 @@ ROOMS = (
     ("feasplan.simulation",),
     ("feasplan.request",),
     ("feasplan.planning",),
+    ("feasplan.online",),
     ("feasplan.io",),
     ("feasplan.report",),
     ("feasplan.batch",),

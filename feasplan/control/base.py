@@ -18,7 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..analysis.corank import lost_directions
-from ..analysis.singularity import analyze_in_chart
+from ..analysis.singularity import Singularity, analyze_in_chart
 from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
 from ..robots.robot import Robot
 from ..trajectory.reference import ReferenceSample
@@ -33,7 +33,8 @@ fixed steps of a Runge–Kutta tableau ``(A, B)`` in one call (:mod:`feasplan.co
 
 
 def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray,
-                   branch: int, previous: np.ndarray | None, start: np.ndarray | None = None) -> np.ndarray:
+                   branch: int, previous: np.ndarray | None, start: np.ndarray | None = None,
+                   analyze: Callable[..., Singularity] = analyze_in_chart) -> np.ndarray:
     r"""The joint velocity (per unit of path parameter) at a numerically singular ``q``.
 
     Theorem 4.1's limit: ``w_s = J0⁺ P' + z v_n`` with ``z`` a root of eq. 7,
@@ -52,6 +53,7 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
         start: where two or more singular values are numerically zero (rank ``≤ n − 2``), or
             on a redundant arm: the plan's ``w(0)`` (its branch), used when there is no
             ``previous``.
+        analyze: ``analyze_in_chart`` or a caller's cache of it (the online servo's).
 
     Returns:
         ``w_s``, shape ``(n,)``. At rank ``≤ n − 2`` the vector form of eq. 7,
@@ -60,9 +62,9 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
     """
     sv = np.linalg.svd(robot.jacobian_unchecked(q), compute_uv=False)
     if int(np.sum(sv <= RANK_RTOL * sv[0])) >= 2 or robot.n_task < robot.n_joints:
-        lost = lost_directions(analyze_in_chart(robot, q))
+        lost = lost_directions(analyze(robot, q))
         return lost.limit_velocity(x_s, ydd, previous if previous is not None else start)
-    s0 = analyze_in_chart(robot, q, assume_rank=robot.n_joints - 1)
+    s0 = analyze(robot, q, assume_rank=robot.n_joints - 1)
     u = s0.u_n
     xd = x_s - (u @ x_s) * u
     base = s0.pinv @ xd

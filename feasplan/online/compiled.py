@@ -1,0 +1,138 @@
+r"""A servo cycle off the singular set in one compiled casadi call.
+
+Where ``1/κ_F = 1/(‖J‖_F‖J⁺‖_F)`` (a lower bound of ``σ_min/σ₁``) exceeds
+:data:`COMPILED_RTOL` at every stage, a cycle of :class:`~feasplan.online.servo.Servo` is
+plain arithmetic: four Runge–Kutta stages of ``w = J⁺(ẋ_ref + k_q(x_ref − f(q)))`` per
+substep (``k_q = k·min(1, κ_F⁻¹/NEAR_SINGULAR_RTOL)``, the servo's gain), the end velocity
+and the hold acceleration ``−J⁺J̇w``. From Python each stage costs a casadi call and an SVD
+(~30 µs); here the whole cycle is one call: ~80 µs in casadi's virtual machine for a UR5,
+~14 µs as native code (:func:`~feasplan.util.native.native_function`, compiled once and
+cached on disk). ``J⁻¹`` comes from Householder QR (casadi's default symbolic solve loses
+accuracy near a singularity); a redundant arm (``m < n``) takes the minimum-norm
+``J⁺ = Q R⁻ᵀ`` from the QR of ``Jᵀ``.
+
+The Python cycle is the oracle (``tests/online/test_servo.py`` compares the two); a cycle
+whose regularity falls below :data:`COMPILED_RTOL` anywhere is redone in Python.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..analysis.svd import NEAR_SINGULAR_RTOL
+from ..robots.robot import Robot
+from ..util.fastcall import FastCall
+from ..util.native import native_function
+
+__all__ = ["RegularCycle", "COMPILED_RTOL", "inverse_condition"]
+
+COMPILED_RTOL = 1e-6
+"""A cycle runs compiled when ``1/κ_F`` at its start and its end exceeds this (``σ_n/σ₁`` is
+then above it too, 100 × the rank tolerance): the QR solves drift ``~κ·1e−16`` a cycle there,
+which the feedback removes. Closer to the singular set the Python law, with its limit form,
+takes the cycle."""
+
+
+def inverse_condition(s: np.ndarray) -> float:
+    """``1/κ_F = 1/√(Σσ_i² · Σσ_i⁻²)`` of singular values ``s`` (0 when one vanishes): a lower
+    bound of ``σ_min/σ₁`` within a factor ``len(s)``, and what the compiled cycle computes
+    from ``J`` and ``J⁺`` without an SVD."""
+    if s[-1] <= 0:
+        return 0.0
+    return float(1.0 / np.sqrt(np.sum(s * s) * np.sum(1.0 / (s * s))))
+
+_CACHE: dict[object, RegularCycle] = {}
+CACHE_SIZE = 16
+"""Compiled cycles kept per process (one per robot chart, period, gain and substeps)."""
+
+
+class RegularCycle:
+    """One cycle and its measure against the limits (:meth:`Servo._measured
+    <feasplan.online.servo.Servo._measured>`, computed here too), for one robot chart, period,
+    gain and substep count.
+    """
+
+    def __init__(self, robot: Robot, dt: float, gain: float, substeps: int, native: bool = True) -> None:
+        n, m = robot.n_joints, robot.n_task
+        fj = ca.Function("fJ", [robot.q], [robot.x, ca.jacobian(robot.x, robot.q)])
+        sym = ca.SX.sym
+        q, qd, xd0, xdd, x0 = sym("q", n), sym("qd", n), sym("xd0", m), sym("xdd", m), sym("x0", m)
+        qdd_prev, inv_v, inv_a, inv_j, lower, upper = (sym(name, n) for name in
+                                                       ("qdd_prev", "inv_v", "inv_a", "inv_j", "lower", "upper"))
+        regularity: list[ca.SX] = []
+
+        def inverse(J: ca.SX) -> ca.SX:
+            if m == n:
+                Q, R = ca.qr(J)
+                return ca.solve(R, Q.T)
+            Q, R = ca.qr(J.T)  # Jᵀ = QR: J⁺ = Q R⁻ᵀ
+            return ca.mtimes(Q, ca.solve(R.T, ca.DM.eye(m)))
+
+        def law(qi: ca.SX, tau: float | ca.SX, xd_start: ca.SX, x_start: ca.SX) -> tuple[ca.SX, ca.SX]:
+            x, J = fj(qi)
+            ref = x_start + tau * xd_start + 0.5 * tau * tau * xdd
+            J_inv = inverse(J)
+            rho = 1.0 / ca.sqrt(ca.sumsqr(J) * ca.sumsqr(J_inv))  # 1/κ_F
+            regularity.append(rho)
+            k = gain * ca.fmin(1.0, rho / NEAR_SINGULAR_RTOL)
+            return ca.mtimes(J_inv, xd_start + tau * xdd + k * (ref - x)), x
+
+        h = dt / substeps
+        qc, stages = q, []
+        for i in range(substeps):
+            tau = i * h
+            k1, _ = law(qc, tau, xd0, x0)
+            k2, _ = law(qc + 0.5 * h * k1, tau + 0.5 * h, xd0, x0)
+            k3, _ = law(qc + 0.5 * h * k2, tau + 0.5 * h, xd0, x0)
+            k4, _ = law(qc + h * k3, tau + h, xd0, x0)
+            stages += [k1, k2, k3, k4]
+            qc = qc + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        xd1 = xd0 + dt * xdd
+        x_ref = x0 + dt * xd0 + 0.5 * dt * dt * xdd
+        w1, x1 = law(qc, 0.0, xd1, x_ref)
+        _, J1 = fj(qc)
+        v = sym("v", n)
+        jdw = ca.Function("jdw", [robot.q, v], [ca.jtimes(ca.mtimes(ca.jacobian(robot.x, robot.q), v), robot.q, v)])
+        hold = -ca.mtimes(inverse(J1), jdw(qc, w1))
+        qdd = (w1 - qd) / dt
+        # the servo's violation (Servo._measured): the largest |value|/bound; inv_j is 1/(j·dt), 0 without a jerk limit
+        ratios = [ca.mmax(ca.fabs(k) * inv_v) for k in stages]
+        ratios += [ca.mmax(ca.fabs(w1) * inv_v), ca.mmax(ca.fabs(qdd) * inv_a), ca.mmax(ca.fabs(hold) * inv_a),
+                   ca.mmax(ca.fabs(qdd - qdd_prev) * inv_j)]
+        room = ca.if_else(w1 > 0, upper - qc, qc - lower)
+        position = ca.if_else(ca.mmin(room) < 0, ca.inf, ca.mmax(w1 * w1 * (0.5 * inv_a) / ca.fmax(room, 1e-300)))
+        violation = position
+        for r in ratios:
+            violation = ca.fmax(violation, r)
+        worst = regularity[0]
+        for r in regularity[1:]:
+            worst = ca.fmin(worst, r)
+        inputs = ca.vertcat(q, qd, xd0, xdd, x0, qdd_prev, inv_v, inv_a, inv_j, lower, upper)
+        self.function = ca.Function("servo_cycle", [inputs],
+                                    [qc, w1, qdd, violation, ca.norm_2(x_ref - x1), worst, regularity[0]])
+        compiled = native_function(self.function) if native else None
+        self.native = compiled is not None
+        self._call = FastCall(compiled if compiled is not None else self.function)
+        self.n, self.m = n, m
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
+                 qdd_prev: np.ndarray, bounds: np.ndarray) -> tuple:
+        """``(q1, w1, qdd, violation, error, regularity, regularity at the start)``; ``bounds``:
+        ``1/v, 1/a, 1/(j·dt)`` (zeros: no jerk limit or no previous cycle), ``lower, upper``,
+        concatenated ``(5n,)``."""
+        q1, w1, qdd, violation, error, worst, start = self._call(np.concatenate([q, qd, xd0, xdd, x0, qdd_prev,
+                                                                                  bounds]))
+        return (q1.ravel(), w1.ravel(), qdd.ravel(), float(violation[0, 0]), float(error[0, 0]),
+                float(worst[0, 0]), float(start[0, 0]))
+
+    @staticmethod
+    def of(robot: Robot, dt: float, gain: float, substeps: int, native: bool = True) -> RegularCycle:
+        """The compiled cycle for this robot chart and settings (built once, then cached)."""
+        key = (robot.task_map_key, id(robot) if robot.spec is None else None, dt, gain, substeps, native)
+        cycle = _CACHE.get(key)
+        if cycle is None:
+            if len(_CACHE) >= CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+            cycle = _CACHE[key] = RegularCycle(robot, dt, gain, substeps, native)
+        return cycle

@@ -1,0 +1,554 @@
+r"""An online servo that steps through a singularity every control cycle.
+
+A teleoperation or visual-servo loop sends a twist each cycle; :meth:`Servo.step` returns the
+joint command for the next one. Where MoveIt Servo scales the twist down from ``κ = 17`` and
+halts at ``κ = 30`` (:mod:`feasplan.bench.servo`), this servo follows the paper's open-loop
+law (Theorem 4.1) through ``σ_n = 0`` (docs/method.md §12).
+
+**The reference.** The servo keeps a task reference ``x_ref(t)`` and its velocity
+``ẋ_ref(t)``. Each cycle of length ``dt`` the reference velocity moves linearly from
+``ẋ_ref,k`` towards the command ``ẋ_c`` (the twist to reach at the end of the cycle):
+
+.. math:: ẋ_\text{ref}(t_k + τ) = ẋ_{\text{ref},k} + τ\,\ddot x,\qquad
+          \ddot x = λ\,(ẋ_c − ẋ_{\text{ref},k})/dt ,
+
+and ``x_ref`` is its integral. ``λ = 1`` reaches the command; the servo takes the largest
+``λ ∈ [0, 1]`` whose cycle keeps every joint limit (and, if even ``λ = 0`` does not, the
+largest braking ``ẋ_ref,k+1 = (1 + λ)ẋ_ref,k``, ``λ ∈ [−1, 0)``): the twist is scaled, the
+path is never left.
+
+**The law.** Over the cycle the joints follow ``x_ref`` with the SVD law plus feedback,
+
+.. math:: w = V\,\mathrm{diag}(1/σ_i)\,U^T\,(ẋ_\text{ref} + k_q\,(x_\text{ref} − f(q))),
+          \qquad k_q = k\,\min(1, κ_F^{-1}/\texttt{NEAR\_SINGULAR\_RTOL}),
+
+with ``κ_F = ‖J‖_F‖J⁺‖_F`` (``κ_F⁻¹ ≤ σ_n/σ₁``): the gain vanishes as the singular set is
+reached, as the paper's Section 5 ``k_n(t)`` does, so the feedback never divides an error by
+a vanishing ``σ_n``. It is integrated by classical Runge–Kutta. Where ``σ_n ≤ RANK_RTOL·σ₁`` the ratio is 0/0 and the
+law takes its limit form ``w = J0⁺ẋ_ref + z v_n`` with ``z`` a root of eq. 7 for
+``ÿ_n = u_nᵀẍ`` (:func:`~feasplan.control.base.limit_velocity`; at rank ``≤ n − 2`` the
+vector form), the root nearest the last joint velocity (else ``branch``).
+
+**Feasibility.** On the singular set the lost part ``U0U0ᵀẋ_c`` of a command is judged by
+Section 3 with ``ẋ = ẋ_ref,k`` and ``ẍ`` the cycle's acceleration: from rest the acceleration
+must point along ``sign(a)·u_n`` (Proposition 3.1); ``a = 0`` admits none (3.2). An infeasible
+lost part is dropped and reported (``infeasible_direction``), the rest of the command is
+followed.
+
+**Limits.** A cycle is admissible when, for every joint, ``|q̇| ≤ v`` at each Runge–Kutta
+stage and at the end, ``|q̈| = |q̇_{k+1} − q̇_k|/dt ≤ a``, ``|q̈_{k+1} − q̈_k|/dt ≤ j`` (with jerk
+limits), the position stays within its limits with room to brake (``q̇²/(2a)``), and
+holding the new reference velocity is possible: ``|J⁺J̇q̇| ≤ a`` at the end state. The last
+condition is what lets the servo leave a singularity without overshooting: leaving along
+``u_n`` the joints must first speed up along ``v_n`` and then slow down as ``σ_n`` grows; a
+cycle from which holding the reference speed would need more than the acceleration limit
+is refused, so every accepted cycle leaves a feasible next one (holding).
+
+Tolerances: the scale search stops when the binding limit is within
+:data:`SCALE_RTOL` of its bound or after :data:`SCALE_ITERATIONS` trials.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..analysis.corank import ReachKind, lost_directions
+from ..analysis.singularity import VELOCITY_RTOL, analyze_in_chart
+from ..analysis.third_order import moves_along_singular_set
+from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
+from ..control.base import limit_velocity
+from ..errors import InvalidInput
+from ..reasons import Reason, Why
+from ..robots.limits import JointLimits
+from ..robots.orientation import chart_coordinates, orientation_chart
+from ..robots.robot import Robot
+from ..util.arrays import as_vector
+from ..util.fastcall import FastCall
+from .compiled import COMPILED_RTOL, RegularCycle, inverse_condition
+from .step import ServoStatus, ServoStep
+
+__all__ = ["Servo", "DT_RANGE", "SCALE_RTOL", "SCALE_ITERATIONS", "FRAMES", "COMPILED_MODES"]
+
+COMPILED_MODES = ("native", "vm", "python")
+"""How a servo runs its regular cycles (:class:`Servo`'s ``compiled``)."""
+
+DT_RANGE = (1e-4, 0.1)
+"""Allowed control periods ``dt`` [s]: 10 kHz down to 10 Hz."""
+
+SCALE_RTOL = 1e-3
+"""The scale search stops once the binding limit is used to within this fraction."""
+
+SCALE_ITERATIONS = 10
+"""At most this many trial cycles after the first two in the scale search."""
+
+FRAMES = ("chart", "base")
+"""``chart``: the twist is the rate of the task coordinates ``x = (p, φ)`` of the chart
+centred at the start (what ``feasplan analyze`` uses); ``base``: ``(v [m/s], ω [rad/s])`` in
+the base frame (spatial pose tasks; for every other task the two are the same)."""
+
+
+@dataclass
+class _Trial:
+    """One candidate cycle for a scale ``λ``."""
+
+    scale: float
+    xd_end: np.ndarray
+    xdd: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    x_ref: np.ndarray
+    violation: float  # max over the limits of |value|/bound (≤ 1: admissible)
+    limit_form: bool
+    task_error: float
+    start_regularity: float  # 1/κ_F at the cycle's start
+    compiled: bool = False  # run by the compiled cycle: 1/κ_F > COMPILED_RTOL all along
+    restored: int = 0  # lost directions the cycle restored (numerically zero σ's at the start − at the end)
+
+
+class _Functions:
+    """The compiled kinematics a servo evaluates each cycle, built once per robot chart."""
+
+    def __init__(self, robot: Robot) -> None:
+        n = robot.n_joints
+        w = ca.SX.sym("w", n)
+        jac = ca.jacobian(robot.x, robot.q)
+        jdot_w = ca.jtimes(ca.mtimes(jac, w), robot.q, w)  # J̇w = (∂(Jw)/∂q) w
+        self.kinematics = FastCall(ca.Function("servo_kin", [ca.vertcat(robot.q, w)], [robot.x, jac, jdot_w]))
+        self.rate = None
+        if robot.tip is not None and robot.chart is not None and robot.n_task == 6:
+            R = ca.SX.sym("R", 3, 3)
+            omega = ca.SX.sym("omega", 3)
+            phi = orientation_chart(R, robot.chart_centre, robot.chart)
+            dR = ca.mtimes(ca.skew(omega), R)  # Ṙ = [ω]× R, ω in the base frame
+            phi_dot = ca.jtimes(phi, ca.vec(R), ca.vec(dR))
+            self.rate = ca.Function("chart_rate", [R, omega], [phi_dot])
+
+    @staticmethod
+    def of(robot: Robot) -> _Functions:
+        cached = robot.__dict__.get("_servo_functions")
+        if cached is None:
+            cached = robot.__dict__["_servo_functions"] = _Functions(robot)
+        return cached
+
+
+class Servo:
+    """The per-cycle call of a teleoperation loop, exact through a singularity.
+
+    Args:
+        robot: the robot (its task chart is re-centred at the configuration the servo starts
+            or is reset at).
+        limits: joint limits (velocity required; jerk optional); default ``robot.limits``.
+        dt: the control period [s], within :data:`DT_RANGE` (ur_rtde ``servoJ``: 0.002 at
+            500 Hz, 0.008 at 125 Hz; libfranka 0.001).
+        frame: :data:`FRAMES`.
+        gain: the feedback gain ``k`` [1/s] on ``x_ref − f(q)`` (0: open loop).
+        branch: ``+1`` or ``−1``, the root of eq. 7 taken when leaving the singular set from
+            joint rest (canonical signs, see :mod:`feasplan.analysis.singularity`).
+        substeps: Runge–Kutta steps per cycle.
+        compiled: how the regular cycles run (:data:`COMPILED_MODES`; the cycles near or on the
+            singular set always run the Python law): ``native`` — one call of C code compiled
+            from the casadi expression (:mod:`feasplan.online.compiled`; casadi's virtual
+            machine where there is no C compiler), ``vm`` — the same in casadi's virtual
+            machine, ``python`` — the Python law every cycle (the oracle).
+
+    Raises:
+        InvalidInput: a bad argument (the message names it and what is allowed).
+    """
+
+    def __init__(self, robot: Robot, limits: JointLimits | None = None, dt: float = 0.002, *,
+                 frame: str = "chart", gain: float = 10.0, branch: int = 1, substeps: int = 1,
+                 compiled: str = "native") -> None:
+        if not isinstance(robot, Robot):
+            raise InvalidInput(f"robot: expected a feasplan Robot (make_robot(...)), got {type(robot).__name__}")
+        limits = robot.limits if limits is None else limits
+        if not isinstance(limits, JointLimits) or limits.n_joints != robot.n_joints:
+            raise InvalidInput(f"limits: expected JointLimits for {robot.n_joints} joints, got {limits!r}")
+        if limits.velocity is None:
+            raise InvalidInput("limits.joint_velocity: a servo needs joint speed limits; allowed: "
+                               f"{robot.n_joints} positive numbers [rad/s]")
+        dt = float(dt)
+        if not (DT_RANGE[0] <= dt <= DT_RANGE[1]):
+            raise InvalidInput(f"dt: {dt!r} [s] is not a control period; allowed: {DT_RANGE[0]:g} … {DT_RANGE[1]:g} s")
+        if frame not in FRAMES:
+            raise InvalidInput(f"frame: {frame!r}; allowed: {', '.join(FRAMES)}")
+        if not (np.isfinite(gain) and gain >= 0):
+            raise InvalidInput(f"gain: {gain!r} [1/s]; allowed: a number ≥ 0")
+        if branch not in (1, -1):
+            raise InvalidInput(f"branch: {branch!r}; allowed: +1 or −1")
+        if compiled not in COMPILED_MODES:
+            raise InvalidInput(f"compiled: {compiled!r}; allowed: {', '.join(COMPILED_MODES)}")
+        if not (isinstance(substeps, int) and 1 <= substeps <= 16):
+            raise InvalidInput(f"substeps: {substeps!r}; allowed: an integer 1 … 16")
+        self.base_robot = robot
+        self.limits = limits
+        self.dt = dt
+        self.frame = frame
+        self.gain = float(gain)
+        self.branch = int(branch)
+        self.substeps = substeps
+        self.compiled = compiled
+        self._bounds = (1.0 / limits.velocity, 1.0 / limits.acceleration,
+                        None if limits.jerk is None else 1.0 / limits.jerk,
+                        limits.position_lower, limits.position_upper)
+        n = robot.n_joints
+        self._zeros = np.zeros(n)
+        inv_j = np.zeros(n) if limits.jerk is None else 1.0 / (limits.jerk * dt)
+        self._bounds_vector = np.concatenate([1.0 / limits.velocity, 1.0 / limits.acceleration, inv_j,
+                                              limits.position_lower, limits.position_upper])
+        self._bounds_no_jerk = self._bounds_vector.copy()
+        self._bounds_no_jerk[2 * n:3 * n] = 0.0
+        self.robot: Robot | None = None
+        self.reset()
+
+    # -- state -----------------------------------------------------------------------------
+    def reset(self, q: object | None = None, qd: object | None = None) -> None:
+        """Forget the reference; the next :meth:`step` (or ``q`` here) starts a new one there,
+        with the chart centred at that configuration and the reference velocity ``J q̇``."""
+        self.robot = None
+        self._x_ref = self._xd_ref = self._qdd = self._previous = None
+        self.time = 0.0
+        if q is not None:
+            self._start(self.base_robot.configuration(q), self._vector(qd, "qd", zero=True))
+
+    def _start(self, q: np.ndarray, qd: np.ndarray) -> None:
+        self.robot = self.base_robot.centred_at(q)
+        self._functions = _Functions.of(self.robot)
+        self._compiled = (None if self.compiled == "python" else
+                          RegularCycle.of(self.robot, self.dt, self.gain, self.substeps, self.compiled == "native"))
+        x, jac = self.robot.fk_jacobian_unchecked(q)
+        self._x_ref, self._xd_ref = x.copy(), jac @ qd
+        self._qdd = None
+        self._previous = qd.copy() if np.any(qd) else None
+        self._regular_end = None
+        self._scale = 1.0
+        self._analyses: dict[tuple[bytes, int | None], object] = {}
+        self._verdict = None
+        self.time = 0.0
+
+    @property
+    def x_ref(self) -> np.ndarray | None:
+        """The reference task coordinates (chart of the start), ``(m,)``, or ``None`` before a start."""
+        return None if self._x_ref is None else self._x_ref.copy()
+
+    @property
+    def xd_ref(self) -> np.ndarray | None:
+        """The reference task velocity, ``(m,)``, or ``None`` before a start."""
+        return None if self._xd_ref is None else self._xd_ref.copy()
+
+    def _vector(self, value: object, name: str, zero: bool = False, size: int | None = None,
+                allowed: str | None = None) -> np.ndarray:
+        """``value`` as a float vector of ``size`` (default ``n``), checked (a float array of the
+        right shape and finite entries passes without a copy)."""
+        size = self.base_robot.n_joints if size is None else size
+        if value is None and zero:
+            return np.zeros(size)
+        if (isinstance(value, np.ndarray) and value.dtype == np.float64 and value.shape == (size,)
+                and np.isfinite(value).all()):
+            return value
+        return as_vector(value, size, name, allowed=allowed or f"{size} finite numbers")
+
+    # -- the call ----------------------------------------------------------------------------
+    def step(self, q: object, qd: object, twist: object) -> ServoStep:
+        """One control cycle: the joint command that follows ``twist`` for ``dt``.
+
+        Args:
+            q: the joint positions now, shape ``(n,)`` [rad] (measured, or the last step's ``q``).
+            qd: the joint velocities now, shape ``(n,)`` [rad/s].
+            twist: the commanded rate, shape ``(m,)``: the task coordinates' rate (``frame``
+                ``chart``) or ``(v, ω)`` in the base frame (``frame="base"``).
+
+        Returns:
+            The :class:`ServoStep` for the next cycle.
+        """
+        q = self._vector(q, "q")
+        qd = self._vector(qd, "qd")
+        if self.robot is None:
+            self._start(q, qd)
+        robot = self.robot
+        twist = self._vector(twist, "twist", size=robot.n_task, allowed=f"{robot.n_task} finite numbers "
+                             f"({', '.join(robot.task_names)} per second)")
+        if self.frame == "base":
+            twist = self._chart_rate(q, twist)
+        xd_before = self._xd_ref
+        target, dropped, why = twist, np.zeros_like(twist), None
+        if q.tobytes() != self._regular_end:  # not the end of a compiled (hence regular) cycle
+            s = np.linalg.svd(robot.jacobian_unchecked(q), compute_uv=False)
+            if s[-1] <= RANK_RTOL * s[0]:
+                target, dropped, why = self._feasible_part(q, twist)
+        first = self._trial(q, qd, target, 1.0)
+        trial = self._search(q, qd, target, first)
+        self._x_ref, self._xd_ref = trial.x_ref, trial.xd_end
+        self._regular_end = trial.q.tobytes() if trial.compiled else None
+        self._qdd, self.time, self._scale = trial.qdd, self.time + self.dt, trial.scale
+        if np.any(trial.qd):
+            self._previous = trial.qd
+        if why is not None:
+            status = ServoStatus.INFEASIBLE_DIRECTION
+        elif trial.scale <= 0 and np.linalg.norm(target - xd_before) > 0:
+            status = ServoStatus.HALT
+        elif trial.limit_form and trial.restored > 0:
+            status = ServoStatus.EXACT_EXIT
+        elif trial.scale < 1:
+            status = ServoStatus.DECELERATE
+        else:
+            status = ServoStatus.OK
+        return ServoStep(q=trial.q, qd=trial.qd, qdd=trial.qdd, status=status, scale=trial.scale,
+                         twist=target, dropped=dropped, why=why, x_ref=trial.x_ref.copy(),
+                         xd_ref=trial.xd_end.copy(), task_error=trial.task_error,
+                         inverse_condition=trial.start_regularity,
+                         within_limits=trial.violation <= 1.0 + SCALE_RTOL, limit_form=trial.limit_form)
+
+    def step_to_pose(self, q: object, qd: object, goal: object, *, speed: float, gain: float = 5.0) -> ServoStep:
+        """Position mode: one cycle towards the task coordinates ``goal``.
+
+        The twist is ``gain·(goal − x_ref)`` capped at ``speed`` in norm, then :meth:`step`.
+
+        Args:
+            goal: task coordinates ``(m,)`` in the servo's chart, or for a pose task a pair
+                ``(p (3,) [m], R (3, 3))`` in the base frame.
+            speed: the largest twist norm [task units/s].
+            gain: the position gain [1/s].
+        """
+        q = self._vector(q, "q")
+        if self.robot is None:
+            self._start(q, self._vector(qd, "qd"))
+        goal_x = self._goal(goal)
+        if not (np.isfinite(speed) and speed > 0) or not (np.isfinite(gain) and gain > 0):
+            raise InvalidInput(f"step_to_pose needs speed > 0 and gain > 0, got speed = {speed!r}, gain = {gain!r}")
+        twist = float(gain) * (goal_x - self._x_ref)
+        size = float(np.linalg.norm(twist))
+        if size > speed:
+            twist *= speed / size
+        if self.frame == "base":  # the goal is in the chart: step in the chart
+            frame, self.frame = self.frame, "chart"
+            try:
+                return self.step(q, qd, twist)
+            finally:
+                self.frame = frame
+        return self.step(q, qd, twist)
+
+    def _goal(self, goal: object) -> np.ndarray:
+        robot = self.robot
+        if isinstance(goal, tuple) and len(goal) == 2 and robot.chart is not None:
+            p = as_vector(goal[0], 3, "goal position", allowed="3 numbers [m]")
+            phi = chart_coordinates(np.asarray(goal[1], float), robot.chart_centre, robot.chart)
+            return np.concatenate([p, phi])
+        return as_vector(goal, robot.n_task, "goal", allowed=f"{robot.n_task} task coordinates "
+                         f"({', '.join(robot.task_names)})")
+
+    def _chart_rate(self, q: np.ndarray, twist: np.ndarray) -> np.ndarray:
+        """A base-frame ``(v, ω)`` as the chart rate ``(v, φ̇)`` at ``q``."""
+        rate = self._functions.rate
+        if rate is None:
+            return twist
+        _, R = self.robot.tip(q)
+        phi_dot = np.asarray(rate(R, twist[3:]), float).ravel()
+        return np.concatenate([twist[:3], phi_dot])
+
+    # -- feasibility on the singular set -------------------------------------------------------
+    def _feasible_part(self, q: np.ndarray, twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, Why | None]:
+        """The command with what is infeasible at the singular ``q`` removed (Section 3):
+        first its lost part ``U0U0ᵀẋ_c``; if the rest is infeasible too (a line in ``Im J0``
+        that leaves the workspace at second order, or one a certificate refuses), all of it —
+        the reference then brakes. Returns ``(followed, dropped, why)``; judged once per
+        ``(q, ẋ_ref, ẋ_c)`` (a servo held on the set sends the same every cycle)."""
+        key = (q.tobytes(), self._xd_ref.tobytes(), twist.tobytes())
+        if self._verdict is not None and self._verdict[0] == key:
+            return self._verdict[1]
+        s = self._analysis(q)
+        U0 = s.U[:, s.rank:s.x.shape[0]]
+        target, why = twist, None
+        if U0.shape[1]:
+            xd = self._xd_ref - U0 @ (U0.T @ self._xd_ref)
+            lost = U0 @ (U0.T @ twist)
+            why = self._judge(s, xd, twist, lost)
+            if why is not None:
+                target = twist - lost
+                if self._judge(s, xd, target, np.zeros_like(lost)) is not None:
+                    target = np.zeros_like(twist)
+        result = (target, twist - target, why)
+        self._verdict = (key, result)
+        return result
+
+    def _judge(self, s, xd: np.ndarray, target: np.ndarray, lost: np.ndarray) -> Why | None:
+        """Why the reference from ``ẋ_ref = xd`` towards ``target`` is infeasible at the singular
+        configuration of ``s``, or ``None``. From rest with a command in ``Im J0`` the reference
+        is a line ``x0 + dσ`` (``d`` the command's direction), judged by its velocity ``d``;
+        otherwise by ``(ẋ, ẍ) = (xd, (target − xd)/dt)``."""
+        size = max(float(np.linalg.norm(target)), 1.0)
+        if float(np.linalg.norm(xd)) <= VELOCITY_RTOL * size and float(np.linalg.norm(lost)) <= VELOCITY_RTOL * size:
+            norm = float(np.linalg.norm(target))
+            if norm == 0.0:
+                return None
+            xd_j, xdd_j = target / norm, np.zeros_like(target)
+        else:
+            xd_j, xdd_j = xd, (target - xd) / self.dt
+        if s.vector_form:
+            reach = lost_directions(s).check(xd_j, xdd_j)
+            return None if reach.kind is ReachKind.FEASIBLE else reach.why
+        verdict = s.check(xd_j, xdd_j)
+        if verdict.feasible:
+            return None
+        if verdict.reason is Reason.THIRD_ORDER_DECIDES and moves_along_singular_set(s, xd_j):
+            return None  # a = ẋᵀB = C = 0 and the cubic vanishes: the motion stays on the set (z = 0)
+        return verdict.why
+
+    def _analysis(self, robot_or_q, q=None, assume_rank: int | None = None):
+        """:func:`analyze_in_chart` of the servo's robot at ``q``, kept for the last few ``q``
+        (a servo held on the singular set analyses the same configuration every cycle)."""
+        q = robot_or_q if q is None else q
+        key = (np.asarray(q, float).tobytes(), assume_rank)
+        found = self._analyses.get(key)
+        if found is None:
+            if len(self._analyses) >= 8:
+                self._analyses.pop(next(iter(self._analyses)))
+            found = self._analyses[key] = analyze_in_chart(self.robot, q, assume_rank=assume_rank)
+        return found
+
+    # -- the scale search ------------------------------------------------------------------------
+    def _search(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, full: _Trial) -> _Trial:
+        """The admissible cycle with the largest scale (see the module docstring), given the
+        trial at scale 1."""
+        if full.violation <= 1.0:
+            return full
+        hold = self._trial(q, qd, target, 0.0)
+        if hold.violation <= 1.0:  # search in μ = √λ: near σ_n = 0 the joints move like √λ
+            guess = np.sqrt(self._scale) if 0.0 < self._scale < 1.0 else None
+            return self._largest(q, qd, target, hold, full, lambda u: u * u, 0.0, 1.0, guess)
+        brake = self._trial(q, qd, target, -1.0)
+        if brake.violation <= 1.0:
+            guess = self._scale if -1.0 < self._scale < 0.0 else None
+            return self._largest(q, qd, target, brake, hold, lambda u: u, -1.0, 0.0, guess)
+        return min((full, hold, brake), key=lambda t: t.violation)
+
+    def _largest(self, q, qd, target, good: _Trial, bad: _Trial, scale_of, u_good: float, u_bad: float,
+                 guess: float | None) -> _Trial:
+        """The largest admissible ``u`` (``λ = scale_of(u)``) between an admissible and an
+        inadmissible trial: secant steps on ``violation − 1`` from the last two trials (the
+        first from ``guess``, the last cycle's scale), kept inside the bracket, else a
+        bisection (geometric while the bracket spans decades). Returns the best admissible."""
+        aim = -0.5 * SCALE_RTOL  # land just inside the limits
+        g_good, g_bad = good.violation - 1.0, bad.violation - 1.0
+        last = [(u_good, g_good), (u_bad, g_bad)]
+        candidate = guess if guess is not None and u_good < guess < u_bad else None
+        for _ in range(SCALE_ITERATIONS):
+            if g_good >= -SCALE_RTOL or abs(u_bad - u_good) <= 1e-4 * max(abs(u_bad), abs(u_good)):
+                break
+            if candidate is None:
+                (u1, g1), (u2, g2) = last
+                secant = u2 - (g2 - aim) * (u2 - u1) / (g2 - g1) if np.isfinite(g2 - g1) and g2 != g1 else None
+                lo, hi = min(u_good, u_bad), max(u_good, u_bad)
+                if secant is not None and lo < secant < hi:
+                    candidate = secant
+                elif lo >= 0 and hi > 16 * max(lo, 1e-300):
+                    candidate = np.sqrt(max(lo, 1e-6 * hi) * hi)
+                else:
+                    candidate = 0.5 * (lo + hi)
+            trial = self._trial(q, qd, target, scale_of(candidate))
+            g = trial.violation - 1.0
+            if g <= 0:
+                good, u_good, g_good = trial, candidate, g
+            else:
+                u_bad, g_bad = candidate, g
+            last = [last[-1], (candidate, g)]
+            candidate = None
+        return good
+
+    def _trial(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, scale: float) -> _Trial:
+        """The cycle for the scale ``λ``: integrate the law, then measure it against the limits."""
+        dt, xd0, x0 = self.dt, self._xd_ref, self._x_ref
+        xd1 = xd0 + scale * (target - xd0) if scale >= 0 else (1.0 + scale) * xd0
+        xdd = (xd1 - xd0) / dt
+        x_ref = x0 + dt * xd0 + 0.5 * dt * dt * xdd
+        if self._compiled is not None:
+            jerk = self._bounds_vector if self._qdd is not None else self._bounds_no_jerk
+            qc, w1, qdd, violation, error, regularity, start = self._compiled(
+                q, qd, xd0, xdd, x0, self._qdd if self._qdd is not None else self._zeros, jerk)
+            if regularity > COMPILED_RTOL:
+                return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, False, error, start, True)
+        qc, w1, peak, hold, error, (limit_form, restored), start = self._python_cycle(q, xd0, xdd, x0)
+        trial = self._measured(scale, xd1, xdd, qc, w1, qd, x_ref, peak, hold, limit_form, error, start)
+        trial.restored = restored
+        return trial
+
+    def _python_cycle(self, q: np.ndarray, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray) -> tuple:
+        """The cycle integrated with the Python law (the limit form where numerically singular):
+        ``(q1, w1, peak |w|/v over the stages, hold, error, limit form used)``."""
+        dt = self.dt
+        h = dt / self.substeps
+        qc, previous = q.copy(), self._previous
+        peak = 0.0
+        limit_form = False
+        tau = 0.0
+        start = None
+        for _ in range(self.substeps):
+            k1, lf, (_, _, s, _) = self._law(qc, tau, xd0, xdd, x0, previous)
+            if start is None:
+                start, zeros_start = inverse_condition(s), int(np.sum(s <= RANK_RTOL * s[0]))
+            limit_form |= lf
+            k2, _, _ = self._law(qc + 0.5 * h * k1, tau + 0.5 * h, xd0, xdd, x0, k1)
+            k3, _, _ = self._law(qc + 0.5 * h * k2, tau + 0.5 * h, xd0, xdd, x0, k2)
+            k4, _, _ = self._law(qc + h * k3, tau + h, xd0, xdd, x0, k3)
+            peak = max(peak, *(float(np.max(np.abs(k) / self.limits.velocity)) for k in (k1, k2, k3, k4)))
+            qc = qc + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+            tau += h
+            previous = k4
+        x_ref = x0 + dt * xd0 + 0.5 * dt * dt * xdd
+        w1, zeros_end, hold, error = self._end(qc, xd0 + dt * xdd, xdd, x_ref, previous)
+        return qc, w1, peak, hold, error, (limit_form, zeros_start - zeros_end), start
+
+    def _measured(self, scale: float, xd1: np.ndarray, xdd: np.ndarray, qc: np.ndarray, w1: np.ndarray,
+                  qd: np.ndarray, x_ref: np.ndarray, peak: float, hold: np.ndarray, limit_form: bool,
+                  error: float, start: float) -> _Trial:
+        """The trial with its violation: the largest ratio of a limited quantity to its bound
+        (the position's: ``q̇²/(2a·room)``, ``inf`` past a limit)."""
+        inv_v, inv_a, inv_j, lower, upper = self._bounds
+        qdd = (w1 - qd) / self.dt
+        violation = max(peak, float(np.max(np.abs(w1) * inv_v)), float(np.max(np.abs(qdd) * inv_a)),
+                        float(np.max(np.abs(hold) * inv_a)))
+        if inv_j is not None and self._qdd is not None:
+            violation = max(violation, float(np.max(np.abs(qdd - self._qdd) * inv_j)) / self.dt)
+        room = np.where(w1 > 0, upper - qc, qc - lower)
+        if np.any(room < 0):
+            violation = float("inf")
+        else:
+            violation = max(violation, float(np.max(w1 * w1 * (0.5 * inv_a) / np.maximum(room, 1e-300))))
+        return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, limit_form, error, start)
+
+    def _law(self, q: np.ndarray, tau: float, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
+             previous: np.ndarray | None) -> tuple[np.ndarray, bool, tuple]:
+        """``w`` at ``q`` and cycle time ``tau`` (the module docstring's law); returns
+        ``(w, limit form used, (x, U, s, V))``."""
+        robot = self.robot
+        x, jac = robot.fk_jacobian_unchecked(q)
+        xd = xd0 + tau * xdd
+        e = (x0 + tau * xd0 + 0.5 * tau * tau * xdd) - x
+        U, s, Vt = np.linalg.svd(jac)
+        if s[-1] <= RANK_RTOL * s[0]:
+            if not (xd.any() or xdd.any() or (self.gain and e.any())):
+                return np.zeros(q.size), True, (x, U, s, Vt)  # eq. 7 with P' = P'' = 0: z = 0
+            keep = s > RANK_RTOL * s[0]
+            Ur = U[:, :s.size][:, keep]
+            feedback = self.gain * (Ur @ (Ur.T @ e))
+            prev = previous if previous is not None and np.any(previous) else None
+            w = limit_velocity(robot, q, xd + feedback, xdd, self.branch, prev, analyze=self._analysis)
+            return w, True, (x, U, s, Vt)
+        gain = self.gain * min(1.0, inverse_condition(s) / NEAR_SINGULAR_RTOL)
+        c = U[:, :s.size].T @ (xd + gain * e)
+        return Vt[:s.size].T @ (c / s), False, (x, U, s, Vt)
+
+    def _end(self, q: np.ndarray, xd: np.ndarray, xdd: np.ndarray, x_ref: np.ndarray,
+             previous: np.ndarray | None) -> tuple[np.ndarray, int, np.ndarray, float]:
+        """The velocity at the end of the cycle, how many singular values are numerically zero
+        there, the joint acceleration that would hold the reference velocity there
+        (``−J⁺J̇q̇``) and the task error ``‖x_ref − f(q)‖``."""
+        w, lf, (x, U, s, Vt) = self._law(q, 0.0, xd, xdd, x_ref, previous)
+        _, _, jdot_w = self._functions.kinematics(np.concatenate([q, w]))
+        keep = s > RANK_RTOL * s[0]
+        inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
+        hold = -(Vt[:s.size].T @ (inv * (U[:, :s.size].T @ jdot_w.ravel())))
+        return w, int(np.sum(s <= RANK_RTOL * s[0])), hold, float(np.linalg.norm(x_ref - x))
