@@ -25,7 +25,12 @@ from ..robots.robot import Robot
 from ..util.fastcall import FastCall
 from ..util.native import native_function
 
-__all__ = ["RegularCycle", "COMPILED_RTOL", "inverse_condition"]
+__all__ = ["RegularCycle", "COMPILED_RTOL", "POSITION_TOLERANCE", "inverse_condition"]
+
+POSITION_TOLERANCE = 1e-9
+"""A joint within this much [rad] (or [m]) of a position limit is at it: the stopping rule
+``(q̇²/(2a) + |q̇|·dt) ≤ room`` is applied to ``room + POSITION_TOLERANCE``, so the last cycles
+of an approach to the limit (``q̇`` and the room both ~1e−12) are not refused by rounding."""
 
 COMPILED_RTOL = 1e-6
 """A cycle runs compiled when ``1/κ_F`` at its start and its end exceeds this (``σ_n/σ₁`` is
@@ -60,6 +65,7 @@ class RegularCycle:
         q, qd, xd0, xdd, x0 = sym("q", n), sym("qd", n), sym("xd0", m), sym("xdd", m), sym("x0", m)
         qdd_prev, inv_v, inv_a, inv_j, lower, upper = (sym(name, n) for name in
                                                        ("qdd_prev", "inv_v", "inv_a", "inv_j", "lower", "upper"))
+        has_previous = sym("has_previous")
         regularity: list[ca.SX] = []
 
         def inverse(J: ca.SX) -> ca.SX:
@@ -99,29 +105,32 @@ class RegularCycle:
         # the servo's violation (Servo._measured): the largest |value|/bound; inv_j is 1/(j·dt), 0 without a jerk limit
         ratios = [ca.mmax(ca.fabs(k) * inv_v) for k in stages]
         ratios += [ca.mmax(ca.fabs(w1) * inv_v), ca.mmax(ca.fabs(qdd) * inv_a), ca.mmax(ca.fabs(hold) * inv_a),
-                   ca.mmax(ca.fabs(qdd - qdd_prev) * inv_j)]
-        room = ca.if_else(w1 > 0, upper - qc, qc - lower)
-        position = ca.if_else(ca.mmin(room) < 0, ca.inf, ca.mmax(w1 * w1 * (0.5 * inv_a) / ca.fmax(room, 1e-300)))
+                   ca.mmax(ca.fabs(qdd - qdd_prev) * inv_j * has_previous), ca.mmax(ca.fabs(hold - qdd) * inv_j)]
+        room = ca.if_else(w1 > 0, upper - qc, qc - lower) + POSITION_TOLERANCE
+        stop = w1 * w1 * (0.5 * inv_a) + ca.fabs(w1) * dt
+        position = ca.if_else(ca.mmin(room) < 0, ca.inf, ca.mmax(stop / ca.fmax(room, 1e-300)))
         violation = position
         for r in ratios:
             violation = ca.fmax(violation, r)
         worst = regularity[0]
         for r in regularity[1:]:
             worst = ca.fmin(worst, r)
-        inputs = ca.vertcat(q, qd, xd0, xdd, x0, qdd_prev, inv_v, inv_a, inv_j, lower, upper)
+        inputs = ca.vertcat(q, qd, xd0, xdd, x0, qdd_prev, has_previous, inv_v, inv_a, inv_j, lower, upper)
         self.function = ca.Function("servo_cycle", [inputs],
                                     [qc, w1, qdd, violation, ca.norm_2(x_ref - x1), worst, regularity[0]])
         compiled = native_function(self.function) if native else None
         self.native = compiled is not None
         self._call = FastCall(compiled if compiled is not None else self.function)
         self.n, self.m = n, m
+        self._zeros, self._no, self._yes = np.zeros(n), np.zeros(1), np.ones(1)
 
     def __call__(self, q: np.ndarray, qd: np.ndarray, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
-                 qdd_prev: np.ndarray, bounds: np.ndarray) -> tuple:
+                 qdd_prev: np.ndarray | None, bounds: np.ndarray) -> tuple:
         """``(q1, w1, qdd, violation, error, regularity, regularity at the start)``; ``bounds``:
-        ``1/v, 1/a, 1/(j·dt)`` (zeros: no jerk limit or no previous cycle), ``lower, upper``,
-        concatenated ``(5n,)``."""
-        q1, w1, qdd, violation, error, worst, start = self._call(np.concatenate([q, qd, xd0, xdd, x0, qdd_prev,
+        ``1/v, 1/a, 1/(j·dt)`` (zeros: no jerk limit), ``lower, upper``, concatenated ``(5n,)``;
+        ``qdd_prev`` the last cycle's ``q̈`` (``None``: none yet)."""
+        previous = (self._zeros, self._no) if qdd_prev is None else (qdd_prev, self._yes)
+        q1, w1, qdd, violation, error, worst, start = self._call(np.concatenate([q, qd, xd0, xdd, x0, *previous,
                                                                                   bounds]))
         return (q1.ravel(), w1.ravel(), qdd.ravel(), float(violation[0, 0]), float(error[0, 0]),
                 float(worst[0, 0]), float(start[0, 0]))

@@ -67,10 +67,10 @@ from ..robots.orientation import chart_coordinates, orientation_chart
 from ..robots.robot import Robot
 from ..util.arrays import as_vector
 from ..util.fastcall import FastCall
-from .compiled import COMPILED_RTOL, RegularCycle, inverse_condition
+from .compiled import COMPILED_RTOL, POSITION_TOLERANCE, RegularCycle, inverse_condition
 from .step import ServoStatus, ServoStep
 
-__all__ = ["Servo", "DT_RANGE", "SCALE_RTOL", "SCALE_ITERATIONS", "FRAMES", "COMPILED_MODES"]
+__all__ = ["Servo", "DT_RANGE", "SCALE_RTOL", "SCALE_ITERATIONS", "FRAMES", "COMPILED_MODES", "POSITION_TOLERANCE"]
 
 COMPILED_MODES = ("native", "vm", "python")
 """How a servo runs its regular cycles (:class:`Servo`'s ``compiled``)."""
@@ -199,8 +199,6 @@ class Servo:
         inv_j = np.zeros(n) if limits.jerk is None else 1.0 / (limits.jerk * dt)
         self._bounds_vector = np.concatenate([1.0 / limits.velocity, 1.0 / limits.acceleration, inv_j,
                                               limits.position_lower, limits.position_upper])
-        self._bounds_no_jerk = self._bounds_vector.copy()
-        self._bounds_no_jerk[2 * n:3 * n] = 0.0
         self.robot: Robot | None = None
         self.reset()
 
@@ -419,11 +417,16 @@ class Servo:
         if hold.violation <= 1.0:  # search in μ = √λ: near σ_n = 0 the joints move like √λ
             guess = np.sqrt(self._scale) if 0.0 < self._scale < 1.0 else None
             return self._largest(q, qd, target, hold, full, lambda u: u * u, 0.0, 1.0, guess)
+        guess = self._scale if -1.0 < self._scale < 0.0 else None
         brake = self._trial(q, qd, target, -1.0)
         if brake.violation <= 1.0:
-            guess = self._scale if -1.0 < self._scale < 0.0 else None
             return self._largest(q, qd, target, brake, hold, lambda u: u, -1.0, 0.0, guess)
-        return min((full, hold, brake), key=lambda t: t.violation)
+        # to rest in one cycle is too hard a brake: the hardest within the acceleration limits
+        hardest = -min(1.0, 0.999 / max(float(np.max(np.abs(hold.qd) * self._bounds[1])) / self.dt, 1e-300))
+        firm = self._trial(q, qd, target, hardest)
+        if firm.violation <= 1.0:
+            return self._largest(q, qd, target, firm, hold, lambda u: u, hardest, 0.0, guess)
+        return min((brake, firm, hold, full), key=lambda t: (t.violation, t.scale))  # none admissible: the least violating, the brake on ties
 
     def _largest(self, q, qd, target, good: _Trial, bad: _Trial, scale_of, u_good: float, u_bad: float,
                  guess: float | None) -> _Trial:
@@ -465,9 +468,8 @@ class Servo:
         xdd = (xd1 - xd0) / dt
         x_ref = x0 + dt * xd0 + 0.5 * dt * dt * xdd
         if self._compiled is not None:
-            jerk = self._bounds_vector if self._qdd is not None else self._bounds_no_jerk
             qc, w1, qdd, violation, error, regularity, start = self._compiled(
-                q, qd, xd0, xdd, x0, self._qdd if self._qdd is not None else self._zeros, jerk)
+                q, qd, xd0, xdd, x0, self._qdd, self._bounds_vector)
             if regularity > COMPILED_RTOL:
                 return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, False, error, start, True)
         qc, w1, peak, hold, error, (limit_form, restored), start = self._python_cycle(q, xd0, xdd, x0)
@@ -505,18 +507,22 @@ class Servo:
                   qd: np.ndarray, x_ref: np.ndarray, peak: float, hold: np.ndarray, limit_form: bool,
                   error: float, start: float) -> _Trial:
         """The trial with its violation: the largest ratio of a limited quantity to its bound
-        (the position's: ``q̇²/(2a·room)``, ``inf`` past a limit)."""
+        (the position's: ``(q̇²/(2a) + |q̇|·dt)/room``, ``inf`` past a limit; with jerk limits
+        also ``|q̈_hold − q̈|/(j·dt)``, so the next cycle can hold)."""
         inv_v, inv_a, inv_j, lower, upper = self._bounds
         qdd = (w1 - qd) / self.dt
         violation = max(peak, float(np.max(np.abs(w1) * inv_v)), float(np.max(np.abs(qdd) * inv_a)),
                         float(np.max(np.abs(hold) * inv_a)))
-        if inv_j is not None and self._qdd is not None:
-            violation = max(violation, float(np.max(np.abs(qdd - self._qdd) * inv_j)) / self.dt)
-        room = np.where(w1 > 0, upper - qc, qc - lower)
+        if inv_j is not None:  # this cycle's jerk, and the next cycle's to the holding acceleration
+            if self._qdd is not None:
+                violation = max(violation, float(np.max(np.abs(qdd - self._qdd) * inv_j)) / self.dt)
+            violation = max(violation, float(np.max(np.abs(hold - qdd) * inv_j)) / self.dt)
+        room = np.where(w1 > 0, upper - qc, qc - lower) + POSITION_TOLERANCE
         if np.any(room < 0):
             violation = float("inf")
-        else:
-            violation = max(violation, float(np.max(w1 * w1 * (0.5 * inv_a) / np.maximum(room, 1e-300))))
+        else:  # room to stop: q̇²/(2a) braking, plus a cycle at q̇ before the brake acts
+            stop = w1 * w1 * (0.5 * inv_a) + np.abs(w1) * self.dt
+            violation = max(violation, float(np.max(stop / np.maximum(room, 1e-300))))
         return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, limit_form, error, start)
 
     def _law(self, q: np.ndarray, tau: float, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
