@@ -24,6 +24,9 @@ TABLE_COLUMNS = {
     "batch": ("workers", "problems", "wall [s]", "problems/s", "statuses"),
     "engines": ("engine", "workers", "problems", "wall [s]", "problems/s", "overhead [ms/problem]", "statuses"),
     "memory": ("problems", "wall [s]", "peak RSS [MiB]", "error"),
+    "online_timing": ("run", "joints", "cycles", "median [ms]", "p99 [ms]", "max [ms]", "native", "statuses"),
+    "online_exit": ("method", "moved along sign(a)·u_n [m]", "of commanded", "off the line [m]", "peak q̇/limit",
+                    "note"),
 }
 """The columns of each markdown table in ``bench.md``."""
 
@@ -158,4 +161,20 @@ def render_markdown(report: BenchReport) -> str:
         rows = [(m["problems"], _f(m.get("wall_s"), ".3g"), _f(m.get("peak_rss_mib"), ".4g"), m.get("error", ""))
                 for m in memory]
         out += _table(TABLE_COLUMNS["memory"], rows)
+    online = sc.get("online")
+    if online:
+        out += ["", "## Online servo: the time of a cycle", "",
+                (f"`feasplan.online.Servo.step` at dt = {online['dt_s'] * 1e3:g} ms, one process (wall time "
+                 "per call; the near-singular cycles run the Python law)."), ""]
+        rows = [(r["run"], r["joints"], r["cycles"], _f(r["median_ms"], ".3f"), _f(r["p99_ms"], ".3f"),
+                 _f(r["max_ms"], ".3f"), "yes" if r["compiled"] else "no",
+                 ", ".join(f"{v} {k}" for k, v in sorted(r["statuses"].items()))) for r in online["timing"]]
+        out += _table(TABLE_COLUMNS["online_timing"], rows)
+        out += ["", "## Online servo: out of the UR5's stretched elbow", "",
+                (f"A constant twist of {online['speed_m_s']:g} m/s along sign(a)·u_n for 1 s from σ_n = 0, the "
+                 "states fed back every cycle; the baselines as velocity commands with uniform joint-speed "
+                 "scaling (no acceleration limit), feasplan's servo within v and a."), ""]
+        rows = [(r["method"], _f(r["moved_m"], ".4g"), _f(r["fraction"], ".3f"), _f(r["off_line_m"], ".1e"),
+                 _f(r["peak_velocity_ratio"], ".3f"), r["note"] or "—") for r in online["exit"]]
+        out += _table(TABLE_COLUMNS["online_exit"], rows)
     return "\n".join(out) + "\n"

@@ -56,6 +56,11 @@ on the closed-form IK). Reported: feasplan's duration / ``T*``.
 ``feasplan plan DIR`` (a fresh process, start-up included) with 1 and 2 workers and the
 default, on 100 problems and (1 → 2 workers) on 400.
 
+**The online servo** (:mod:`feasplan.bench.online`): the per-cycle time of
+:meth:`feasplan.online.Servo.step` (median, p99) for a 6- and a 7-joint arm, and the motion
+a constant twist along ``sign(a)·u_n`` gets out of the UR5's stretched elbow in 1 s,
+against MoveIt Servo's scaling, damped least squares and J-PARSE.
+
 Suites: ``default`` (a few minutes on 2 cores) and ``smoke`` (two cases, a 4-problem
 batch; for tests). Timings are wall-clock after one untimed warm-up plan (imports, casadi
 functions); controllers' times are one simulation each, not medians.
@@ -126,6 +131,7 @@ class Suite:
     engine_count: int = 0
     engine_workers: tuple[int, ...] = (1, 2)
     memory_counts: tuple[int, ...] = ()
+    online_cycles: int = 0
 
 
 SUITES = {
@@ -138,12 +144,12 @@ SUITES = {
                      "exit-2r-line-up", ((50, 10), (100, 20), (200, 40), (400, 80), (800, 160)),
                      ("exit-2r-line-up", "exit-3r-line", "exit-elbow3-line", "ur5-elbow-exit",
                       "panda-regular-where-the-lock-is-singular"), 100,
-                     speedup_count=400, engine_count=200, memory_counts=(200, 2000)),
+                     speedup_count=400, engine_count=200, memory_counts=(200, 2000), online_cycles=500),
     "batch": Suite("batch", (), "exit-2r-line-up", (), (), 100, speedup_count=400, engine_count=1000,
                    memory_counts=(1000, 10000)),
     "smoke": Suite("smoke", ("exit-2r-radial", "paper-section6"), "exit-2r-line-up", ((50, 10), (100, 20)),
                    ("exit-2r-line-up", "exit-3r-line"), 4, batch_workers=(2,), engine_count=4, engine_workers=(1,),
-                   memory_counts=(4,)),
+                   memory_counts=(4,), online_cycles=100),
 }
 """The suites by name (cases are problem names in ``problems/``)."""
 
@@ -251,6 +257,10 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
         report.scaling["engines"] = engine_throughput(spec.engine_count, spec.engine_workers, progress=say)
     if spec.memory_counts:
         report.scaling["memory"] = batch_memory(spec.memory_counts, progress=say)
+    if spec.online_cycles:
+        from .online import online_section
+
+        report.scaling["online"] = online_section(say, spec.online_cycles)
     report.wall_time = time.perf_counter() - started
     report.markdown = render_markdown(report)
     paths = {"json": os.path.join(out_dir, "bench.json"), "md": os.path.join(out_dir, "bench.md")}

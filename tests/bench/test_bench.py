@@ -211,3 +211,17 @@ def test_ik_then_toppra_on_the_radial_exit_is_not_faster_than_the_optimum():
     assert base.ok, base.message
     assert base.duration >= radial_2r_optimum()["T"] * (1 - 1e-3)
     np.testing.assert_allclose(robot.fk(base.q[-1]), [1.0, 0.0], atol=1e-8)
+
+
+def test_smoke_online_section_compares_the_servo_with_the_baselines(smoke):
+    """From σ_n = 0 the servo moves along sign(a)·u_n on the commanded line; MoveIt Servo's rule,
+    J-PARSE and the pseudo-inverse do not move along it at all (their maps send u_n to 0)."""
+    out, _, _ = smoke
+    online = json.loads((out / "bench.json").read_text(encoding="utf-8"))["scaling"]["online"]
+    rows = {row["method"]: row for row in online["exit"]}
+    ours = rows["feasplan Servo (a = 30 rad/s²)"]
+    assert ours["moved_m"] > 1e-4 and ours["off_line_m"] < 1e-9 and ours["peak_velocity_ratio"] <= 1.0
+    for method in ("MoveIt Servo scaling", "J-PARSE (γ = 0.1)", "pseudo-inverse"):
+        assert abs(rows[method]["moved_m"]) < 1e-12, method
+    assert [row["joints"] for row in online["timing"]] == [6, 7]
+    assert all(row["p99_ms"] >= row["median_ms"] > 0 for row in online["timing"])
