@@ -129,3 +129,27 @@ def test_closed_loop_leaves_on_the_planned_branch(model, q_name, goal, branch):
     k = len(closed_sim.t) // 2
     assert np.sign(closed_sim.sigma_n[k]) == np.sign(open_sim.sigma_n[len(open_sim.t) // 2]) != 0
     assert plans["closed_loop"].verification.check("joint_reference").value < 1e-8
+
+
+def test_jparse_inverse_is_the_published_formula():
+    """J-PARSE's ``J_s⁺ J_p J_p⁺ + J_s⁺ Φ`` built from its parts (numpy pinv of the safety and
+    projection Jacobians), against the closed form in the SVD basis; and at σ_n = 0 it sends
+    the lost direction to zero."""
+    import numpy as np
+
+    from feasplan.control.baselines import jparse_inverse
+
+    rng = np.random.default_rng(3)
+    U, s, Vt = np.linalg.svd(rng.normal(size=(6, 6)))
+    s[-2:] = [0.05 * s[0], 0.01 * s[0]]
+    J = U @ np.diag(s) @ Vt
+    gamma = 0.1
+    safety = U @ np.diag(np.maximum(s, gamma * s[0])) @ Vt
+    keep = s > gamma * s[0]
+    proj = U[:, keep] @ np.diag(s[keep]) @ Vt[keep]
+    phi = U[:, ~keep] @ np.diag(s[~keep] / (gamma * s[0])) @ U[:, ~keep].T
+    expected = np.linalg.pinv(safety) @ proj @ np.linalg.pinv(proj) + np.linalg.pinv(safety) @ phi
+    assert np.allclose(jparse_inverse(J, gamma), expected, atol=1e-12)
+    s[-1] = 0.0
+    singular = U @ np.diag(s) @ Vt
+    assert np.linalg.norm(jparse_inverse(singular, gamma) @ U[:, -1]) < 1e-12
