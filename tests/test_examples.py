@@ -33,8 +33,22 @@ def test_paper_section6(tmp_path):
     assert (tmp_path / "paper_section6.png").stat().st_size > 10_000
 
 
+def test_teleop_through_singularity(tmp_path):
+    """The UR5 session: feasplan's servo gets out along the line and stays on it to 1e−6; MoveIt
+    Servo's rule does not move; DLS strays from the line."""
+    out = run_example("teleop_through_singularity.py", tmp_path)
+    ur5 = out.split("PUMA")[0]
+    rows = {line[:24].strip(): line[24:].split() for line in ur5.splitlines() if line.startswith("  ")}
+    farthest, off = (float(v) for v in rows["feasplan servo"][:2])
+    assert farthest > 0.04 and off < 1e-6
+    assert float(rows["MoveIt Servo scaling"][0]) == 0.0
+    assert float(rows["DLS λ = 0.01"][1]) > 10 * off
+    assert (tmp_path / "teleop_through_singularity.png").stat().st_size > 20_000
+
+
 @pytest.mark.parametrize("name", sorted(f for f in os.listdir(EXAMPLES)
-                                        if f.endswith(".py") and f != "paper_section6.py"))
+                                        if f.endswith(".py") and f not in ("paper_section6.py",
+                                                                           "teleop_through_singularity.py")))
 def test_other_examples(name, tmp_path):
     """Every other example runs to the end (the report screenshot needs Chromium: skipped
     without it, as tests/test_report_html.py's browser tests are)."""

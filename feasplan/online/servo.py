@@ -57,8 +57,8 @@ import numpy as np
 
 from ..analysis.corank import ReachKind, lost_directions
 from ..analysis.singularity import VELOCITY_RTOL, analyze_in_chart
-from ..analysis.third_order import moves_along_singular_set
 from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
+from ..analysis.third_order import moves_along_singular_set
 from ..control.base import limit_velocity
 from ..errors import InvalidInput
 from ..reasons import Reason, Why
@@ -426,7 +426,8 @@ class Servo:
         firm = self._trial(q, qd, target, hardest)
         if firm.violation <= 1.0:
             return self._largest(q, qd, target, firm, hold, lambda u: u, hardest, 0.0, guess)
-        return min((brake, firm, hold, full), key=lambda t: (t.violation, t.scale))  # none admissible: the least violating, the brake on ties
+        # none admissible: the least violating, the hardest brake on ties
+        return min((brake, firm, hold, full), key=lambda t: (t.violation, t.scale))
 
     def _largest(self, q, qd, target, good: _Trial, bad: _Trial, scale_of, u_good: float, u_bad: float,
                  guess: float | None) -> _Trial:
