@@ -22,7 +22,6 @@ import numpy as np
 
 from ..analysis.svd import NEAR_SINGULAR_RTOL
 from ..robots.robot import Robot
-from ..util.fastcall import FastCall
 from ..util.native import native_function
 
 __all__ = ["RegularCycle", "COMPILED_RTOL", "POSITION_TOLERANCE", "inverse_condition"]
@@ -116,24 +115,43 @@ class RegularCycle:
         for r in regularity[1:]:
             worst = ca.fmin(worst, r)
         inputs = ca.vertcat(q, qd, xd0, xdd, x0, qdd_prev, has_previous, inv_v, inv_a, inv_j, lower, upper)
-        self.function = ca.Function("servo_cycle", [inputs],
-                                    [qc, w1, qdd, violation, ca.norm_2(x_ref - x1), worst, regularity[0]])
+        outputs = ca.vertcat(qc, w1, qdd, violation, ca.norm_2(x_ref - x1), worst, regularity[0])
+        self.function = ca.Function("servo_cycle", [inputs], [outputs])
         compiled = native_function(self.function) if native else None
         self.native = compiled is not None
-        self._call = FastCall(compiled if compiled is not None else self.function)
+        # one input and one output vector in memory we own (Function.buffer: no numpy ↔ DM conversion);
+        # within a cycle only ẍ changes from trial to trial (prepare once, evaluate per trial)
+        self._buffer, self._evaluate = (compiled if compiled is not None else self.function).buffer()
+        self._in = np.zeros(inputs.numel())
+        self._out = np.zeros(outputs.numel())
+        self._buffer.set_arg(0, memoryview(self._in))
+        self._buffer.set_res(0, memoryview(self._out))
         self.n, self.m = n, m
-        self._zeros, self._no, self._yes = np.zeros(n), np.zeros(1), np.ones(1)
+        self._xdd = slice(2 * n + m, 2 * n + 2 * m)
 
-    def __call__(self, q: np.ndarray, qd: np.ndarray, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
-                 qdd_prev: np.ndarray | None, bounds: np.ndarray) -> tuple:
-        """``(q1, w1, qdd, violation, error, regularity, regularity at the start)``; ``bounds``:
-        ``1/v, 1/a, 1/(j·dt)`` (zeros: no jerk limit), ``lower, upper``, concatenated ``(5n,)``;
-        ``qdd_prev`` the last cycle's ``q̈`` (``None``: none yet)."""
-        previous = (self._zeros, self._no) if qdd_prev is None else (qdd_prev, self._yes)
-        q1, w1, qdd, violation, error, worst, start = self._call(np.concatenate([q, qd, xd0, xdd, x0, *previous,
-                                                                                  bounds]))
-        return (q1.ravel(), w1.ravel(), qdd.ravel(), float(violation[0, 0]), float(error[0, 0]),
-                float(worst[0, 0]), float(start[0, 0]))
+    def prepare(self, q: np.ndarray, qd: np.ndarray, xd0: np.ndarray, x0: np.ndarray,
+                qdd_prev: np.ndarray | None, bounds: np.ndarray) -> None:
+        """Set a cycle's inputs: its start ``q``, ``q̇``, ``ẋ_ref,k``, ``x_ref,k``, the last cycle's
+        ``q̈`` (``None``: none yet) and ``bounds`` (``1/v, 1/a, 1/(j·dt)`` — zeros without a jerk
+        limit — ``lower, upper``, concatenated ``(5n,)``)."""
+        n, m, buf = self.n, self.m, self._in
+        buf[:n], buf[n:2 * n], buf[2 * n:2 * n + m] = q, qd, xd0
+        buf[2 * n + 2 * m:2 * n + 3 * m] = x0
+        start = 2 * n + 3 * m
+        if qdd_prev is None:
+            buf[start:start + n], buf[start + n] = 0.0, 0.0
+        else:
+            buf[start:start + n], buf[start + n] = qdd_prev, 1.0
+        buf[start + n + 1:] = bounds
+
+    def __call__(self, xdd: np.ndarray) -> tuple:
+        """The prepared cycle with acceleration ``ẍ``: ``(q1, w1, qdd, violation, error,
+        regularity, regularity at the start)``."""
+        self._in[self._xdd] = xdd
+        self._evaluate()
+        n, out = self.n, self._out
+        return (out[:n].copy(), out[n:2 * n].copy(), out[2 * n:3 * n].copy(), float(out[3 * n]),
+                float(out[3 * n + 1]), float(out[3 * n + 2]), float(out[3 * n + 3]))
 
     @staticmethod
     def of(robot: Robot, dt: float, gain: float, substeps: int, native: bool = True) -> RegularCycle:

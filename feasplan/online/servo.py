@@ -277,6 +277,8 @@ class Servo:
             s = np.linalg.svd(robot.jacobian_unchecked(q), compute_uv=False)
             if s[-1] <= RANK_RTOL * s[0]:
                 target, dropped, why = self._feasible_part(q, twist)
+        if self._compiled is not None:
+            self._compiled.prepare(q, qd, self._xd_ref, self._x_ref, self._qdd, self._bounds_vector)
         first = self._trial(q, qd, target, 1.0)
         trial = self._search(q, qd, target, first)
         self._x_ref, self._xd_ref = trial.x_ref, trial.xd_end
@@ -469,8 +471,7 @@ class Servo:
         xdd = (xd1 - xd0) / dt
         x_ref = x0 + dt * xd0 + 0.5 * dt * dt * xdd
         if self._compiled is not None:
-            qc, w1, qdd, violation, error, regularity, start = self._compiled(
-                q, qd, xd0, xdd, x0, self._qdd, self._bounds_vector)
+            qc, w1, qdd, violation, error, regularity, start = self._compiled(xdd)
             if regularity > COMPILED_RTOL:
                 return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, False, error, start, True)
         qc, w1, peak, hold, error, (limit_form, restored), start = self._python_cycle(q, xd0, xdd, x0)
