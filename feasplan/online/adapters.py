@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..robots.robot import Robot
+from ..trajectory.samples import JointSamples
 from .step import ServoStep
 
 __all__ = ["ServoJCommand", "servo_j", "to_chunks", "joint_trajectory_stream", "LOOKAHEAD_RANGE", "GAIN_RANGE"]
@@ -119,19 +120,13 @@ def to_chunks(q: object, qd: object, dt: float, tick: float = 0.001) -> tuple[np
 def joint_trajectory_stream(robot: Robot, steps: Iterable[ServoStep], dt: float) -> Iterator[dict[str, object]]:
     """A one-point ``trajectory_msgs/JointTrajectory`` (as a dict: ``joint_names``, ``points``
     with ``positions``, ``velocities``, ``accelerations`` and ``time_from_start: {sec,
-    nanosec}``; the header is the sender's) for each step, every joint of ``robot`` by name."""
+    nanosec}``; the header is the sender's) for each step, every joint of ``robot`` by name —
+    :meth:`JointSamples.every_joint <feasplan.trajectory.samples.JointSamples.every_joint>` and
+    :meth:`~feasplan.trajectory.samples.JointSamples.to_joint_trajectory` of that one sample."""
     if not (np.isfinite(dt) and dt > 0):
         raise InvalidInput(f"dt: {dt!r} [s]; allowed: the servo's period, > 0")
-    sec = int(math.floor(dt))
-    nanosec = int(round((dt - sec) * 1e9))
+    t, empty = np.array([float(dt)]), np.zeros((1, robot.n_task))
     for step in steps:
-        names, q = robot.every_joint(step.q[None, :])
-        _, qd = robot.every_joint(step.qd[None, :])
-        _, qdd = robot.every_joint(step.qdd[None, :])
-        moving = np.array([name in robot.joint_names for name in names])
-        qd[:, ~moving] = 0.0
-        qdd[:, ~moving] = 0.0
-        yield {"joint_names": list(names),
-               "points": [{"positions": (q[0] + 0.0).tolist(), "velocities": (qd[0] + 0.0).tolist(),
-                           "accelerations": (qdd[0] + 0.0).tolist(),
-                           "time_from_start": {"sec": sec, "nanosec": nanosec}}]}
+        sample = JointSamples(t, step.q[None, :], step.qd[None, :], step.qdd[None, :], empty, empty,
+                              tuple(robot.joint_names))
+        yield sample.every_joint(robot).to_joint_trajectory()

@@ -262,6 +262,21 @@ class Servo:
         Returns:
             The :class:`ServoStep` for the next cycle.
         """
+        q, qd, twist = self._inputs(q, qd, twist)
+        xd_before = self._xd_ref
+        target, dropped, why = twist, np.zeros_like(twist), None
+        if q.tobytes() != self._regular_end:  # not the end of a compiled (hence regular) cycle
+            s = np.linalg.svd(self.robot.jacobian_unchecked(q), compute_uv=False)
+            if s[-1] <= RANK_RTOL * s[0]:
+                target, dropped, why = self._feasible_part(q, twist)
+        if self._compiled is not None:
+            self._compiled.prepare(q, qd, self._xd_ref, self._x_ref, self._qdd, self._bounds_vector)
+        first = self._trial(q, qd, target, 1.0)
+        trial = self._search(q, qd, target, first)
+        return self._accept(trial, target, dropped, why, xd_before)
+
+    def _inputs(self, q: object, qd: object, twist: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The checked ``q``, ``q̇`` and the twist in the chart (started at ``q`` if need be)."""
         q = self._vector(q, "q")
         qd = self._vector(qd, "qd")
         if self.robot is None:
@@ -271,16 +286,11 @@ class Servo:
                              f"({', '.join(robot.task_names)} per second)")
         if self.frame == "base":
             twist = self._chart_rate(q, twist)
-        xd_before = self._xd_ref
-        target, dropped, why = twist, np.zeros_like(twist), None
-        if q.tobytes() != self._regular_end:  # not the end of a compiled (hence regular) cycle
-            s = np.linalg.svd(robot.jacobian_unchecked(q), compute_uv=False)
-            if s[-1] <= RANK_RTOL * s[0]:
-                target, dropped, why = self._feasible_part(q, twist)
-        if self._compiled is not None:
-            self._compiled.prepare(q, qd, self._xd_ref, self._x_ref, self._qdd, self._bounds_vector)
-        first = self._trial(q, qd, target, 1.0)
-        trial = self._search(q, qd, target, first)
+        return q, qd, twist
+
+    def _accept(self, trial: _Trial, target: np.ndarray, dropped: np.ndarray, why: Why | None,
+                xd_before: np.ndarray) -> ServoStep:
+        """Take ``trial`` as this cycle: the servo's state moves on; the step it returns."""
         self._x_ref, self._xd_ref = trial.x_ref, trial.xd_end
         self._regular_end = trial.q.tobytes() if trial.compiled else None
         self._qdd, self.time, self._scale = trial.qdd, self.time + self.dt, trial.scale

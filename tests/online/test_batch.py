@@ -16,7 +16,7 @@ def test_a_batch_is_its_servos():
     robot = feasplan.make_robot("ur5")
     q_s = robot.named_configurations["elbow"]
     d = feasplan.analyze(robot.centred_at(q_s), q_s).feasible_acceleration_direction
-    starts = np.array([q_s, q_s + 0.1, q_s - np.array([0, 0.2, 0.4, 0, 0.1, 0])])
+    starts = np.array([q_s, q_s + 0.1, q_s - np.array([0, 0.2, 0.4, 0, 0.1, 0])])  # one at the singularity
     twists = np.array([0.05 * d, [0.02, 0, 0, 0, 0, 0.1], -0.05 * d])
     batch = ServoBatch(robot, 3, dt=DT)
     batch.reset(starts)
