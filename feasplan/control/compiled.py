@@ -21,26 +21,31 @@ import casadi as ca
 import numpy as np
 
 from ..robots.robot import Robot
+from ..util.native import NativeWhenReady
 
 __all__ = ["dop853_open_loop_steps"]
 
 CACHE_SIZE = 32
 """Compiled steppers kept per process (one per robot task map; each with its chains)."""
 
-_CACHE: dict[object, tuple[ca.Function, dict[int, ca.Function]]] = {}
+_CACHE: dict[object, tuple[NativeWhenReady, dict[tuple[bool, int], ca.Function]]] = {}
 
 
 def _chain(robot: Robot, A: np.ndarray, B: np.ndarray, count: int) -> ca.Function:
-    """The stepper of ``robot`` chained over ``count`` steps (built once, then cached)."""
+    """The stepper of ``robot`` chained over ``count`` steps (built once, then cached): as
+    native code once its library is compiled (in the background, on first use), in casadi's
+    virtual machine until then — the same numbers either way."""
     key = robot.task_map_key
     if key not in _CACHE:
         if len(_CACHE) >= CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = (_step_function(robot, A, B), {})
+        _CACHE[key] = (NativeWhenReady(_step_function(robot, A, B)), {})
     step, chains = _CACHE[key]
-    if count not in chains:
-        chains[count] = step.mapaccum("dop853_steps", count)
-    return chains[count]
+    function = step.current()
+    native = function is not step.function
+    if (native, count) not in chains:
+        chains[(native, count)] = function.mapaccum("dop853_steps", count)
+    return chains[(native, count)]
 
 
 def _step_function(robot: Robot, A: np.ndarray, B: np.ndarray) -> ca.Function:

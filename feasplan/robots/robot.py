@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import InvalidInput, did_you_mean
 from ..util.arrays import as_vector
 from ..util.fastcall import FastCall
+from ..util.native import NativeWhenReady
 from .limits import JointLimits
 
 __all__ = ["Robot", "symbols"]
@@ -198,7 +199,23 @@ class Robot:
             raise InvalidInput(f"configurations must have shape (M, {self.n_joints}), got {qs.shape}")
         if qs.shape[0] == 0:
             return np.zeros((0, self.n_task))
-        return np.asarray(self._f.map(qs.shape[0])(qs.T)).T
+        return np.asarray(self._mapped("f", qs.shape[0])(qs.T)).T
+
+    def _mapped(self, which: str, count: int) -> ca.Function:
+        """``f`` or ``J`` mapped over ``count`` configurations (kept per count; as native code once
+        its library is compiled in the background, :class:`~feasplan.util.native.NativeWhenReady`)."""
+        holders = self.__dict__.setdefault("_native", {})
+        holder = holders.get(which)
+        if holder is None:
+            holder = holders[which] = NativeWhenReady(self._f if which == "f" else self._j)
+        function = holder.current()
+        maps = self.__dict__.setdefault("_maps", {})
+        key = (which, function is not holder.function, count)
+        if key not in maps:
+            if len(maps) >= 64:
+                maps.pop(next(iter(maps)))
+            maps[key] = function.map(count)
+        return maps[key]
 
     def jacobian_many(self, qs: object) -> np.ndarray:
         """``J`` at many configurations: ``qs`` shape ``(M, n)`` → ``(M, m, n)``."""
@@ -208,7 +225,7 @@ class Robot:
         m, n, M = self.n_task, self.n_joints, qs.shape[0]
         if M == 0:
             return np.zeros((0, m, n))
-        flat = np.asarray(self._j.map(M)(qs.T))  # (m, n*M): blocks of columns
+        flat = np.asarray(self._mapped("J", M)(qs.T))  # (m, n*M): blocks of columns
         return flat.reshape(m, M, n).transpose(1, 0, 2)
 
     def configuration(self, value: object, name: str = "q") -> np.ndarray:
