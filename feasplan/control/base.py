@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -23,12 +24,26 @@ from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
 from ..robots.robot import Robot
 from ..trajectory.reference import ReferenceSample
 
-__all__ = ["Controller", "CompiledSteps", "limit_velocity"]
+__all__ = ["Controller", "CompiledSteps", "StageData", "limit_velocity"]
 
-CompiledSteps = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-                         tuple[np.ndarray, np.ndarray]]
-"""``(q0 (n,), steps (N,), x_s (N·stages, m), σ̇ (N·stages,), A, B) → (q (N, n), w (N, n))``: ``N``
-fixed steps of a Runge–Kutta tableau ``(A, B)`` in one call (:mod:`feasplan.control.compiled`)."""
+class StageData(NamedTuple):
+    """The planned reference at every stage time of ``N`` fixed steps (step-major).
+
+    Attributes:
+        s: the path parameter ``s``, shape ``(N·stages,)``.
+        sd: ``ṡ``, shape ``(N·stages,)``.
+        x_s: ``P'(s)``, shape ``(N·stages, m)``.
+    """
+
+    s: np.ndarray
+    sd: np.ndarray
+    x_s: np.ndarray
+
+
+CompiledSteps = Callable[[np.ndarray, np.ndarray, StageData, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+"""``(q0 (n,), steps (N,), stages: StageData, A, B) → (q (N, n), w (N, n))``: ``N`` fixed steps of a
+Runge–Kutta tableau ``(A, B)`` in one call (:mod:`feasplan.control.compiled`, and
+:meth:`JointTracking.compiled_steps <feasplan.control.joint_tracking.JointTracking.compiled_steps>`)."""
 
 
 
@@ -101,6 +116,16 @@ class Controller(ABC):
         """This law's compiled stepper for DOP853's fixed steps on a planned reference, or
         ``None``: the Python law takes every step (the default)."""
         return None
+
+    def phases(self) -> tuple[Controller, ...]:
+        """The laws of the plan's phases, phase ``k`` for ``k ≤ s < k + 1`` (one: this law)."""
+        return (self,)
+
+    @property
+    def solves_the_task(self) -> bool:
+        """The law inverts the task Jacobian (its compiled steps hand over near a singular
+        arrival, :func:`~feasplan.simulation.simulator._regular_prefix`)."""
+        return True
 
     def _remember(self, w_s: np.ndarray, sd: float) -> None:
         """Keep the direction of motion in time (for root continuity at a singularity)."""

@@ -8,6 +8,12 @@ joint path is followed instead:
 
 with ``Q(s)`` the planned joint path and ``s(t)`` the reference's path parameter; ``k = 0``
 (open loop) replays the plan, ``k > 0`` [1/s] pulls a perturbed start back onto it.
+
+Its stepper (:meth:`JointTracking.compiled_steps`) takes DOP853's fixed steps in numpy: the
+joint path is evaluated at every stage at once, and with ``k = 0`` the stages do not depend on
+``q`` (``q_{i+1} = q_i + h Σ_j b_j Q'(s_j)ṡ_j``, a sum); with ``k > 0`` each stage is
+``Q'ṡ + k(Q − q_stage)``, a few vector operations. The Python law (one call per stage) is the
+oracle the tests compare it with.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from ..errors import InvalidInput
 from ..robots.robot import Robot
 from ..trajectory.paths import Path
 from ..trajectory.reference import ReferenceSample
-from .base import Controller
+from .base import CompiledSteps, Controller, StageData
 
 __all__ = ["JointTracking"]
 
@@ -43,3 +49,35 @@ class JointTracking(Controller):
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         q_ref, q_s, _ = self.joint_path.evaluate(ref.s)
         return q_s * ref.sd + self.k * (q_ref - q)
+
+    @property
+    def solves_the_task(self) -> bool:
+        """No: it follows the joint path (no solve near a singular arrival)."""
+        return False
+
+    def compiled_steps(self) -> CompiledSteps:
+        """DOP853's fixed steps in numpy (the module docstring)."""
+        return self._steps
+
+    def _steps(self, q0: np.ndarray, steps: np.ndarray, stages: StageData, A: np.ndarray,
+               B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ns = A.shape[0]
+        N = steps.size
+        q_ref, q_s, _ = self.joint_path.evaluate_many(stages.s)
+        feed = (q_s * stages.sd[:, None]).reshape(N, ns, -1)  # Q'(s)ṡ at every stage
+        reference = q_ref.reshape(N, ns, -1)
+        q = np.asarray(q0, float).copy()
+        qs, ws = np.empty((N, q.size)), np.empty((N, q.size))
+        K = np.empty((ns, q.size))
+        k = self.k
+        for i in range(N):
+            h = steps[i]
+            if k == 0.0:
+                K = feed[i]
+            else:
+                for st in range(ns):
+                    K[st] = feed[i, st] + k * (reference[i, st] - (q + h * (A[st, :st] @ K[:st])))
+            ws[i] = K[0]
+            q = q + h * (B @ K)
+            qs[i] = q
+        return qs, ws

@@ -10,8 +10,6 @@ root form needs no time derivatives of the SVD.
 
 from __future__ import annotations
 
-from functools import partial
-
 import numpy as np
 
 from ..analysis.svd import ON_SINGULAR_SET_RTOL, svd
@@ -93,7 +91,8 @@ class OpenLoop(Controller):
         none along the singular set."""
         if self.along_singular_set or self.kernel_path is not None or self.robot.n_task < self.robot.n_joints:
             return None
-        return partial(dop853_open_loop_steps, self.robot)
+        robot = self.robot
+        return lambda q0, steps, stages, A, B: dop853_open_loop_steps(robot, q0, steps, stages.x_s, stages.sd, A, B)
 
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         w_s = self.path_velocity(q, ref)

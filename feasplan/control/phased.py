@@ -28,6 +28,10 @@ class PhasedController(Controller):
         for law in self.laws:
             law.reset()
 
+    def phases(self) -> tuple[Controller, ...]:
+        """The phases' laws (the simulator gives each phase's interior to its law's stepper)."""
+        return self.laws
+
     def __call__(self, t: float, q: np.ndarray, ref: ReferenceSample) -> np.ndarray:
         k = min(max(int(np.floor(ref.s)), 0), len(self.laws) - 1)
         return self.laws[k](t, q, ref)

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..analysis.singularity import analyze_in_chart
 from ..analysis.svd import NEAR_SINGULAR_RTOL, sigma_ratios, signed_sigma_n_many
-from ..control.base import Controller
+from ..control.base import CompiledSteps, Controller, StageData
 from ..robots.robot import Robot
 from ..trajectory.reference import ReferenceSample, Trajectory
 from ..util.arrays import as_vector
@@ -219,18 +219,19 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
         return _Solution(ts, dense, False, message, qs, ws)
 
     zone = None if arrival is None else arrival - SINGULAR_END_ZONE * T
-    stepper = controller.compiled_steps() if compiled else None
-    block = _compiled_block(starts) if stepper is not None else None
+    blocks = _compiled_blocks(controller, law[:len(starts) * ns:ns, 0]) if compiled else {}
     k0 = controller(0.0, q, ref(0))
     i = 0
     while i < len(starts):
-        if block is not None and i == block[0]:  # the regular interior in one call
-            lo, hi = block
-            q_block, w_block = stepper(q, steps[lo:hi], x_s[lo * ns:hi * ns], law[lo * ns:hi * ns, 1], A, B)
-            if zone is not None:  # an arrival: the Python law takes over from the first near-singular node
+        if i in blocks:  # the regular interior of a phase in one call
+            lo = i
+            hi, stepper, solves_the_task = blocks[lo]
+            stages = StageData(law[lo * ns:hi * ns, 0], law[lo * ns:hi * ns, 1], x_s[lo * ns:hi * ns])
+            q_block, w_block = stepper(q, steps[lo:hi], stages, A, B)
+            if zone is not None and solves_the_task:  # an arrival: the Python law from the first near-singular node
                 cut = _regular_prefix(controller.robot, q_block)
                 if cut == 0:  # singular from the first node on: the Python law takes every step
-                    block = None
+                    del blocks[lo]
                     continue
                 if cut < q_block.shape[0]:
                     q_block, w_block, hi = q_block[:cut], w_block[:cut], lo + cut
@@ -271,13 +272,30 @@ def _fixed_step_dop853(controller: Controller, trajectory: Trajectory, breaks: n
 
 
 
-def _compiled_block(starts: np.ndarray) -> tuple[int, int] | None:
-    """The steps ``[lo, hi)`` a law's compiled stepper is given: all but the first and the
-    last, where a plan meets its singular configuration and the Python law its limit form
-    (near an arrival the block is cut further, see :func:`_regular_prefix`);
-    ``None`` when fewer than two steps would be left to it."""
-    hi = len(starts) - 1
-    return (1, hi) if hi - 1 >= 2 else None
+def _compiled_blocks(controller: Controller, s_starts: np.ndarray) -> dict[int, tuple[int, CompiledSteps, bool]]:
+    """The steps ``[lo, hi)`` each phase's compiled stepper is given, by ``lo``: ``(hi, stepper,
+    solves the task)``. A phase's steps are those starting at ``k ≤ s < k + 1``
+    (:meth:`Controller.phases`; one phase: all); its stepper takes all but its first and last
+    step, where a plan meets its singular configuration or turns from one phase to the next
+    and the Python law (its limit form, its memory) takes over (near an arrival the block is
+    cut further, see :func:`_regular_prefix`); none where fewer than two steps would be left.
+
+    Args:
+        controller: the law.
+        s_starts: ``s`` at each step's start, shape ``(N,)``.
+    """
+    laws = controller.phases()
+    phase = np.clip(np.floor(s_starts).astype(int), 0, len(laws) - 1) if len(laws) > 1 else np.zeros(s_starts.size, int)
+    blocks: dict[int, tuple[int, CompiledSteps, bool]] = {}
+    for k, law in enumerate(laws):
+        stepper = law.compiled_steps()
+        where = np.flatnonzero(phase == k)
+        if stepper is None or where.size == 0:
+            continue
+        first, last = int(where[0]), int(where[-1]) + 1  # the phase's steps [first, last), contiguous
+        if last - first - 2 >= 2:
+            blocks[first + 1] = (last - 1, stepper, law.solves_the_task)
+    return blocks
 
 
 def _regular_prefix(robot: Robot, q_nodes: np.ndarray) -> int:

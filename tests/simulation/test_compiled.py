@@ -73,7 +73,10 @@ def test_compiled_verification_matches_python_law(name, shipped_plans):
         tol = ARRIVAL_ROUND_OFF if arrives and a.name in JOINT_ERRORS else ROUND_OFF
         assert a.value == pytest.approx(b.value, rel=1e-6, abs=tol), a.name
     sa, sb = fast.verification.simulation, slow.verification.simulation
-    before = sa.t <= (1 - simulate_module.SINGULAR_END_ZONE) * sa.t[-1] if arrives else np.ones(sa.t.size, bool)
+    # up to the first arrival's zone (the end of an approach, or of its first phase before a self-motion)
+    arrivals = [c.t for c in slow.timeline.singular_contacts() if c.arrives] if arrives else []
+    first = min(arrivals, default=sa.t[-1])
+    before = sa.t <= first - simulate_module.SINGULAR_END_ZONE * sa.t[-1] if arrives else np.ones(sa.t.size, bool)
     np.testing.assert_allclose(sa.q[before], sb.q[before], atol=ROUND_OFF, rtol=0)
     np.testing.assert_allclose(sa.q, sb.q, atol=ARRIVAL_ROUND_OFF, rtol=0)
 
