@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..analysis.corank import lost_directions
-from ..analysis.singularity import Singularity, analyze_in_chart
+from ..analysis.singularity import Singularity, analyze_in_chart_cached
 from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
 from ..robots.robot import Robot
 from ..trajectory.reference import ReferenceSample
@@ -49,7 +49,7 @@ Runge–Kutta tableau ``(A, B)`` in one call (:mod:`feasplan.control.compiled`, 
 
 def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray,
                    branch: int, previous: np.ndarray | None, start: np.ndarray | None = None,
-                   analyze: Callable[..., Singularity] = analyze_in_chart) -> np.ndarray:
+                   analyze: Callable[..., Singularity] = analyze_in_chart_cached) -> np.ndarray:
     r"""The joint velocity (per unit of path parameter) at a numerically singular ``q``.
 
     Theorem 4.1's limit: ``w_s = J0⁺ P' + z v_n`` with ``z`` a root of eq. 7,
@@ -68,7 +68,8 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
         start: where two or more singular values are numerically zero (rank ``≤ n − 2``), or
             on a redundant arm: the plan's ``w(0)`` (its branch), used when there is no
             ``previous``.
-        analyze: ``analyze_in_chart`` or a caller's cache of it (the online servo's).
+        analyze: ``analyze_in_chart`` or a cache of it (by default the per-robot one of
+            :func:`~feasplan.analysis.singularity.analyze_in_chart_cached`).
 
     Returns:
         ``w_s``, shape ``(n,)``. At rank ``≤ n − 2`` the vector form of eq. 7,

@@ -25,7 +25,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..analysis.singularity import analyze_in_chart
+from ..analysis.singularity import analyze_in_chart_cached
 from ..analysis.svd import NEAR_SINGULAR_RTOL, sigma_ratios, signed_sigma_n_many
 from ..control.base import CompiledSteps, Controller, StageData
 from ..robots.robot import Robot
@@ -368,7 +368,7 @@ def simulate(robot: Robot, trajectory: Trajectory, controller: Controller, q0: o
     probes = [c for c in contacts if 0.0 < c.t < T]
     sign_ref = 1.0
     if q_singular is not None:
-        sign_ref = analyze_in_chart(robot, q_singular).sign_reference
+        sign_ref = analyze_in_chart_cached(robot, q_singular).sign_reference
 
     def rhs(t: float, q: np.ndarray) -> np.ndarray:
         return controller(t, q, trajectory.sample(t))
