@@ -148,7 +148,7 @@ class SplinePath(Path):
         self._spl = make_interp_spline(s, x, k=k)
         self._d1 = self._spl.derivative(1)
         self._d2 = self._spl.derivative(2) if k >= 2 else None
-        self._d3 = self._spl.derivative(3) if k >= 3 else None
+        self._k = k  # the third derivative is built on first use (only the jerk-limited timing asks)
         self.s_start, self.s_end = float(s[0]), float(s[-1])
         self._dim = x.shape[1]
 
@@ -168,7 +168,11 @@ class SplinePath(Path):
 
     def third_derivative_many(self, s: np.ndarray) -> np.ndarray:
         s = np.clip(np.ravel(np.asarray(s, dtype=float)), self.s_start, self.s_end)
-        return np.asarray(self._d3(s)) if self._d3 is not None else np.zeros((s.size, self._dim))
+        if self._k < 3:
+            return np.zeros((s.size, self._dim))
+        if "_d3" not in self.__dict__:
+            self._d3 = self._spl.derivative(3)
+        return np.asarray(self._d3(s))
 
 
 class ConstantPath(Path):
