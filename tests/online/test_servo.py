@@ -250,3 +250,23 @@ def test_bad_inputs_name_the_field():
         servo.step([0.1, float("nan")], [0, 0], [0.0, 0.0])
     with pytest.raises(InvalidInput, match="joint_velocity"):
         Servo(robot, robot.limits.replace(velocity=None))
+
+
+def test_measured_states_with_encoder_noise(ur5):
+    """Fed back with 1e−6 rad of noise on q and 1e−5 rad/s on q̇ each cycle (a measured state),
+    the servo still leaves σ_n = 0 along the command and its feedback keeps the tool within
+    1e−4 of the reference."""
+    robot, q_s, s = ur5
+    d = s.feasible_acceleration_direction
+    servo = Servo(robot, robot.limits.replace(acceleration=np.full(6, 30.0)), dt=DT)
+    servo.reset(q_s)
+    rng = np.random.default_rng(1)
+    q, qd, errors = q_s.copy(), np.zeros(6), []
+    for _ in range(500):
+        step = servo.step(q, qd, SPEED * d)
+        assert step.within_limits
+        q = step.q + rng.normal(scale=1e-6, size=6)
+        qd = step.qd + rng.normal(scale=1e-5, size=6)
+        errors.append(np.linalg.norm(servo.robot.fk(q) - step.x_ref))
+    assert max(errors) < 1e-4
+    assert (servo.robot.fk(q) - servo.robot.fk(q_s)) @ d > 0.9 * SPEED
