@@ -83,12 +83,12 @@ def canonical_svd(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     u, s, vt = np.linalg.svd(jac)
     v = vt.T.copy()
     u = u.copy()
-    for i in range(v.shape[1]):
-        k = int(np.argmax(np.abs(v[:, i]) > np.abs(v[:, i]).max() * (1 - 1e-12)))
-        if v[k, i] < 0:
-            v[:, i] *= -1
-            if i < u.shape[1]:
-                u[:, i] *= -1
+    magnitude = np.abs(v)
+    k = np.argmax(magnitude > magnitude.max(axis=0) * (1 - 1e-12), axis=0)  # first entry of largest magnitude
+    flip = v[k, np.arange(v.shape[1])] < 0
+    v[:, flip] *= -1
+    paired = flip[:u.shape[1]]
+    u[:, :paired.size][:, paired] *= -1
     return u, s, v
 
 

@@ -77,6 +77,7 @@ class Robot:
 
     def __post_init__(self) -> None:
         n, m = self.q.shape[0], self.x.shape[0]
+        self._sizes = (int(n), int(m))  # read in every inner loop: casadi's shape costs µs a call
         if len(self.joint_names) != n or len(self.task_names) != m:
             raise InvalidInput(f"robot {self.name}: {n} joints / {m} task coordinates, but "
                                f"{len(self.joint_names)} joint names / {len(self.task_names)} task names")
@@ -99,12 +100,12 @@ class Robot:
     @property
     def n_joints(self) -> int:
         """Number of joints ``n``."""
-        return int(self.q.shape[0])
+        return self._sizes[0]
 
     @property
     def n_task(self) -> int:
         """Number of task coordinates ``m``."""
-        return int(self.x.shape[0])
+        return self._sizes[1]
 
     @property
     def task_map_key(self) -> object:
@@ -177,9 +178,12 @@ class Robot:
 
     def kinematics(self, q: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(f(q), J(q), ∂J/∂q)`` with shapes ``(m,)``, ``(m, n)``, ``(m, n, n)``."""
-        x, jac, djac = self._all(self.check_q(q))
+        fast = self.__dict__.get("_all_fast")
+        if fast is None:
+            fast = self.__dict__["_all_fast"] = FastCall(self._all)
+        x, jac, djac = fast(self.check_q(q))
         m, n = self.n_task, self.n_joints
-        return x.full().ravel(), jac.full(), djac.full().reshape((m, n, n), order="F")
+        return x.ravel(), jac, djac.reshape((m, n, n), order="F")
 
     def third_derivative(self, q: object) -> np.ndarray:
         """``∂³f/∂q_i∂q_j∂q_k``, shape ``(m, n, n, n)`` (built by AD on first use).

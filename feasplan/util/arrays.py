@@ -57,6 +57,12 @@ def as_vector(value: object, size: int, field: str, *, allowed: str | None = Non
         InvalidInput: ``"{field}: {what is wrong}, got {value}; allowed: {allowed}"``, with
             ``err.field = field``.
     """
+    if (isinstance(value, np.ndarray) and value.dtype == np.float64 and value.shape == (size,)
+            and np.isfinite(value).all() and (not positive or (value > 0).all())
+            and (not nonnegative or (value >= 0).all())):  # the inner loops' case: no per-entry checks
+        out = value.copy()
+        out.setflags(write=False)
+        return out
     allowed = allowed or (f"{size} {'positive ' if positive else ''}finite numbers")
     if isinstance(value, np.ndarray):
         if value.ndim != 1:
