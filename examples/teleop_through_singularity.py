@@ -5,16 +5,16 @@ would send each cycle), the states fed back each cycle:
 
 - the UR5 at its stretched elbow (σ_n = 0): 1 s inwards along sign(a)·u_n, then 1 s back
   outwards along the same line, into the stretched arm again;
-- the PUMA 560 at its wrist singularity (q5 = 0, a = 0): a rotation about the lost axis plus
-  one about the wrist's own axis.
+- the PUMA 560 at its wrist singularity (q5 = 0, a = 0) for 2 s: a rotation about the lost
+  axis plus one about the wrist's own axis. From rest no motion can start it (Proposition
+  3.2); the servo first turns joints 4 and 6 against each other at fixed pose (its
+  self-motion) until the command's direction lies in Im J, then follows it.
 
 feasplan's servo (the paper's law through σ_n = 0, infeasible parts dropped and reported)
 against MoveIt Servo's singularity scaling (halts at κ ≥ 30) and damped least squares
 (λ = 0.01), both as velocity commands under the same speed limits. Printed for each: how far
-the tool got along the commanded line, and how far it strayed from that line. feasplan's
-servo changes direction by blending its reference velocity within the acceleration limit,
-so where it drops an infeasible part (the PUMA's first cycle) its path bends towards the
-line over the next cycles; it follows its own reference to ~1e−10.
+the tool got along the commanded line, and how far it strayed from that line; feasplan's
+servo also follows its own reference to ~1e−9.
 
 Run:  python examples/teleop_through_singularity.py [--out DIR]
 Prints each session's figures and writes DIR/teleop_through_singularity.png.
@@ -51,7 +51,7 @@ def sessions():
     p = feasplan.analyze(puma.centred_at(q_w), q_w)
     lost, wrist = p.u_n, p.U[:, 0]
     return [("UR5 stretched elbow", ur5, q_e, ur5_twist, 1000),
-            ("PUMA 560 wrist (a = 0)", puma, q_w, lambda k: 0.3 * lost + 0.3 * wrist, 500)]
+            ("PUMA 560 wrist (a = 0)", puma, q_w, lambda k: 0.3 * lost + 0.3 * wrist, 1000)]
 
 
 def run_feasplan(robot, q0, twist, cycles):

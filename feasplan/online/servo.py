@@ -68,6 +68,7 @@ from ..robots.robot import Robot
 from ..util.arrays import as_vector
 from ..util.fastcall import FastCall
 from .compiled import COMPILED_RTOL, POSITION_TOLERANCE, RegularCycle, inverse_condition
+from .fibre import plan_fibre
 from .step import ServoStatus, ServoStep
 
 __all__ = ["Servo", "DT_RANGE", "SCALE_RTOL", "SCALE_ITERATIONS", "FRAMES", "COMPILED_MODES", "POSITION_TOLERANCE"]
@@ -154,6 +155,10 @@ class Servo:
             from the casadi expression (:mod:`feasplan.online.compiled`; casadi's virtual
             machine where there is no C compiler), ``vm`` — the same in casadi's virtual
             machine, ``python`` — the Python law every cycle (the oracle).
+        self_motion: where ``a = 0`` refuses a command from rest (the PUMA's wrist), turn the
+            arm at fixed pose along its self-motion to where the command can go
+            (:mod:`feasplan.online.fibre`; status ``self_motion``); ``False``: report it
+            ``infeasible_direction`` and stay.
 
     Raises:
         InvalidInput: a bad argument (the message names it and what is allowed).
@@ -161,7 +166,7 @@ class Servo:
 
     def __init__(self, robot: Robot, limits: JointLimits | None = None, dt: float = 0.002, *,
                  frame: str = "chart", gain: float = 10.0, branch: int = 1, substeps: int = 1,
-                 compiled: str = "native") -> None:
+                 compiled: str = "native", self_motion: bool = True) -> None:
         if not isinstance(robot, Robot):
             raise InvalidInput(f"robot: expected a feasplan Robot (make_robot(...)), got {type(robot).__name__}")
         limits = robot.limits if limits is None else limits
@@ -191,6 +196,7 @@ class Servo:
         self.branch = int(branch)
         self.substeps = substeps
         self.compiled = compiled
+        self.self_motion = bool(self_motion)
         self._bounds = (1.0 / limits.velocity, 1.0 / limits.acceleration,
                         None if limits.jerk is None else 1.0 / limits.jerk,
                         limits.position_lower, limits.position_upper)
@@ -207,6 +213,7 @@ class Servo:
         """Forget the reference; the next :meth:`step` (or ``q`` here) starts a new one there,
         with the chart centred at that configuration and the reference velocity ``J q̇``."""
         self.robot = None
+        self._fibre = None
         self._x_ref = self._xd_ref = self._qdd = self._previous = None
         self.time = 0.0
         if q is not None:
@@ -223,6 +230,7 @@ class Servo:
         self._previous = qd.copy() if np.any(qd) else None
         self._regular_end = None
         self._scale = 1.0
+        self._fibre = None
         self._analyses: dict[tuple[bytes, int | None], object] = {}
         self._verdict = None
         self.time = 0.0
@@ -263,17 +271,56 @@ class Servo:
             The :class:`ServoStep` for the next cycle.
         """
         q, qd, twist = self._inputs(q, qd, twist)
+        if self._fibre is not None:
+            return self._fibre_step(q, qd, twist)
         xd_before = self._xd_ref
         target, dropped, why = twist, np.zeros_like(twist), None
         if q.tobytes() != self._regular_end:  # not the end of a compiled (hence regular) cycle
             s = np.linalg.svd(self.robot.jacobian_unchecked(q), compute_uv=False)
             if s[-1] <= RANK_RTOL * s[0]:
                 target, dropped, why = self._feasible_part(q, twist)
+                if why is not None and self._start_fibre(q, qd, twist, why):
+                    return self._fibre_step(q, qd, twist)
         if self._compiled is not None:
             self._compiled.prepare(q, qd, self._xd_ref, self._x_ref, self._qdd, self._bounds_vector)
         first = self._trial(q, qd, target, 1.0)
         trial = self._search(q, qd, target, first)
         return self._accept(trial, target, dropped, why, xd_before)
+
+    def _start_fibre(self, q: np.ndarray, qd: np.ndarray, twist: np.ndarray, why: Why) -> bool:
+        """Start the self-motion (:mod:`feasplan.online.fibre`) if ``a = 0`` refused the command
+        from rest and the arm is at rest; whether it started."""
+        if not self.self_motion or why.reason is not Reason.A_ZERO_FROM_REST:
+            return False
+        size = max(float(np.linalg.norm(twist)), 1.0)
+        if np.linalg.norm(self._xd_ref) > VELOCITY_RTOL * size or np.any(qd):
+            return False
+        fibre = plan_fibre(self.robot, q, twist, self.limits, self.dt)
+        if fibre is None:
+            return False
+        self._fibre, self._fibre_time, self._fibre_why = fibre, 0.0, why
+        return True
+
+    def _fibre_step(self, q: np.ndarray, qd: np.ndarray, twist: np.ndarray) -> ServoStep:
+        """One cycle along the self-motion (the command waits for its end)."""
+        self._fibre_time += self.dt
+        q1, qd1 = self._fibre.state(self._fibre_time)
+        qdd = (qd1 - qd) / self.dt
+        inv_v, inv_a, inv_j, lower, upper = self._bounds
+        within = bool(np.all(np.abs(qd1) * inv_v <= 1 + SCALE_RTOL) and np.all(np.abs(qdd) * inv_a <= 1 + SCALE_RTOL))
+        if inv_j is not None and self._qdd is not None:
+            within &= bool(np.all(np.abs(qdd - self._qdd) * inv_j / self.dt <= 1 + SCALE_RTOL))
+        why = self._fibre_why
+        if self._fibre_time >= self._fibre.duration:
+            self._fibre = None  # arrived at rest: the next cycle takes the command
+        self._xd_ref = np.zeros_like(self._xd_ref)
+        self._qdd, self.time, self._scale, self._regular_end = qdd, self.time + self.dt, 0.0, None
+        self._previous = qd1 if np.any(qd1) else self._previous
+        x1 = self.robot.fk_jacobian_unchecked(q1)[0]
+        return ServoStep(q=q1, qd=qd1, qdd=qdd, status=ServoStatus.SELF_MOTION, scale=0.0,
+                         twist=np.zeros_like(twist), dropped=twist.copy(), why=why, x_ref=self._x_ref.copy(),
+                         xd_ref=self._xd_ref.copy(), task_error=float(np.linalg.norm(self._x_ref - x1)),
+                         inverse_condition=0.0, within_limits=within, limit_form=False)
 
     def _inputs(self, q: object, qd: object, twist: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The checked ``q``, ``q̇`` and the twist in the chart (started at ``q`` if need be)."""

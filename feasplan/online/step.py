@@ -17,6 +17,9 @@ The statuses extend MoveIt Servo's ``StatusCode`` (``NO_WARNING``, ``DECELERATE_
                                 singular configuration (Propositions 3.1/3.2, or the
                                 several-lost-directions test): it was dropped, the rest followed;
                                 :attr:`ServoStep.why` says why
+``self_motion``                 ``a = 0`` refused the command from rest: the arm turns at fixed pose
+                                along its self-motion to where the command's direction lies in
+                                ``Im J`` (:mod:`feasplan.online.fibre`), then takes the command
 =============================  =================================================================
 """
 
@@ -40,6 +43,7 @@ class ServoStatus(str, Enum):
     HALT = "halt"
     EXACT_EXIT = "exact_exit"
     INFEASIBLE_DIRECTION = "infeasible_direction"
+    SELF_MOTION = "self_motion"
 
     def __str__(self) -> str:
         return self.value

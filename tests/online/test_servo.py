@@ -221,14 +221,37 @@ def test_rank_three_home_follows_down_and_refuses_along_x():
     assert along_x[0].reason == "lost_track_certificate" and np.array_equal(along_x[-1].q, home)
 
 
-def test_puma_wrist_refuses_the_lost_axis_from_rest():
+def test_puma_wrist_refuses_the_lost_axis_from_rest_without_its_self_motion():
     """a = 0 at the PUMA's wrist (Proposition 3.2): no rotation about the lost axis from rest."""
     robot = feasplan.make_robot("puma560")
     q_w = robot.named_configurations["wrist"]
     s = feasplan.analyze(robot.centred_at(q_w), q_w)
-    steps = drive(Servo(robot, dt=DT), q_w, 0.3 * s.u_n, 3)
+    steps = drive(Servo(robot, dt=DT, self_motion=False), q_w, 0.3 * s.u_n, 3)
     assert all(step.status is ServoStatus.INFEASIBLE_DIRECTION for step in steps)
     assert steps[0].reason == "a_zero_from_rest"
+
+
+def test_puma_wrist_turns_along_its_self_motion_then_rotates_about_the_lost_axis():
+    """With its self-motion the servo turns joints 4 and 6 against each other at fixed pose
+    (docs/method.md §7: Δq4 = −Δq6 = π/2 brings n into Im J), within the limits, then follows the
+    rotation about the axis that was lost, exactly on its line."""
+    robot = feasplan.make_robot("puma560")
+    q_w = robot.named_configurations["wrist"]
+    s = feasplan.analyze(robot.centred_at(q_w), q_w)
+    servo = Servo(robot, dt=DT)
+    steps = drive(servo, q_w, 0.3 * s.u_n, 900)
+    turning = [step for step in steps if step.status is ServoStatus.SELF_MOTION]
+    assert steps[0].status is ServoStatus.SELF_MOTION and steps[0].reason == "a_zero_from_rest"
+    assert all(step.within_limits and step.task_error < 1e-8 for step in turning)  # the pose is held
+    end = steps[len(turning) - 1]
+    assert not np.any(end.qd)  # at rest where the self-motion ends
+    turn = end.q - q_w
+    assert abs(abs(turn[3]) - np.pi / 2) < 1e-6 and abs(turn[3] + turn[5]) < 1e-6
+    assert np.allclose(turn[[0, 1, 2, 4]], 0, atol=1e-9)
+    after = steps[len(turning)]
+    assert after.status is ServoStatus.EXACT_EXIT and all(step.within_limits for step in steps)
+    moved = servo.robot.fk(steps[-1].q) - servo.robot.fk(q_w)
+    assert moved @ s.u_n > 0.05 and np.linalg.norm(moved - (moved @ s.u_n) * s.u_n) < 1e-9
 
 
 @pytest.mark.parametrize("kwargs, field", [

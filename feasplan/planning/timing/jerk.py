@@ -44,7 +44,8 @@ from ...trajectory.paths import Path
 from ...trajectory.time_laws import TimeLaw
 from .toppra import Timing, limit_ratios, retime_toppra
 
-__all__ = ["NodeTime", "RuckigTime", "retime_jerk", "transcribe", "JERK_NODES", "JERK_NLP_TOL", "LINE_RTOL"]
+__all__ = ["NodeTime", "RuckigTime", "retime_jerk", "transcribe", "rest_to_rest_law", "JERK_NODES", "JERK_NLP_TOL",
+           "LINE_RTOL"]
 
 JERK_NODES = 60
 """Nodes of the transcription (graded towards both ends). On the radial 2R exit the
@@ -170,6 +171,12 @@ class RuckigTime(TimeLaw):
         t = min(max(float(t), 0.0), self.duration)  # ruckig extrapolates garbage outside
         p, v, a = self._traj.at_time(t)
         return float(p[0]), float(v[0]), float(a[0])
+
+
+def rest_to_rest_law(V: float, A: float, Jk: float, s_end: float) -> RuckigTime | None:
+    """The time-optimal ``σ(t)`` from ``σ = 0`` to ``s_end`` at rest under ``|σ̇| ≤ V``,
+    ``|σ̈| ≤ A``, ``|σ⃛| ≤ Jk`` (ruckig), or ``None`` if ruckig finds none."""
+    return _ruckig_law(V, A, Jk, s_end)
 
 
 def _ruckig_law(V: float, A: float, Jk: float, s_end: float):
