@@ -38,7 +38,7 @@ from .singularity import Singularity, analyze_in_chart
 from .svd import RANK_RTOL, canonical_svd
 
 __all__ = ["SelfMotion", "SelfMotionTrace", "SelfMotionPoint", "trace_self_motion", "STEP", "MAX_ARC",
-           "POSE_RTOL", "ROOT_ATOL"]
+           "POSE_RTOL", "ROOT_ATOL", "project_on_pose"]
 
 STEP = 0.02
 """Arc-length step of the trace [rad] (joint space)."""
@@ -105,6 +105,13 @@ class SelfMotionPoint:
     arc: float
     q: np.ndarray
     u_n: np.ndarray
+
+
+def project_on_pose(robot: Robot, q: np.ndarray, x0: np.ndarray, tol: float) -> tuple[np.ndarray, bool]:
+    """Newton's projection of ``q`` onto ``f(q) = x0`` with the rank-``n−1`` pseudo-inverse
+    (the self-motion's tracer, and the online servo's, keep the pose with it): the
+    configuration and whether ``‖f(q) − x0‖ ≤ tol``."""
+    return _project(robot, q, x0, tol)
 
 
 def _project(robot: Robot, q: np.ndarray, x0: np.ndarray, tol: float) -> tuple[np.ndarray, bool]:

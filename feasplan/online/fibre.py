@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.self_motion import trace_self_motion
+from ..analysis.self_motion import POSE_RTOL, project_on_pose, trace_self_motion
 from ..planning.timing.jerk import rest_to_rest_law
 from ..robots.limits import JointLimits
 from ..robots.robot import Robot
@@ -46,12 +46,16 @@ class Fibre:
         q: the samples on the pose, shape ``(N, n)`` [rad]; the last is the target.
         law: ``ℓ(t)`` rest to rest (a ruckig law: ``evaluate(t) → (ℓ, ℓ̇, ℓ̈)``).
         direction: the command's unit direction ``ĉ``, shape ``(m,)``.
+        robot: the servo's robot (its chart).
+        pose: the task coordinates held, shape ``(m,)``.
     """
 
     arc: np.ndarray
     q: np.ndarray
     law: object
     direction: np.ndarray
+    robot: Robot
+    pose: np.ndarray
 
     @property
     def duration(self) -> float:
@@ -64,6 +68,8 @@ class Fibre:
             return self.q[-1].copy(), np.zeros(self.q.shape[1])
         ell, ell_d, _ = self.law.evaluate(max(t, 0.0))
         q, q_prime = _on_curve(self.arc, self.q, ell)
+        # between the samples the interpolant leaves a curved self-motion by ~h⁴: back onto the pose
+        q, _ = project_on_pose(self.robot, q, self.pose, POSE_RTOL * max(1.0, float(np.linalg.norm(self.pose))))
         return q, ell_d * q_prime
 
 
@@ -112,4 +118,4 @@ def plan_fibre(robot: Robot, q: np.ndarray, direction: np.ndarray, limits: Joint
     if law is None:
         return None
     unit = np.asarray(direction, float) / max(float(np.linalg.norm(direction)), np.finfo(float).tiny)
-    return Fibre(arc, samples, law, unit)
+    return Fibre(arc, samples, law, unit, robot, motion.analysis.x.copy())
