@@ -55,8 +55,9 @@ def _servo_run(servo, q0: np.ndarray, twist: Callable[[int], np.ndarray], cycles
     return steps, times
 
 
-def cycle_times(cycles: int = CYCLES) -> list[dict[str, object]]:
-    """Per-cycle wall time of :meth:`Servo.step` on two scripted runs (see the module docstring)."""
+def cycle_times(cycles: int = CYCLES, compiled: str = "native") -> list[dict[str, object]]:
+    """Per-cycle wall time of :meth:`Servo.step` on two scripted runs (see the module docstring),
+    its regular cycles run as ``compiled`` (:data:`feasplan.online.servo.COMPILED_MODES`)."""
     import feasplan
     from feasplan.online import Servo
 
@@ -70,7 +71,7 @@ def cycle_times(cycles: int = CYCLES) -> list[dict[str, object]]:
             ("panda: from ready", panda, q_r,
              lambda k: np.array([0.05, -0.03, 0.02, 0.1, -0.1, 0.2]) * np.cos(2 * np.pi * k * DT)))
     for label, robot, q0, twist in runs:
-        servo = Servo(robot, dt=DT)
+        servo = Servo(robot, dt=DT, compiled=compiled)
         _servo_run(servo, q0, twist, 20)  # warm: the compiled cycle is built (and compiled) once
         steps, times = _servo_run(servo, q0, twist, cycles)
         ms = np.array(times) * 1e3
@@ -99,7 +100,7 @@ def _velocity_run(robot, q0: np.ndarray, law: Callable[[np.ndarray], np.ndarray]
     return np.array(path)
 
 
-def exit_from_singularity(cycles: int = CYCLES) -> list[dict[str, object]]:
+def exit_from_singularity(cycles: int = CYCLES, compiled: str = "native") -> list[dict[str, object]]:
     """The UR5 from ``σ_n = 0`` along ``sign(a)·u_n`` by each method (see the module docstring)."""
     import feasplan
     from feasplan.bench.servo import ServoSingularityScaling
@@ -124,7 +125,7 @@ def exit_from_singularity(cycles: int = CYCLES) -> list[dict[str, object]]:
 
     rows = []
     for accel in (float(limits.acceleration[0]), 30.0):
-        servo = Servo(robot, limits.replace(acceleration=np.full(6, accel)), dt=DT)
+        servo = Servo(robot, limits.replace(acceleration=np.full(6, accel)), dt=DT, compiled=compiled)
         steps, _ = _servo_run(servo, q_s, lambda k: twist, cycles)
         path = np.array([q_s] + [s.q for s in steps])
         error = max(s.task_error for s in steps)
@@ -149,9 +150,11 @@ def exit_from_singularity(cycles: int = CYCLES) -> list[dict[str, object]]:
     return rows
 
 
-def online_section(progress: Callable[[str], None], cycles: int = CYCLES) -> dict[str, object]:
-    """Both measurements, for :func:`feasplan.bench.run.run_bench`."""
+def online_section(progress: Callable[[str], None], cycles: int = CYCLES,
+                   compiled: str = "native") -> dict[str, object]:
+    """Both measurements, for :func:`feasplan.bench.run.run_bench` (the smoke suite runs the
+    regular cycles in casadi's virtual machine: no compile to wait for)."""
     progress("  online servo: per-cycle time")
-    timing = cycle_times(cycles)
+    timing = cycle_times(cycles, compiled)
     progress("  online servo: from σ_n = 0 against Servo, DLS, J-PARSE")
-    return {"dt_s": DT, "speed_m_s": SPEED, "timing": timing, "exit": exit_from_singularity(cycles)}
+    return {"dt_s": DT, "speed_m_s": SPEED, "timing": timing, "exit": exit_from_singularity(cycles, compiled)}

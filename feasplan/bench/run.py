@@ -132,6 +132,7 @@ class Suite:
     engine_workers: tuple[int, ...] = (1, 2)
     memory_counts: tuple[int, ...] = ()
     online_cycles: int = 0
+    online_compiled: str = "native"
 
 
 SUITES = {
@@ -149,7 +150,7 @@ SUITES = {
                    memory_counts=(1000, 10000)),
     "smoke": Suite("smoke", ("exit-2r-radial", "paper-section6"), "exit-2r-line-up", ((50, 10), (100, 20)),
                    ("exit-2r-line-up", "exit-3r-line"), 4, batch_workers=(2,), engine_count=4, engine_workers=(1,),
-                   memory_counts=(4,), online_cycles=100),
+                   memory_counts=(4,), online_cycles=100, online_compiled="vm"),
 }
 """The suites by name (cases are problem names in ``problems/``)."""
 
@@ -260,7 +261,7 @@ def run_bench(suite: str = "default", repeat: int = 3, out_dir: str = "bench",
     if spec.online_cycles:
         from .online import online_section
 
-        report.scaling["online"] = online_section(say, spec.online_cycles)
+        report.scaling["online"] = online_section(say, spec.online_cycles, spec.online_compiled)
     report.wall_time = time.perf_counter() - started
     report.markdown = render_markdown(report)
     paths = {"json": os.path.join(out_dir, "bench.json"), "md": os.path.join(out_dir, "bench.md")}

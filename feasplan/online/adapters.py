@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import InvalidInput
 from ..robots.robot import Robot
+from ..trajectory.hermite import hermite_basis
 from ..trajectory.samples import JointSamples
 from .step import ServoStep
 
@@ -104,9 +105,7 @@ def to_chunks(q: object, qd: object, dt: float, tick: float = 0.001) -> tuple[np
     per = int(round(ratio))
     if not (tick > 0 and per >= 1 and math.isclose(ratio, per, rel_tol=1e-9)):
         raise InvalidInput(f"dt: {dt!r} [s] must be a whole multiple of tick = {tick!r} [s]")
-    s = np.arange(per) / per
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+    (h00, h10, h01, h11), (d00, d10, d01, d11) = hermite_basis(np.arange(per) / per)
     a, b, va, vb = q[:-1, None, :], q[1:, None, :], qd[:-1, None, :], qd[1:, None, :]
     col = (slice(None), None)  # broadcast the basis over cycles and joints
     pos = h00[col] * a + h10[col] * dt * va + h01[col] * b + h11[col] * dt * vb

@@ -29,6 +29,7 @@ from ..analysis.self_motion import POSE_RTOL, project_on_pose, trace_self_motion
 from ..planning.timing.jerk import rest_to_rest_law
 from ..robots.limits import JointLimits
 from ..robots.robot import Robot
+from ..trajectory.hermite import hermite_basis
 
 __all__ = ["Fibre", "plan_fibre", "VELOCITY_MARGIN"]
 
@@ -80,9 +81,7 @@ def _on_curve(arc: np.ndarray, q: np.ndarray, ell: float) -> tuple[np.ndarray, n
     i = int(np.clip(np.searchsorted(arc, ell) - 1, 0, arc.size - 2))
     slopes = np.gradient(q, arc, axis=0)
     h = arc[i + 1] - arc[i]
-    s = (ell - arc[i]) / h
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+    (h00, h10, h01, h11), (d00, d10, d01, d11) = hermite_basis((ell - arc[i]) / h)
     a, b, va, vb = q[i], q[i + 1], slopes[i], slopes[i + 1]
     return (h00 * a + h10 * h * va + h01 * b + h11 * h * vb,
             (d00 * a + d10 * h * va + d01 * b + d11 * h * vb) / h)
