@@ -55,11 +55,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..analysis.corank import ReachKind, lost_directions
-from ..analysis.singularity import VELOCITY_RTOL, analyze_in_chart
-from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
-from ..analysis.third_order import moves_along_singular_set
-from ..control.base import limit_velocity
+from ..analysis.singularity import VELOCITY_RTOL
+from ..analysis.svd import RANK_RTOL
 from ..errors import InvalidInput
 from ..reasons import Reason, Why
 from ..robots.limits import JointLimits
@@ -67,9 +64,11 @@ from ..robots.orientation import chart_coordinates, orientation_chart
 from ..robots.robot import Robot
 from ..util.arrays import as_vector
 from ..util.fastcall import FastCall
-from .compiled import COMPILED_RTOL, POSITION_TOLERANCE, RegularCycle, inverse_condition
+from .compiled import COMPILED_RTOL, POSITION_TOLERANCE, RegularCycle
 from .fibre import plan_fibre
+from .python_cycle import PythonCycle
 from .step import ServoStatus, ServoStep
+from .verdict import SetVerdict
 
 __all__ = ["Servo", "DT_RANGE", "SCALE_RTOL", "SCALE_ITERATIONS", "FRAMES", "COMPILED_MODES", "POSITION_TOLERANCE"]
 
@@ -231,8 +230,9 @@ class Servo:
         self._regular_end = None
         self._scale = 1.0
         self._fibre = None
-        self._analyses: dict[tuple[bytes, int | None], object] = {}
-        self._verdict = None
+        self._verdict = SetVerdict(self.robot, self.dt)
+        self._python = PythonCycle(self.robot, self.gain, self.branch, self.substeps, self.dt, self.limits.velocity,
+                                   self._verdict.analysis, self._functions.kinematics)
         self.time = 0.0
 
     @property
@@ -278,7 +278,7 @@ class Servo:
         if q.tobytes() != self._regular_end:  # not the end of a compiled (hence regular) cycle
             s = np.linalg.svd(self.robot.jacobian_unchecked(q), compute_uv=False)
             if s[-1] <= RANK_RTOL * s[0]:
-                target, dropped, why = self._feasible_part(q, twist)
+                target, dropped, why = self._verdict.feasible_part(q, self._xd_ref, twist)
                 if why is not None and self._start_fibre(q, qd, twist, why):
                     return self._fibre_step(q, qd, twist)
         if self._compiled is not None:
@@ -406,66 +406,6 @@ class Servo:
         phi_dot = np.asarray(rate(R, twist[3:]), float).ravel()
         return np.concatenate([twist[:3], phi_dot])
 
-    # -- feasibility on the singular set -------------------------------------------------------
-    def _feasible_part(self, q: np.ndarray, twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, Why | None]:
-        """The command with what is infeasible at the singular ``q`` removed (Section 3):
-        first its lost part ``U0U0ᵀẋ_c``; if the rest is infeasible too (a line in ``Im J0``
-        that leaves the workspace at second order, or one a certificate refuses), all of it —
-        the reference then brakes. Returns ``(followed, dropped, why)``; judged once per
-        ``(q, ẋ_ref, ẋ_c)`` (a servo held on the set sends the same every cycle)."""
-        key = (q.tobytes(), self._xd_ref.tobytes(), twist.tobytes())
-        if self._verdict is not None and self._verdict[0] == key:
-            return self._verdict[1]
-        s = self._analysis(q)
-        U0 = s.U[:, s.rank:s.x.shape[0]]
-        target, why = twist, None
-        if U0.shape[1]:
-            xd = self._xd_ref - U0 @ (U0.T @ self._xd_ref)
-            lost = U0 @ (U0.T @ twist)
-            why = self._judge(s, xd, twist, lost)
-            if why is not None:
-                target = twist - lost
-                if self._judge(s, xd, target, np.zeros_like(lost)) is not None:
-                    target = np.zeros_like(twist)
-        result = (target, twist - target, why)
-        self._verdict = (key, result)
-        return result
-
-    def _judge(self, s, xd: np.ndarray, target: np.ndarray, lost: np.ndarray) -> Why | None:
-        """Why the reference from ``ẋ_ref = xd`` towards ``target`` is infeasible at the singular
-        configuration of ``s``, or ``None``. From rest with a command in ``Im J0`` the reference
-        is a line ``x0 + dσ`` (``d`` the command's direction), judged by its velocity ``d``;
-        otherwise by ``(ẋ, ẍ) = (xd, (target − xd)/dt)``."""
-        size = max(float(np.linalg.norm(target)), 1.0)
-        if float(np.linalg.norm(xd)) <= VELOCITY_RTOL * size and float(np.linalg.norm(lost)) <= VELOCITY_RTOL * size:
-            norm = float(np.linalg.norm(target))
-            if norm == 0.0:
-                return None
-            xd_j, xdd_j = target / norm, np.zeros_like(target)
-        else:
-            xd_j, xdd_j = xd, (target - xd) / self.dt
-        if s.vector_form:
-            reach = lost_directions(s).check(xd_j, xdd_j)
-            return None if reach.kind is ReachKind.FEASIBLE else reach.why
-        verdict = s.check(xd_j, xdd_j)
-        if verdict.feasible:
-            return None
-        if verdict.reason is Reason.THIRD_ORDER_DECIDES and moves_along_singular_set(s, xd_j):
-            return None  # a = ẋᵀB = C = 0 and the cubic vanishes: the motion stays on the set (z = 0)
-        return verdict.why
-
-    def _analysis(self, robot_or_q, q=None, assume_rank: int | None = None):
-        """:func:`analyze_in_chart` of the servo's robot at ``q``, kept for the last few ``q``
-        (a servo held on the singular set analyses the same configuration every cycle)."""
-        q = robot_or_q if q is None else q
-        key = (np.asarray(q, float).tobytes(), assume_rank)
-        found = self._analyses.get(key)
-        if found is None:
-            if len(self._analyses) >= 8:
-                self._analyses.pop(next(iter(self._analyses)))
-            found = self._analyses[key] = analyze_in_chart(self.robot, q, assume_rank=assume_rank)
-        return found
-
     # -- the scale search ------------------------------------------------------------------------
     def _search(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, full: _Trial) -> _Trial:
         """The admissible cycle with the largest scale (see the module docstring), given the
@@ -531,36 +471,10 @@ class Servo:
             qc, w1, qdd, violation, error, regularity, start = self._compiled(xdd)
             if regularity > COMPILED_RTOL:
                 return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, False, error, start, True)
-        qc, w1, peak, hold, error, (limit_form, restored), start = self._python_cycle(q, xd0, xdd, x0)
+        qc, w1, peak, hold, error, (limit_form, restored), start = self._python(q, xd0, xdd, x0, self._previous)
         trial = self._measured(scale, xd1, xdd, qc, w1, qd, x_ref, peak, hold, limit_form, error, start)
         trial.restored = restored
         return trial
-
-    def _python_cycle(self, q: np.ndarray, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray) -> tuple:
-        """The cycle integrated with the Python law (the limit form where numerically singular):
-        ``(q1, w1, peak |w|/v over the stages, hold, error, limit form used)``."""
-        dt = self.dt
-        h = dt / self.substeps
-        qc, previous = q.copy(), self._previous
-        peak = 0.0
-        limit_form = False
-        tau = 0.0
-        start = None
-        for _ in range(self.substeps):
-            k1, lf, (_, _, s, _) = self._law(qc, tau, xd0, xdd, x0, previous)
-            if start is None:
-                start, zeros_start = inverse_condition(s), int(np.sum(s <= RANK_RTOL * s[0]))
-            limit_form |= lf
-            k2, _, _ = self._law(qc + 0.5 * h * k1, tau + 0.5 * h, xd0, xdd, x0, k1)
-            k3, _, _ = self._law(qc + 0.5 * h * k2, tau + 0.5 * h, xd0, xdd, x0, k2)
-            k4, _, _ = self._law(qc + h * k3, tau + h, xd0, xdd, x0, k3)
-            peak = max(peak, *(float(np.max(np.abs(k) / self.limits.velocity)) for k in (k1, k2, k3, k4)))
-            qc = qc + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-            tau += h
-            previous = k4
-        x_ref = x0 + dt * xd0 + 0.5 * dt * dt * xdd
-        w1, zeros_end, hold, error = self._end(qc, xd0 + dt * xdd, xdd, x_ref, previous)
-        return qc, w1, peak, hold, error, (limit_form, zeros_start - zeros_end), start
 
     def _measured(self, scale: float, xd1: np.ndarray, xdd: np.ndarray, qc: np.ndarray, w1: np.ndarray,
                   qd: np.ndarray, x_ref: np.ndarray, peak: float, hold: np.ndarray, limit_form: bool,
@@ -583,37 +497,3 @@ class Servo:
             stop = w1 * w1 * (0.5 * inv_a) + np.abs(w1) * self.dt
             violation = max(violation, float(np.max(stop / np.maximum(room, 1e-300))))
         return _Trial(scale, xd1, xdd, qc, w1, qdd, x_ref, violation, limit_form, error, start)
-
-    def _law(self, q: np.ndarray, tau: float, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
-             previous: np.ndarray | None) -> tuple[np.ndarray, bool, tuple]:
-        """``w`` at ``q`` and cycle time ``tau`` (the module docstring's law); returns
-        ``(w, limit form used, (x, U, s, V))``."""
-        robot = self.robot
-        x, jac = robot.fk_jacobian_unchecked(q)
-        xd = xd0 + tau * xdd
-        e = (x0 + tau * xd0 + 0.5 * tau * tau * xdd) - x
-        U, s, Vt = np.linalg.svd(jac)
-        if s[-1] <= RANK_RTOL * s[0]:
-            if not (xd.any() or xdd.any() or (self.gain and e.any())):
-                return np.zeros(q.size), True, (x, U, s, Vt)  # eq. 7 with P' = P'' = 0: z = 0
-            keep = s > RANK_RTOL * s[0]
-            Ur = U[:, :s.size][:, keep]
-            feedback = self.gain * (Ur @ (Ur.T @ e))
-            prev = previous if previous is not None and np.any(previous) else None
-            w = limit_velocity(robot, q, xd + feedback, xdd, self.branch, prev, analyze=self._analysis)
-            return w, True, (x, U, s, Vt)
-        gain = self.gain * min(1.0, inverse_condition(s) / NEAR_SINGULAR_RTOL)
-        c = U[:, :s.size].T @ (xd + gain * e)
-        return Vt[:s.size].T @ (c / s), False, (x, U, s, Vt)
-
-    def _end(self, q: np.ndarray, xd: np.ndarray, xdd: np.ndarray, x_ref: np.ndarray,
-             previous: np.ndarray | None) -> tuple[np.ndarray, int, np.ndarray, float]:
-        """The velocity at the end of the cycle, how many singular values are numerically zero
-        there, the joint acceleration that would hold the reference velocity there
-        (``−J⁺J̇q̇``) and the task error ``‖x_ref − f(q)‖``."""
-        w, lf, (x, U, s, Vt) = self._law(q, 0.0, xd, xdd, x_ref, previous)
-        _, _, jdot_w = self._functions.kinematics(np.concatenate([q, w]))
-        keep = s > RANK_RTOL * s[0]
-        inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-        hold = -(Vt[:s.size].T @ (inv * (U[:, :s.size].T @ jdot_w.ravel())))
-        return w, int(np.sum(s <= RANK_RTOL * s[0])), hold, float(np.linalg.norm(x_ref - x))
