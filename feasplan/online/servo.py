@@ -3,7 +3,7 @@ r"""An online servo that steps through a singularity every control cycle.
 A teleoperation or visual-servo loop sends a twist each cycle; :meth:`Servo.step` returns the
 joint command for the next one. Where MoveIt Servo scales the twist down from ``κ = 17`` and
 halts at ``κ = 30`` (:mod:`feasplan.bench.servo`), this servo follows the paper's open-loop
-law (Theorem 4.1) through ``σ_n = 0`` (docs/method.md §12).
+law (Theorem 4.1) through ``σ_n = 0`` (docs/method.md §13).
 
 **The reference.** The servo keeps a task reference ``x_ref(t)`` and its velocity
 ``ẋ_ref(t)``. Each cycle of length ``dt`` the reference velocity moves linearly from
@@ -24,20 +24,21 @@ path is never left.
 
 with ``κ_F = ‖J‖_F‖J⁺‖_F`` (``κ_F⁻¹ ≤ σ_n/σ₁``): the gain vanishes as the singular set is
 reached, as the paper's Section 5 ``k_n(t)`` does, so the feedback never divides an error by
-a vanishing ``σ_n``. It is integrated by classical Runge–Kutta. Where ``σ_n ≤ RANK_RTOL·σ₁`` the ratio is 0/0 and the
-law takes its limit form ``w = J0⁺ẋ_ref + z v_n`` with ``z`` a root of eq. 7 for
-``ÿ_n = u_nᵀẍ`` (:func:`~feasplan.control.base.limit_velocity`; at rank ``≤ n − 2`` the
-vector form), the root nearest the last joint velocity (else ``branch``).
+a vanishing ``σ_n``. It is integrated by classical Runge–Kutta. Where ``σ_n ≤ RANK_RTOL·σ₁``
+the ratio is 0/0 and the law takes its limit form ``w = J0⁺ẋ_ref + z v_n`` with ``z`` a root
+of eq. 7 for ``ÿ_n = u_nᵀẍ`` (:func:`~feasplan.control.base.limit_velocity`; at rank
+``≤ n − 2`` the vector form), the root nearest the last joint velocity (else ``branch``).
+Off the set a cycle is one compiled call (:mod:`.compiled`); near it the Python law runs
+(:mod:`.python_cycle`).
 
-**Feasibility.** On the singular set the lost part ``U0U0ᵀẋ_c`` of a command is judged by
-Section 3 with ``ẋ = ẋ_ref,k`` and ``ẍ`` the cycle's acceleration: from rest the acceleration
-must point along ``sign(a)·u_n`` (Proposition 3.1); ``a = 0`` admits none (3.2). An infeasible
-lost part is dropped and reported (``infeasible_direction``), the rest of the command is
-followed.
+**Feasibility.** On the singular set the command is judged by Section 3 (:mod:`.verdict`):
+an infeasible lost part is dropped and reported (``infeasible_direction``), the rest of the
+command is followed. Where ``a = 0`` refuses it from rest, the arm first turns along its
+self-motion (:mod:`.fibre`, ``self_motion``).
 
 **Limits.** A cycle is admissible when, for every joint, ``|q̇| ≤ v`` at each Runge–Kutta
 stage and at the end, ``|q̈| = |q̇_{k+1} − q̇_k|/dt ≤ a``, ``|q̈_{k+1} − q̈_k|/dt ≤ j`` (with jerk
-limits), the position stays within its limits with room to brake (``q̇²/(2a)``), and
+limits), the position stays within its limits with room to brake (``q̇²/(2a) + |q̇|·dt``), and
 holding the new reference velocity is possible: ``|J⁺J̇q̇| ≤ a`` at the end state. The last
 condition is what lets the servo leave a singularity without overshooting: leaving along
 ``u_n`` the joints must first speed up along ``v_n`` and then slow down as ``σ_n`` grows; a
