@@ -153,3 +153,40 @@ def test_jparse_inverse_is_the_published_formula():
     s[-1] = 0.0
     singular = U @ np.diag(s) @ Vt
     assert np.linalg.norm(jparse_inverse(singular, gamma) @ U[:, -1]) < 1e-12
+
+
+@pytest.mark.parametrize("k", [0.0, 3.0])
+def test_joint_tracking_stepper_is_its_python_law(k):
+    """The joint tracking's numpy stepper takes DOP853's stages exactly as the Python law does,
+    with and without feedback (from a start off the path, so that the feedback acts)."""
+    import numpy as np
+
+    from feasplan.control import JointTracking
+    from feasplan.control.base import StageData
+    from feasplan.robots import make_robot
+    from feasplan.simulation.dop853 import dop853_tableau
+    from feasplan.trajectory.paths import SplinePath
+    from feasplan.trajectory.reference import ReferenceSample
+
+    robot = make_robot("planar2r")
+    s_knots = np.linspace(0.0, 1.0, 9)
+    path = SplinePath(s_knots, np.column_stack([np.sin(2 * s_knots), s_knots**2 - 0.3 * s_knots]))
+    law = JointTracking(robot, path, k)
+    rk = dop853_tableau()
+    ns = rk.N_STAGES
+    A, B, C = rk.A[:ns, :ns], rk.B, rk.C[:ns]
+    steps = np.full(20, 0.05)
+    starts = np.arange(20) * 0.05
+    stage_t = (starts[:, None] + C[None, :] * steps[:, None]).ravel()
+    s, sd = stage_t / 1.0, np.ones(stage_t.size)  # s(t) = t on [0, 1]
+    q0 = np.array([0.01, -0.02])
+    q_fast, w_fast = law.compiled_steps()(q0, steps, StageData(s, sd, np.zeros((s.size, 2))), A, B)
+    q, K = q0.copy(), np.empty((ns, 2))
+    for i, h in enumerate(steps):
+        for st in range(ns):
+            j = i * ns + st
+            ref = ReferenceSample(stage_t[j], s[j], np.zeros(2), np.zeros(2), np.zeros(2), 1.0, 0.0)
+            K[st] = law(stage_t[j], q + h * (A[st, :st] @ K[:st]), ref)
+        assert np.allclose(w_fast[i], K[0], atol=1e-14, rtol=0)
+        q = q + h * (B @ K)
+        assert np.allclose(q_fast[i], q, atol=1e-14, rtol=0)
