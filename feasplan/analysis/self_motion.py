@@ -32,7 +32,7 @@ from ..reasons import Reason, Why
 from ..robots.limits import JointLimits
 from ..robots.robot import Robot
 from ..trajectory.paths import SplinePath
-from ..util.arrays import fmt_vec
+from ..util.arrays import as_vector, fmt_vec
 from .cases import Case
 from .singularity import Singularity, analyze_in_chart
 from .svd import RANK_RTOL, canonical_svd
@@ -62,6 +62,11 @@ resampled to this many, each projected onto the pose: a quintic spline through 2
 strays from the pose between them (measured: 2e−6 on a 0.05 rad UR5 wrist self-motion)."""
 
 _NEWTON_ITERATIONS = 30
+
+SAMPLES_AFTER_ROOT = 20
+"""With ``until=d``, a way's trace goes this many samples past the first root of ``u_nᵀd``
+and stops there (:meth:`SelfMotion.points_where` refines the root between samples; its
+spline through the samples then sees no end within reach of the root)."""
 
 
 @dataclass(frozen=True)
@@ -128,8 +133,9 @@ def _project(robot: Robot, q: np.ndarray, x0: np.ndarray, tol: float) -> tuple[n
 
 
 def _trace(robot: Robot, s: Singularity, direction: int, step: float, max_arc: float,
-           limits: JointLimits) -> SelfMotionTrace:
+           limits: JointLimits, until: np.ndarray | None = None) -> SelfMotionTrace:
     q0, x0 = s.q, s.x
+    after_root = None  # samples taken since the first root of u_nᵀd (with ``until``)
     tol = POSE_RTOL * max(1.0, float(np.linalg.norm(x0)))
     lo, hi = limits.position_lower, limits.position_upper
     tangent = direction * s.v_n
@@ -159,6 +165,16 @@ def _trace(robot: Robot, s: Singularity, direction: int, step: float, max_arc: f
         if arc > 3 * step and np.linalg.norm(q - q0) < 0.5 * step:
             stop = "closed on itself"
             break
+        if until is not None:
+            if after_root is None:
+                g0, g1 = float(us[-2] @ until), float(us[-1] @ until)
+                if np.sign(g0) != np.sign(g1) and max(abs(g0), abs(g1)) > ROOT_ATOL:
+                    after_root = 0
+            else:
+                after_root += 1
+                if after_root >= SAMPLES_AFTER_ROOT:
+                    stop = "passed the requested direction"
+                    break
     return SelfMotionTrace(direction, np.array(arcs), np.array(qs), np.array(us), stop)
 
 
@@ -286,7 +302,8 @@ class SelfMotion:
 
 
 def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
-                      max_arc: float = MAX_ARC, limits: JointLimits | None = None) -> SelfMotion:
+                      max_arc: float = MAX_ARC, limits: JointLimits | None = None,
+                      until: object | None = None) -> SelfMotion:
     """Trace the self-motion through ``q_singular`` both ways (see the module docstring).
 
     Args:
@@ -295,6 +312,9 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
         step: arc-length step [rad].
         max_arc: traced length each way [rad].
         limits: the joint position limits the trace stops at (``None``: the robot's).
+        until: a task direction ``d`` (shape ``(m,)``): each way stops
+            :data:`SAMPLES_AFTER_ROOT` samples past the first root of ``u_nᵀd`` (what a plan
+            towards ``d`` needs; :meth:`SelfMotion.points_where` of ``d`` is unchanged).
 
     Returns:
         The :class:`SelfMotion`; ``exists`` is False (with the reason) at a configuration
@@ -307,7 +327,11 @@ def trace_self_motion(robot: Robot, q_singular: object, *, step: float = STEP,
         return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION_AT_RANK, {"rank": s.rank, "case": s.case.value}), {})
     if s.case is Case.A_NONZERO:
         return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION_A_NONZERO), {})
-    traces = {d: _trace(robot, s, d, step, max_arc, limits or robot.limits) for d in (1, -1)}
+    unit = None
+    if until is not None:
+        unit = as_vector(until, s.x.shape[0], "until")
+        unit = unit / max(float(np.linalg.norm(unit)), np.finfo(float).tiny)
+    traces = {d: _trace(robot, s, d, step, max_arc, limits or robot.limits, unit) for d in (1, -1)}
     short = [t for t in traces.values() if t.arc.size <= MIN_STEPS]
     if short:
         return SelfMotion(s, False, Why(Reason.NO_SELF_MOTION, {"stop": short[0].stop}), traces)

@@ -91,7 +91,7 @@ def plan_fibre(robot: Robot, q: np.ndarray, direction: np.ndarray, limits: Joint
     """The self-motion from ``q`` to the first configuration where ``direction`` lies in
     ``Im J``, timed within ``limits`` (see the module docstring), or ``None``: no self-motion
     there, or no such configuration on it within the traced length and the position limits."""
-    motion = trace_self_motion(robot, q, limits=limits)
+    motion = trace_self_motion(robot, q, limits=limits, until=direction)
     if not motion.exists:
         return None
     points = motion.points_where(direction)

@@ -60,8 +60,9 @@ def plan_through_self_motion(request: ExitRequest | ApproachRequest, target: np.
         clock: the plan's stopwatch.
     """
     s, robot = request.analysis, request.robot
-    with clock.stage("self_motion"):
-        motion = trace_self_motion(robot, s.q, limits=request.limits)
+    d = np.asarray(target, float) - s.x
+    with clock.stage("self_motion"):  # each way only as far as just past where d comes into Im J
+        motion = trace_self_motion(robot, s.q, limits=request.limits, until=d)
 
     def refuse(cause: Why) -> PlanResult:
         return PlanResult(request, Status.INFEASIBLE, Why(Reason.SELF_MOTION_REFUSED, {"refused": refused.why,
@@ -70,7 +71,6 @@ def plan_through_self_motion(request: ExitRequest | ApproachRequest, target: np.
 
     if not motion.exists:
         return refuse(motion.why)
-    d = np.asarray(target, float) - s.x
     direction = fmt_vec(d / np.linalg.norm(d))
     found = motion.points_where(d)
     points = [p for p in found if request.branch is None or p.direction == request.branch]
