@@ -24,7 +24,7 @@ from ..analysis.svd import NEAR_SINGULAR_RTOL
 from ..robots.robot import Robot
 from ..util.native import native_function
 
-__all__ = ["RegularCycle", "COMPILED_RTOL", "POSITION_TOLERANCE", "inverse_condition"]
+__all__ = ["RegularCycle", "CycleEvaluator", "COMPILED_RTOL", "POSITION_TOLERANCE", "inverse_condition"]
 
 POSITION_TOLERANCE = 1e-9
 """A joint within this much [rad] (or [m]) of a position limit is at it: the stopping rule
@@ -119,15 +119,40 @@ class RegularCycle:
         self.function = ca.Function("servo_cycle", [inputs], [outputs])
         compiled = native_function(self.function) if native else None
         self.native = compiled is not None
-        # one input and one output vector in memory we own (Function.buffer: no numpy ↔ DM conversion);
-        # within a cycle only ẍ changes from trial to trial (prepare once, evaluate per trial)
-        self._buffer, self._evaluate = (compiled if compiled is not None else self.function).buffer()
-        self._in = np.zeros(inputs.numel())
-        self._out = np.zeros(outputs.numel())
+        self._function = compiled if compiled is not None else self.function
+        self.n, self.m = n, m
+        self.size_in, self.size_out = inputs.numel(), outputs.numel()
+
+    @staticmethod
+    def of(robot: Robot, dt: float, gain: float, substeps: int, native: bool = True) -> RegularCycle:
+        """The compiled cycle for this robot chart and settings (built once, then cached)."""
+        key = (robot.task_map_key, id(robot) if robot.spec is None else None, dt, gain, substeps, native)
+        cycle = _CACHE.get(key)
+        if cycle is None:
+            if len(_CACHE) >= CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+            cycle = _CACHE[key] = RegularCycle(robot, dt, gain, substeps, native)
+        return cycle
+
+    def evaluator(self) -> CycleEvaluator:
+        """A caller's own evaluation memory for this cycle (one per servo: two servos of one
+        chart share the compiled Function, not its buffers — safe from two threads)."""
+        return CycleEvaluator(self)
+
+
+class CycleEvaluator:
+    """One servo's buffers for a :class:`RegularCycle`: one input and one output vector in
+    memory it owns (``Function.buffer``: no numpy ↔ DM conversion). Within a cycle only ``ẍ``
+    changes from trial to trial: :meth:`prepare` once, then call per trial."""
+
+    def __init__(self, cycle: RegularCycle) -> None:
+        self.native, self.n, self.m = cycle.native, cycle.n, cycle.m
+        self._buffer, self._evaluate = cycle._function.buffer()
+        self._in = np.zeros(cycle.size_in)
+        self._out = np.zeros(cycle.size_out)
         self._buffer.set_arg(0, memoryview(self._in))
         self._buffer.set_res(0, memoryview(self._out))
-        self.n, self.m = n, m
-        self._xdd = slice(2 * n + m, 2 * n + 2 * m)
+        self._xdd = slice(2 * cycle.n + cycle.m, 2 * cycle.n + 2 * cycle.m)
 
     def prepare(self, q: np.ndarray, qd: np.ndarray, xd0: np.ndarray, x0: np.ndarray,
                 qdd_prev: np.ndarray | None, bounds: np.ndarray) -> None:
@@ -152,14 +177,3 @@ class RegularCycle:
         n, out = self.n, self._out
         return (out[:n].copy(), out[n:2 * n].copy(), out[2 * n:3 * n].copy(), float(out[3 * n]),
                 float(out[3 * n + 1]), float(out[3 * n + 2]), float(out[3 * n + 3]))
-
-    @staticmethod
-    def of(robot: Robot, dt: float, gain: float, substeps: int, native: bool = True) -> RegularCycle:
-        """The compiled cycle for this robot chart and settings (built once, then cached)."""
-        key = (robot.task_map_key, id(robot) if robot.spec is None else None, dt, gain, substeps, native)
-        cycle = _CACHE.get(key)
-        if cycle is None:
-            if len(_CACHE) >= CACHE_SIZE:
-                _CACHE.pop(next(iter(_CACHE)))
-            cycle = _CACHE[key] = RegularCycle(robot, dt, gain, substeps, native)
-        return cycle

@@ -223,7 +223,8 @@ class Servo:
         self.robot = self.base_robot.centred_at(q)
         self._functions = _Functions.of(self.robot)
         self._compiled = (None if self.compiled == "python" else
-                          RegularCycle.of(self.robot, self.dt, self.gain, self.substeps, self.compiled == "native"))
+                          RegularCycle.of(self.robot, self.dt, self.gain, self.substeps,
+                                          self.compiled == "native").evaluator())
         x, jac = self.robot.fk_jacobian_unchecked(q)
         self._x_ref, self._xd_ref = x.copy(), jac @ qd
         self._qdd = None

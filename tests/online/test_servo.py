@@ -293,3 +293,26 @@ def test_measured_states_with_encoder_noise(ur5):
         errors.append(np.linalg.norm(servo.robot.fk(q) - step.x_ref))
     assert max(errors) < 1e-4
     assert (servo.robot.fk(q) - servo.robot.fk(q_s)) @ d > 0.9 * SPEED
+
+
+def test_two_servos_of_one_chart_in_two_threads_are_independent(ur5):
+    """Two servos at the same start share the compiled cycle, not its buffers: run in two threads
+    at once, each gives what it gives alone."""
+    import threading
+
+    robot, q_s, s = ur5
+    q0 = q_s + np.array([0.1, 0.2, -0.6, 0.3, 0.2, 0.1])
+    twists = (np.array([0.02, 0, 0, 0, 0, 0.1]), np.array([0, -0.03, 0.01, 0, 0.2, 0]))
+    alone = [drive(Servo(robot, dt=DT), q0, twist, 300)[-1].q for twist in twists]
+    together: dict[int, np.ndarray] = {}
+
+    def run(i: int) -> None:
+        together[i] = drive(Servo(robot, dt=DT), q0, twists[i], 300)[-1].q
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in (0, 1)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for i in (0, 1):
+        assert np.array_equal(together[i], alone[i])
