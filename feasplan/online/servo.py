@@ -118,7 +118,7 @@ class _Functions:
         w = ca.SX.sym("w", n)
         jac = ca.jacobian(robot.x, robot.q)
         jdot_w = ca.jtimes(ca.mtimes(jac, w), robot.q, w)  # J̇w = (∂(Jw)/∂q) w
-        self.kinematics = FastCall(ca.Function("servo_kin", [ca.vertcat(robot.q, w)], [robot.x, jac, jdot_w]))
+        self.kinematics = ca.Function("servo_kin", [ca.vertcat(robot.q, w)], [robot.x, jac, jdot_w])
         self.rate = None
         if robot.tip is not None and robot.chart is not None and robot.n_task == 6:
             R = ca.SX.sym("R", 3, 3)
@@ -234,7 +234,7 @@ class Servo:
         self._fibre = None
         self._verdict = SetVerdict(self.robot, self.dt)
         self._python = PythonCycle(self.robot, self.gain, self.branch, self.substeps, self.dt, self.limits.velocity,
-                                   self._verdict.analysis, self._functions.kinematics)
+                                   self._verdict.analysis, FastCall(self._functions.kinematics))
         self.time = 0.0
 
     @property

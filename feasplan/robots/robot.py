@@ -12,6 +12,7 @@ feasplan treats non-redundant arms, ``m = n``; the Robot type itself only needs
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -89,12 +90,22 @@ class Robot:
         self._all = ca.Function("kin", [self.q], [self.x, jac, djac])
         self._djac_sym = djac
         self._third: ca.Function | None = None
-        self._j_fast = FastCall(self._j)
+        self._fast_functions = {"J": self._j, "fJ": self._fj, "kin": self._all}
         if self.n_task == self.n_joints:
-            self._jd_fast = FastCall(ca.Function("Jdet", [self.q], [jac, ca.det(jac), ca.sumsqr(jac)]))
-        self._fj_fast = FastCall(self._fj)
+            self._fast_functions["Jdet"] = ca.Function("Jdet", [self.q], [jac, ca.det(jac), ca.sumsqr(jac)])
+        self._threads = threading.local()  # each thread its own FastCall buffers
         self.named_configurations = {k: np.asarray(v, dtype=float)
                                      for k, v in self.named_configurations.items()}
+
+    def _fast(self, name: str) -> FastCall:
+        """The :class:`FastCall` of one of the robot's Functions for the calling thread (a
+        FastCall evaluates into its own buffers: shared between threads, two calls would
+        overwrite each other's results)."""
+        calls = self._threads.__dict__
+        fast = calls.get(name)
+        if fast is None:
+            fast = calls[name] = FastCall(self._fast_functions[name])
+        return fast
 
     # -- sizes -------------------------------------------------------------------------
     @property
@@ -160,16 +171,16 @@ class Robot:
 
     def jacobian_unchecked(self, q: np.ndarray) -> np.ndarray:
         """``J(q)`` without the shape check, for inner loops (``q`` must be a float ``(n,)``)."""
-        return self._j_fast(q)[0]
+        return self._fast("J")(q)[0]
 
     def jacobian_det_unchecked(self, q: np.ndarray) -> tuple[np.ndarray, float, float]:
         """``(J(q), det J, ‖J‖_F²)`` in one call, for inner loops (square Jacobians only)."""
-        jac, det, sq = self._jd_fast(q)
+        jac, det, sq = self._fast("Jdet")(q)
         return jac, float(det[0, 0]), float(sq[0, 0])
 
     def fk_jacobian_unchecked(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(f(q), J(q))`` without the shape check, for inner loops."""
-        x, jac = self._fj_fast(q)
+        x, jac = self._fast("fJ")(q)
         return x.ravel(), jac
 
     def jacobian_derivative(self, q: object) -> np.ndarray:
@@ -178,10 +189,7 @@ class Robot:
 
     def kinematics(self, q: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(f(q), J(q), ∂J/∂q)`` with shapes ``(m,)``, ``(m, n)``, ``(m, n, n)``."""
-        fast = self.__dict__.get("_all_fast")
-        if fast is None:
-            fast = self.__dict__["_all_fast"] = FastCall(self._all)
-        x, jac, djac = fast(self.check_q(q))
+        x, jac, djac = self._fast("kin")(self.check_q(q))
         m, n = self.n_task, self.n_joints
         return x.ravel(), jac, djac.reshape((m, n, n), order="F")
 

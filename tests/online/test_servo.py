@@ -298,8 +298,6 @@ def test_measured_states_with_encoder_noise(ur5):
 def test_two_servos_of_one_chart_in_two_threads_are_independent(ur5):
     """Two servos at the same start share the compiled cycle, not its buffers: run in two threads
     at once, each gives what it gives alone."""
-    import threading
-
     robot, q_s, s = ur5
     q0 = q_s + np.array([0.1, 0.2, -0.6, 0.3, 0.2, 0.1])
     twists = (np.array([0.02, 0, 0, 0, 0, 0.1]), np.array([0, -0.03, 0.01, 0, 0.2, 0]))
@@ -309,10 +307,41 @@ def test_two_servos_of_one_chart_in_two_threads_are_independent(ur5):
     def run(i: int) -> None:
         together[i] = drive(Servo(robot, dt=DT), q0, twists[i], 300)[-1].q
 
-    threads = [threading.Thread(target=run, args=(i,)) for i in (0, 1)]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
+    _run_two_threads(run)
     for i in (0, 1):
         assert np.array_equal(together[i], alone[i])
+
+
+def test_two_servos_near_the_set_in_two_threads_are_independent(ur5):
+    """The same through σ_n = 0, where the Python law runs (the robot's own FastCall buffers are
+    per thread)."""
+    robot, q_s, s = ur5
+    d = s.feasible_acceleration_direction
+    twists = (SPEED * d, 0.5 * SPEED * d + 0.01 * s.U[:, 0])
+    alone = [drive(Servo(robot, dt=DT), q_s, twist, 60)[-1].q for twist in twists]
+    together: dict[int, np.ndarray] = {}
+
+    def run(i: int) -> None:
+        together[i] = drive(Servo(robot, dt=DT), q_s, twists[i], 60)[-1].q
+
+    _run_two_threads(run)
+    for i in (0, 1):
+        assert np.array_equal(together[i], alone[i])
+
+
+def _run_two_threads(run) -> None:
+    """``run(0)`` and ``run(1)`` in two threads at once, switching every microsecond (so that a
+    shared buffer would be overwritten between a call and the read of its result)."""
+    import sys
+    import threading
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        threads = [threading.Thread(target=run, args=(i,)) for i in (0, 1)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    finally:
+        sys.setswitchinterval(interval)
