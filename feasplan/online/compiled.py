@@ -103,7 +103,12 @@ class RegularCycle:
         qdd = (w1 - qd) / dt
         # the servo's violation (Servo._measured): the largest |value|/bound; inv_j is 1/(j·dt), 0 without a jerk limit
         ratios = [ca.mmax(ca.fabs(k) * inv_v) for k in stages]
-        ratios += [ca.mmax(ca.fabs(w1) * inv_v), ca.mmax(ca.fabs(qdd) * inv_a), ca.mmax(ca.fabs(hold) * inv_a),
+        held = w1 + dt * hold  # the next cycle: hold, or brake the fastest joint onto its limit (Servo._measured)
+        brake = ca.fmin(ca.fmax(ca.mmin(1.0 / ca.fmax(ca.fabs(held) * inv_v, 1e-300)) - 1.0, -1.0), 0.0)
+        next_cycle = ca.fmin(ca.fmax(ca.mmax(ca.fabs(hold) * inv_a), ca.mmax(ca.fabs(held) * inv_v)),
+                             ca.fmax(ca.mmax(ca.fabs(brake * w1 + (1 + brake) * dt * hold) * inv_a) / dt,
+                                     ca.mmax(ca.fabs((1 + brake) * held) * inv_v)))
+        ratios += [ca.mmax(ca.fabs(w1) * inv_v), ca.mmax(ca.fabs(qdd) * inv_a), next_cycle,
                    ca.mmax(ca.fabs(qdd - qdd_prev) * inv_j * has_previous), ca.mmax(ca.fabs(hold - qdd) * inv_j)]
         room = ca.if_else(w1 > 0, upper - qc, qc - lower) + POSITION_TOLERANCE
         stop = w1 * w1 * (0.5 * inv_a) + ca.fabs(w1) * dt

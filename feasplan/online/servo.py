@@ -481,13 +481,25 @@ class Servo:
     def _measured(self, scale: float, xd1: np.ndarray, xdd: np.ndarray, qc: np.ndarray, w1: np.ndarray,
                   qd: np.ndarray, x_ref: np.ndarray, peak: float, hold: np.ndarray, limit_form: bool,
                   error: float, start: float) -> _Trial:
-        """The trial with its violation: the largest ratio of a limited quantity to its bound
-        (the position's: ``(q̇²/(2a) + |q̇|·dt)/room``, ``inf`` past a limit; with jerk limits
-        also ``|q̈_hold − q̈|/(j·dt)``, so the next cycle can hold)."""
+        """The trial with its violation: the largest ratio of a limited quantity to its bound.
+
+        The next cycle must have a way within the limits, to first order: holding the reference
+        (``|q̈_hold| ≤ a`` and ``|q̇ + dt·q̈_hold| ≤ v``), or braking it by ``(1 + λ*)`` so the fastest
+        joint lands on its speed limit (``q̇' = (1 + λ*)(q̇ + dt·q̈_hold)``, ``|q̇' − q̇|/dt ≤ a``) —
+        near a second singularity a held reference outruns the speed limit and a brake must
+        be possible. The position's: ``(q̇²/(2a) + |q̇|·dt)/room``, ``inf`` past a limit; with
+        jerk limits also ``|q̈_hold − q̈|/(j·dt)``."""
         inv_v, inv_a, inv_j, lower, upper = self._bounds
-        qdd = (w1 - qd) / self.dt
-        violation = max(peak, float(np.max(np.abs(w1) * inv_v)), float(np.max(np.abs(qdd) * inv_a)),
-                        float(np.max(np.abs(hold) * inv_a)))
+        dt = self.dt
+        qdd = (w1 - qd) / dt
+        # the next cycle: hold (λ = 0), or brake the fastest joint onto its speed limit (λ*):
+        # q̇' ≈ (1 + λ)(q̇ + dt·q̈_hold)
+        held = w1 + dt * hold
+        brake = min(max(float(np.min(1.0 / np.maximum(np.abs(held) * inv_v, 1e-300))) - 1.0, -1.0), 0.0)
+        next_cycle = min(max(float(np.max(np.abs(hold) * inv_a)), float(np.max(np.abs(held) * inv_v))),
+                         max(float(np.max(np.abs(brake * w1 + (1 + brake) * dt * hold) * inv_a)) / dt,
+                             float(np.max(np.abs((1 + brake) * held) * inv_v))))
+        violation = max(peak, float(np.max(np.abs(w1) * inv_v)), float(np.max(np.abs(qdd) * inv_a)), next_cycle)
         if inv_j is not None:  # this cycle's jerk, and the next cycle's to the holding acceleration
             if self._qdd is not None:
                 violation = max(violation, float(np.max(np.abs(qdd - self._qdd) * inv_j)) / self.dt)
