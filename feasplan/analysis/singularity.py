@@ -31,7 +31,6 @@ Tolerances (relative, so the analysis is unit-free):
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -44,8 +43,7 @@ from ..util.arrays import as_vector, fmt_vec
 from .cases import Case
 from .svd import NEAR_SINGULAR_RTOL, RANK_RTOL, canonical_svd, sigma_n_gradient
 
-__all__ = ["COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL", "Singularity", "Feasibility", "analyze", "analyze_in_chart",
-           "analyze_in_chart_cached"]
+__all__ = ["COEFF_RTOL", "VELOCITY_RTOL", "BOUND_RTOL", "Singularity", "Feasibility", "analyze", "analyze_in_chart"]
 
 SIDE_DOMINANCE = 0.9
 """A side of the singular set is named by one joint (``"q3 > 0"``) when that joint carries
@@ -436,29 +434,6 @@ def analyze(robot: Robot, q: object) -> Singularity:
     """
     q = robot.configuration(q)
     return analyze_in_chart(robot.centred_at(q), q)
-
-
-ANALYSES_PER_ROBOT = 8
-"""Analyses :func:`analyze_in_chart_cached` keeps per robot (the last ones used)."""
-
-
-def analyze_in_chart_cached(robot: Robot, q: object, assume_rank: int | None = None) -> Singularity:
-    """:func:`analyze_in_chart`, kept per robot for the last :data:`ANALYSES_PER_ROBOT`
-    ``(q, assume_rank)``: the laws' limit form asks for the same singular configuration at
-    every stage and check that touches it (a 2R line exit: 6 calls, 3 configurations).
-    Callers must not modify the result's arrays."""
-    q = robot.configuration(q)
-    key = (q.tobytes(), assume_rank)
-    kept = robot.__dict__.setdefault("_analyses", OrderedDict())  # on the robot: freed with it
-    found = kept.get(key)
-    if found is None:
-        found = analyze_in_chart(robot, q, assume_rank)
-        kept[key] = found
-        if len(kept) > ANALYSES_PER_ROBOT:
-            kept.popitem(last=False)
-    else:
-        kept.move_to_end(key)
-    return found
 
 
 def analyze_in_chart(robot: Robot, q: object, assume_rank: int | None = None) -> Singularity:

@@ -18,8 +18,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..analysis.cache import analyze_in_chart_cached
 from ..analysis.corank import lost_directions
-from ..analysis.singularity import Singularity, analyze_in_chart_cached
+from ..analysis.singularity import Singularity
 from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
 from ..robots.robot import Robot
 from ..trajectory.reference import ReferenceSample
@@ -69,7 +70,7 @@ def limit_velocity(robot: Robot, q: np.ndarray, x_s: np.ndarray, ydd: np.ndarray
             on a redundant arm: the plan's ``w(0)`` (its branch), used when there is no
             ``previous``.
         analyze: ``analyze_in_chart`` or a cache of it (by default the per-robot one of
-            :func:`~feasplan.analysis.singularity.analyze_in_chart_cached`).
+            :func:`~feasplan.analysis.cache.analyze_in_chart_cached`).
 
     Returns:
         ``w_s``, shape ``(n,)``. At rank ``≤ n − 2`` the vector form of eq. 7,

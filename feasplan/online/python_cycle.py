@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import casadi as ca
 import numpy as np
 
 from ..analysis.svd import NEAR_SINGULAR_RTOL, RANK_RTOL
@@ -18,7 +19,20 @@ from ..control.base import limit_velocity
 from ..robots.robot import Robot
 from .compiled import inverse_condition
 
-__all__ = ["PythonCycle"]
+__all__ = ["PythonCycle", "servo_kinematics"]
+
+
+def servo_kinematics(robot: Robot) -> ca.Function:
+    """``[q; w] → (f(q), J(q), J̇w)`` with ``J̇w = (∂(Jw)/∂q) w`` (casadi AD), kept on the robot
+    (each caller wraps it in its own FastCall)."""
+    function = robot.__dict__.get("_servo_kinematics")
+    if function is None:
+        w = ca.SX.sym("w", robot.n_joints)
+        jac = ca.jacobian(robot.x, robot.q)
+        jdot_w = ca.jtimes(ca.mtimes(jac, w), robot.q, w)
+        function = robot.__dict__["_servo_kinematics"] = ca.Function(
+            "servo_kin", [ca.vertcat(robot.q, w)], [robot.x, jac, jdot_w])
+    return function
 
 
 class PythonCycle:
@@ -31,15 +45,13 @@ class PythonCycle:
         substeps: Runge–Kutta steps per cycle.
         dt: the period [s].
         velocity: the joint speed limits ``(n,)`` [rad/s] (for the stages' peak).
-        analysis: the servo's cache of analyses (:meth:`SetVerdict.analysis
-            <feasplan.online.verdict.SetVerdict.analysis>`).
         kinematics: ``[q; w] → (f(q), J(q), J̇w)`` (a :class:`~feasplan.util.fastcall.FastCall`).
     """
 
     def __init__(self, robot: Robot, gain: float, branch: int, substeps: int, dt: float, velocity: np.ndarray,
-                 analysis: Callable, kinematics: Callable) -> None:
+                 kinematics: Callable) -> None:
         self.robot, self.gain, self.branch, self.substeps, self.dt = robot, gain, branch, substeps, dt
-        self.velocity, self._analysis, self._kinematics = velocity, analysis, kinematics
+        self.velocity, self._kinematics = velocity, kinematics
 
     def __call__(self, q: np.ndarray, xd0: np.ndarray, xdd: np.ndarray, x0: np.ndarray,
                  previous: np.ndarray | None) -> tuple:
@@ -85,7 +97,7 @@ class PythonCycle:
             Ur = U[:, :s.size][:, keep]
             feedback = self.gain * (Ur @ (Ur.T @ e))
             prev = previous if previous is not None and np.any(previous) else None
-            w = limit_velocity(robot, q, xd + feedback, xdd, self.branch, prev, analyze=self._analysis)
+            w = limit_velocity(robot, q, xd + feedback, xdd, self.branch, prev)
             return w, True, (x, U, s, Vt)
         gain = self.gain * min(1.0, inverse_condition(s) / NEAR_SINGULAR_RTOL)
         c = U[:, :s.size].T @ (xd + gain * e)

@@ -53,7 +53,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
 from ..analysis.singularity import VELOCITY_RTOL
@@ -61,13 +60,14 @@ from ..analysis.svd import RANK_RTOL
 from ..errors import InvalidInput
 from ..reasons import Reason, Why
 from ..robots.limits import JointLimits
-from ..robots.orientation import chart_coordinates, orientation_chart
+from ..robots.orientation import chart_coordinates
 from ..robots.robot import Robot
 from ..util.arrays import as_vector
 from ..util.fastcall import FastCall
 from .compiled import COMPILED_RTOL, POSITION_TOLERANCE, RegularCycle
 from .fibre import plan_fibre
-from .python_cycle import PythonCycle
+from .frames import chart_rate
+from .python_cycle import PythonCycle, servo_kinematics
 from .step import ServoStatus, ServoStep
 from .verdict import SetVerdict
 
@@ -108,32 +108,6 @@ class _Trial:
     start_regularity: float  # 1/κ_F at the cycle's start
     compiled: bool = False  # run by the compiled cycle: 1/κ_F > COMPILED_RTOL all along
     restored: int = 0  # lost directions the cycle restored (numerically zero σ's at the start − at the end)
-
-
-class _Functions:
-    """The compiled kinematics a servo evaluates each cycle, built once per robot chart."""
-
-    def __init__(self, robot: Robot) -> None:
-        n = robot.n_joints
-        w = ca.SX.sym("w", n)
-        jac = ca.jacobian(robot.x, robot.q)
-        jdot_w = ca.jtimes(ca.mtimes(jac, w), robot.q, w)  # J̇w = (∂(Jw)/∂q) w
-        self.kinematics = ca.Function("servo_kin", [ca.vertcat(robot.q, w)], [robot.x, jac, jdot_w])
-        self.rate = None
-        if robot.tip is not None and robot.chart is not None and robot.n_task == 6:
-            R = ca.SX.sym("R", 3, 3)
-            omega = ca.SX.sym("omega", 3)
-            phi = orientation_chart(R, robot.chart_centre, robot.chart)
-            dR = ca.mtimes(ca.skew(omega), R)  # Ṙ = [ω]× R, ω in the base frame
-            phi_dot = ca.jtimes(phi, ca.vec(R), ca.vec(dR))
-            self.rate = ca.Function("chart_rate", [R, omega], [phi_dot])
-
-    @staticmethod
-    def of(robot: Robot) -> _Functions:
-        cached = robot.__dict__.get("_servo_functions")
-        if cached is None:
-            cached = robot.__dict__["_servo_functions"] = _Functions(robot)
-        return cached
 
 
 class Servo:
@@ -221,7 +195,6 @@ class Servo:
 
     def _start(self, q: np.ndarray, qd: np.ndarray) -> None:
         self.robot = self.base_robot.centred_at(q)
-        self._functions = _Functions.of(self.robot)
         self._compiled = (None if self.compiled == "python" else
                           RegularCycle.of(self.robot, self.dt, self.gain, self.substeps,
                                           self.compiled == "native").evaluator())
@@ -234,7 +207,7 @@ class Servo:
         self._fibre = None
         self._verdict = SetVerdict(self.robot, self.dt)
         self._python = PythonCycle(self.robot, self.gain, self.branch, self.substeps, self.dt, self.limits.velocity,
-                                   self._verdict.analysis, FastCall(self._functions.kinematics))
+                                   FastCall(servo_kinematics(self.robot)))
         self.time = 0.0
 
     @property
@@ -249,14 +222,11 @@ class Servo:
 
     def _vector(self, value: object, name: str, zero: bool = False, size: int | None = None,
                 allowed: str | None = None) -> np.ndarray:
-        """``value`` as a float vector of ``size`` (default ``n``), checked (a float array of the
-        right shape and finite entries passes without a copy)."""
+        """``value`` as a checked float vector of ``size`` (default ``n``); ``None`` is zeros
+        where ``zero``."""
         size = self.base_robot.n_joints if size is None else size
         if value is None and zero:
             return np.zeros(size)
-        if (isinstance(value, np.ndarray) and value.dtype == np.float64 and value.shape == (size,)
-                and np.isfinite(value).all()):
-            return value
         return as_vector(value, size, name, allowed=allowed or f"{size} finite numbers")
 
     # -- the call ----------------------------------------------------------------------------
@@ -334,7 +304,7 @@ class Servo:
         twist = self._vector(twist, "twist", size=robot.n_task, allowed=f"{robot.n_task} finite numbers "
                              f"({', '.join(robot.task_names)} per second)")
         if self.frame == "base":
-            twist = self._chart_rate(q, twist)
+            twist = chart_rate(self.robot, q, twist)
         return q, qd, twist
 
     def _accept(self, trial: _Trial, target: np.ndarray, dropped: np.ndarray, why: Why | None,
@@ -398,15 +368,6 @@ class Servo:
             return np.concatenate([p, phi])
         return as_vector(goal, robot.n_task, "goal", allowed=f"{robot.n_task} task coordinates "
                          f"({', '.join(robot.task_names)})")
-
-    def _chart_rate(self, q: np.ndarray, twist: np.ndarray) -> np.ndarray:
-        """A base-frame ``(v, ω)`` as the chart rate ``(v, φ̇)`` at ``q``."""
-        rate = self._functions.rate
-        if rate is None:
-            return twist
-        _, R = self.robot.tip(q)
-        phi_dot = np.asarray(rate(R, twist[3:]), float).ravel()
-        return np.concatenate([twist[:3], phi_dot])
 
     # -- the scale search ------------------------------------------------------------------------
     def _search(self, q: np.ndarray, qd: np.ndarray, target: np.ndarray, full: _Trial) -> _Trial:

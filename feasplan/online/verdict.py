@@ -17,20 +17,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..analysis.cache import analyze_in_chart_cached
 from ..analysis.corank import ReachKind, lost_directions
-from ..analysis.singularity import VELOCITY_RTOL, Singularity, analyze_in_chart
+from ..analysis.singularity import VELOCITY_RTOL, Singularity
 from ..analysis.third_order import moves_along_singular_set
 from ..reasons import Reason, Why
 from ..robots.robot import Robot
 
-__all__ = ["SetVerdict", "ANALYSES_KEPT"]
-
-ANALYSES_KEPT = 8
-"""Analyses a servo keeps (a servo held on the set analyses the same configuration every cycle)."""
+__all__ = ["SetVerdict"]
 
 
 class SetVerdict:
-    """Section 3's verdicts for one servo: its analyses and its last verdict, kept.
+    """Section 3's verdicts for one servo, its last one kept (the analyses are the robot's,
+    :func:`~feasplan.analysis.cache.analyze_in_chart_cached`).
 
     Args:
         robot: the servo's robot (its chart).
@@ -39,21 +38,7 @@ class SetVerdict:
 
     def __init__(self, robot: Robot, dt: float) -> None:
         self.robot, self.dt = robot, float(dt)
-        self._analyses: dict[tuple[bytes, int | None], Singularity] = {}
         self._last: tuple[tuple[bytes, bytes, bytes], tuple[np.ndarray, np.ndarray, Why | None]] | None = None
-
-    def analysis(self, robot_or_q, q=None, assume_rank: int | None = None) -> Singularity:
-        """:func:`~feasplan.analysis.singularity.analyze_in_chart` of the robot at ``q``, kept
-        for the last :data:`ANALYSES_KEPT` (also ``analysis(robot, q, assume_rank=…)``, the
-        signature :func:`~feasplan.control.base.limit_velocity` calls)."""
-        q = robot_or_q if q is None else q
-        key = (np.asarray(q, float).tobytes(), assume_rank)
-        found = self._analyses.get(key)
-        if found is None:
-            if len(self._analyses) >= ANALYSES_KEPT:
-                self._analyses.pop(next(iter(self._analyses)))
-            found = self._analyses[key] = analyze_in_chart(self.robot, q, assume_rank=assume_rank)
-        return found
 
     def feasible_part(self, q: np.ndarray, xd_ref: np.ndarray,
                       twist: np.ndarray) -> tuple[np.ndarray, np.ndarray, Why | None]:
@@ -62,7 +47,7 @@ class SetVerdict:
         key = (q.tobytes(), xd_ref.tobytes(), twist.tobytes())
         if self._last is not None and self._last[0] == key:
             return self._last[1]
-        s = self.analysis(q)
+        s = analyze_in_chart_cached(self.robot, q)
         U0 = s.U[:, s.rank:s.x.shape[0]]
         target, why = twist, None
         if U0.shape[1]:

@@ -25,7 +25,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..analysis.singularity import analyze_in_chart_cached
+from ..analysis.cache import analyze_in_chart_cached
 from ..analysis.svd import NEAR_SINGULAR_RTOL, sigma_ratios, signed_sigma_n_many
 from ..control.base import CompiledSteps, Controller, StageData
 from ..robots.robot import Robot

@@ -95,15 +95,16 @@ def _source(function: ca.Function, folder: str) -> str:
     return os.path.join(folder, f"{function.name()}.c")
 
 
-def native_function(function: ca.Function, *, wait: bool = True) -> ca.Function | None:
-    """``function`` as a cached shared library, or ``None`` (see the module docstring)."""
+def native_function(function: ca.Function, *, wait: bool = True, library: str | None = None) -> ca.Function | None:
+    """``function`` as a cached shared library, or ``None`` (see the module docstring);
+    ``library``: its :func:`library_path`, if the caller has it already."""
     if not enabled():
         return None
     cc = compiler()
     if cc is None:
         return None
     name = function.name()
-    library = library_path(function)
+    library = library or library_path(function)
     if os.path.exists(library):
         return _load(name, library)
     folder = os.path.dirname(library)
@@ -170,8 +171,11 @@ class NativeWhenReady:
 
     def __init__(self, function: ca.Function) -> None:
         self.function = function
-        self.native = native_function(function, wait=False)
-        self._library = None if self.native is not None or not enabled() else library_path(function)
+        self.native, self._library = None, None
+        if enabled():  # the expression is serialized and hashed once
+            library = library_path(function)
+            self.native = native_function(function, wait=False, library=library)
+            self._library = None if self.native is not None else library
         self._checked = time.monotonic()
 
     def current(self) -> ca.Function:

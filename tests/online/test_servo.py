@@ -301,13 +301,7 @@ def test_two_servos_of_one_chart_in_two_threads_are_independent(ur5):
     robot, q_s, s = ur5
     q0 = q_s + np.array([0.1, 0.2, -0.6, 0.3, 0.2, 0.1])
     twists = (np.array([0.02, 0, 0, 0, 0, 0.1]), np.array([0, -0.03, 0.01, 0, 0.2, 0]))
-    alone = [drive(Servo(robot, dt=DT), q0, twist, 300)[-1].q for twist in twists]
-    together: dict[int, np.ndarray] = {}
-
-    def run(i: int) -> None:
-        together[i] = drive(Servo(robot, dt=DT), q0, twists[i], 300)[-1].q
-
-    _run_two_threads(run)
+    alone, together = _alone_and_in_two_threads(robot, q0, twists, 300)
     for i in (0, 1):
         assert np.array_equal(together[i], alone[i])
 
@@ -318,22 +312,23 @@ def test_two_servos_near_the_set_in_two_threads_are_independent(ur5):
     robot, q_s, s = ur5
     d = s.feasible_acceleration_direction
     twists = (SPEED * d, 0.5 * SPEED * d + 0.01 * s.U[:, 0])
-    alone = [drive(Servo(robot, dt=DT), q_s, twist, 60)[-1].q for twist in twists]
-    together: dict[int, np.ndarray] = {}
-
-    def run(i: int) -> None:
-        together[i] = drive(Servo(robot, dt=DT), q_s, twists[i], 60)[-1].q
-
-    _run_two_threads(run)
+    alone, together = _alone_and_in_two_threads(robot, q_s, twists, 60)
     for i in (0, 1):
         assert np.array_equal(together[i], alone[i])
 
 
-def _run_two_threads(run) -> None:
-    """``run(0)`` and ``run(1)`` in two threads at once, switching every microsecond (so that a
-    shared buffer would be overwritten between a call and the read of its result)."""
+def _alone_and_in_two_threads(robot, q0: np.ndarray, twists, cycles: int) -> tuple[list, dict]:
+    """The last ``q`` of a servo driven by each twist alone, and of the two run at once in two
+    threads switching every microsecond (so that a shared buffer would be overwritten between
+    a call and the read of its result)."""
     import sys
     import threading
+
+    alone = [drive(Servo(robot, dt=DT), q0, twist, cycles)[-1].q for twist in twists]
+    together: dict[int, np.ndarray] = {}
+
+    def run(i: int) -> None:
+        together[i] = drive(Servo(robot, dt=DT), q0, twists[i], cycles)[-1].q
 
     interval = sys.getswitchinterval()
     sys.setswitchinterval(1e-6)
@@ -345,3 +340,4 @@ def _run_two_threads(run) -> None:
             thread.join()
     finally:
         sys.setswitchinterval(interval)
+    return alone, together
